@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(ovmcert VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(OVM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(OVM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# IEEE semantics are part of the soundness argument: directed rounding must not be
+# optimised away, and no contraction into FMA may change a rounded result.
+set(OVM_IEEE_FLAGS -frounding-math -ffp-contract=off -fno-fast-math)
+set(OVM_WARNINGS -Wall -Wextra -Wpedantic)
+
+find_package(Boost 1.74 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MPFR REQUIRED IMPORTED_TARGET mpfr)
+find_package(Threads REQUIRED)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE OVM_GIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git status --porcelain --untracked-files=no
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE OVM_GIT_DIRTY
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT OVM_GIT)
+  set(OVM_GIT "unknown")
+elseif(OVM_GIT_DIRTY)
+  set(OVM_GIT "${OVM_GIT}-dirty")
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" OVM_BT)
+string(JOIN " " OVM_FLAGS_STR ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${OVM_BT}} ${OVM_IEEE_FLAGS})
+configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/ovm/build_info.hpp @ONLY)
+
+file(GLOB OVM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+add_library(ovm STATIC ${OVM_SOURCES})
+target_include_directories(ovm PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+target_compile_options(ovm PUBLIC ${OVM_IEEE_FLAGS} PRIVATE ${OVM_WARNINGS})
+target_link_libraries(ovm PUBLIC Boost::boost Eigen3::Eigen nlohmann_json::nlohmann_json
+  CLI11::CLI11 PkgConfig::MPFR Threads::Threads)
+
+# One certification executable per proofs/*.cpp (certify-constants, ..., the driver).
+file(GLOB OVM_PROOFS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/proofs/*.cpp)
+foreach(src ${OVM_PROOFS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${OVM_WARNINGS})
+  target_link_libraries(${name} PRIVATE ovm)
+  list(APPEND OVM_PROOF_TARGETS ${name})
+endforeach()
+
+if(OVM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OVM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${OVM_WARNINGS})
+  target_link_libraries(${name} PRIVATE ovm benchmark::benchmark)
+endforeach()

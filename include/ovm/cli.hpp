@@ -1,0 +1,40 @@
+// The common command line of every certification executable: --scenario, --out, --help;
+// bad input gets one clear message and exit status 2 before any file is written.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+#include "ovm/certificate.hpp"
+#include "ovm/scenario.hpp"
+
+namespace ovm {
+
+inline constexpr int kExitProved = 0;
+inline constexpr int kExitNotProved = 1;
+inline constexpr int kExitBadInput = 2;
+
+struct ProofProgram {
+  std::string name;         // the executable, e.g. "certify-constants"
+  std::string description;  // one paragraph for --help
+  // Optional: extra options, and their validation (throw BadInput) before anything is written.
+  std::function<void(CLI::App&)> add_options;
+  std::function<void(const Scenario&)> validate;
+  std::function<Certificate(const Scenario&)> run;
+  // Optional: writes the outputs (default: write_certificate). Runs only after `run`.
+  std::function<void(const Certificate&, const std::filesystem::path&)> write;
+};
+
+int proof_main(int argc, char** argv, const ProofProgram& program);
+
+// Creates `dir` if needed and checks that a file can be written there; throws BadInput.
+// Returns whether it created the directory.
+bool ensure_writable_dir(const std::filesystem::path& dir);
+
+// A short table of the constants and claim verdicts.
+void print_summary(const Certificate& c, std::ostream& out);
+
+}  // namespace ovm

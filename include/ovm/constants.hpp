@@ -1,0 +1,27 @@
+// The constants certificate (MATH.md, "Constants"): x_inf, h0, ybar, xbar, x_dagger,
+// phi_lower, varpi_dagger, delta_bar, f_sup, fprime_bound_paper, fprime_sup, and the claims
+// E:equil, R:Pstructure, P:explicitformula, E:levelsetscompact, E:fbound, E:fprimebound.
+#pragma once
+
+#include "ovm/certificate.hpp"
+#include "ovm/interval.hpp"
+#include "ovm/params.hpp"
+#include "ovm/prover.hpp"
+#include "ovm/scenario.hpp"
+
+namespace ovm {
+
+// The root of P(x) = h0 + 1 on (x_inf, inf), after E:hcircdef, with its proof.
+struct XbarResult {
+  KrawczykResult krawczyk;
+  ExclusionResult left, right;  // no root on (x_inf, X.lo] and on [X.hi, inf)
+  bool proved() const { return krawczyk.proved && left.proved && right.proved; }
+};
+XbarResult certify_xbar(const Params<Interval>& p);
+
+// sup |f'| over R: lo from a rigorously evaluated point, hi from branch and bound.
+MaximumResult certify_fprime_sup(const Params<Interval>& p);
+
+Certificate certify_constants(const Scenario& s);
+
+}  // namespace ovm

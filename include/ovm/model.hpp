@@ -1,0 +1,125 @@
+// The paper's model, written once as templates: P is the parameter scalar (double or
+// Interval), S the state scalar (double, Interval, or a Taylor jet over Interval).
+#pragma once
+
+#include <array>
+
+#include "ovm/interval.hpp"
+#include "ovm/params.hpp"
+
+namespace ovm {
+
+// E:function_V: V(u) = tanh(u - 2) - tanh(-2).
+template <class P, class S>
+S V(const Params<P>& p, const S& u) {
+  return tanh(u - 2.0) + p.tanh2;
+}
+
+// Inverse of V on (0, 1 + tanh 2): V^-1(v) = 2 + atanh(v - tanh 2).
+template <class P, class S>
+S V_inv(const Params<P>& p, const S& v) {
+  return atanh(v - p.tanh2) + 2.0;
+}
+
+// E:equil: the equilibrium gap x_inf = d V^-1(v0).
+template <class P>
+P x_inf(const Params<P>& p) {
+  return p.d * V_inv(p, p.v0);
+}
+
+// The potential P(x) = alpha int_{x_inf}^x (V(s/d) - v0) ds, by the paper's explicit formula
+// (after E:main_deterministic) rewritten with 1 - tanh^2(z) = 1/cosh^2(z):
+//   P(x) = alpha d [log cosh(2 - x/d) - log cosh(2 - x_inf/d)] + alpha (tanh 2 - v0)(x - x_inf).
+template <class P, class S>
+S potential(const Params<P>& p, const S& x) {
+  const P xi = x_inf(p);
+  return p.alpha * p.d * (log_cosh(2.0 - x / p.d) - log_cosh(2.0 - xi / p.d)) +
+         p.alpha * (p.tanh2 - p.v0) * (x - xi);
+}
+
+// P'(x) = alpha (V(x/d) - v0).
+template <class P, class S>
+S potential_prime(const Params<P>& p, const S& x) {
+  return p.alpha * (V(p, x / p.d) - p.v0);
+}
+
+// H(x, y) = y^2/2 + P(x) (before E:main_deterministic).
+template <class P, class S>
+S H(const Params<P>& p, const S& x, const S& y) {
+  return sqr(y) / 2.0 + potential(p, x);
+}
+
+// E:B_dynamic: the drift on the state space x > 0.
+template <class P, class S>
+std::array<S, 2> B(const Params<P>& p, const S& x, const S& y) {
+  return {y, -p.alpha * (V(p, x / p.d) - p.v0 + y) - p.beta * y / sqr(x)};
+}
+
+// Section 3: c_delta(y) = clamp(y, -1/delta, 1/delta) and the regularised drift B^(delta).
+template <class S>
+S c_delta(const S& y, double delta) {
+  return min(max(y, S(-1.0 / delta)), S(1.0 / delta));
+}
+template <class P, class S>
+std::array<S, 2> B_delta(const Params<P>& p, const S& x, const S& y, double delta) {
+  return {y, -p.alpha * (V(p, x / p.d) - p.v0 + y) -
+                 p.beta * c_delta(y, delta) / max(sqr(x), S(delta * delta))};
+}
+
+// E:frhsdef: f(y) = -y^2 / (alpha y^2 + beta), the right-hand side of E:barrierODE.
+template <class P, class S>
+S f(const Params<P>& p, const S& y) {
+  const S y2 = sqr(y);
+  return -y2 / (p.alpha * y2 + p.beta);
+}
+
+// f'(y) = -2 beta y / (alpha y^2 + beta)^2, the first expression of E:fprimebound.
+template <class P, class S>
+S f_prime(const Params<P>& p, const S& y) {
+  return -2.0 * p.beta * y / sqr(p.alpha * sqr(y) + p.beta);
+}
+
+// E:hcircdef: h0 = H(x0, y0).
+template <class P>
+P h0(const Params<P>& p) {
+  return H(p, p.x0, p.y0);
+}
+
+// After E:hcircdef: ybar = sqrt(2 (h0 + 1)).
+template <class P>
+P ybar(const Params<P>& p) {
+  return sqrt(2.0 * (h0(p) + 1.0));
+}
+
+// E:xdaggerdef: x_dagger = min{x0, d V^-1(v0/2)}.
+template <class P>
+P x_dagger(const Params<P>& p) {
+  return min(p.x0, p.d * V_inv(p, p.v0 / 2.0));
+}
+
+// E:uphidef: phi_lower = (1/x_dagger + 2 ybar/beta)^-1.
+template <class P>
+P phi_lower(const Params<P>& p) {
+  return 1.0 / (1.0 / x_dagger(p) + 2.0 * ybar(p) / p.beta);
+}
+
+// E:varpidef: varpi_dagger = (alpha v0/2) / (alpha + 4 beta/phi_lower^2).
+template <class P>
+P varpi_dagger(const Params<P>& p) {
+  return (p.alpha * p.v0 / 2.0) / (p.alpha + 4.0 * p.beta / sqr(phi_lower(p)));
+}
+
+// E:bardeltadef: delta_bar = min{1/(2 ybar), phi_lower/4}.
+template <class P>
+P delta_bar(const Params<P>& p) {
+  return min(1.0 / (2.0 * ybar(p)), phi_lower(p) / 4.0);
+}
+
+// E:fprimebound: the paper's bound 1/sqrt(alpha beta) + (alpha/8) sqrt(27/(alpha^3 beta)).
+template <class P>
+P fprime_bound_paper(const Params<P>& p) {
+  return 1.0 / sqrt(p.alpha * p.beta) +
+         (p.alpha / 8.0) * sqrt(27.0 / (p.alpha * p.alpha * p.alpha * p.beta));
+}
+
+}  // namespace ovm
