@@ -72,7 +72,13 @@ std::string fmt_double(double x) {
 }
 
 std::string fmt_interval(const Interval& x) {
-  return "[" + fmt_double(x.lo()) + ", " + fmt_double(x.hi()) + "]";
+  // Appending (rather than "[" + ...) avoids a GCC 12 -Wrestrict false positive.
+  std::string s("[");
+  s += fmt_double(x.lo());
+  s += ", ";
+  s += fmt_double(x.hi());
+  s += "]";
+  return s;
 }
 
 namespace {
@@ -93,7 +99,7 @@ std::pair<std::string, long> truncated_digits(double x, int digits) {
 }  // namespace
 
 std::string certain_digits_latex(const Interval& x) {
-  const std::string fallback = "[" + fmt_double(x.lo()) + ", " + fmt_double(x.hi()) + "]";
+  const std::string fallback = fmt_interval(x);
   if (!std::isfinite(x.lo()) || !std::isfinite(x.hi())) return fallback;
   if (x.lo() == 0 && x.hi() == 0) return "0";
   if (x.lo() < 0 && x.hi() > 0) return fallback;

@@ -1,5 +1,6 @@
 #include "ovm/constants.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -240,12 +241,14 @@ Certificate certify_constants(const Scenario& s) {
     Claim cl;
     cl.id = "E:fbound";
     cl.statement = "|f(y)| <= 1/alpha for all real y (the paper's bound; it is the sharp sup)";
+    // alpha |f(y)| = 1/(1 + (beta/alpha) u) with u = 1/y^2, for every parameter in the box.
+    const Interval scaled = 1.0 / (1.0 + (p.beta / p.alpha) * u_all);
     cl.method =
-        "|f(y)| = 1/(alpha + beta u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = 0); the "
-        "sup is approached: |f(" + sci(y_far) + ")| >= " + fmt_double(f_at_far.lo());
-    const Interval bound = 1.0 / p.alpha;
-    cl.verdict = verdict_le(Interval(f_abs_all.hi()), bound);
-    cl.margin = bound - f_sup;
+        "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
+        "0) gives " + fmt_interval(scaled) + "; the sup is approached: |f(" + sci(y_far) +
+        ")| >= " + fmt_double(f_at_far.lo());
+    cl.verdict = verdict_le(scaled, Interval(1.0));
+    cl.margin = 1.0 - scaled;
     return cl;
   }));
 
@@ -289,6 +292,60 @@ Certificate certify_constants(const Scenario& s) {
   c.findings.push_back("E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
                        "but the sup is not attained.");
   return c;
+}
+
+const std::vector<std::string>& constant_names() {
+  static const std::vector<std::string> names = {
+      "x_inf",    "h0",        "ybar",  "xbar",  "x_dagger",           "phi_lower",
+      "varpi_dagger", "delta_bar", "f_sup", "fprime_bound_paper", "fprime_sup"};
+  return names;
+}
+
+BoundClaim parse_bound_claim(const std::string& text) {
+  static const char* ops[] = {"<=", ">=", "<", ">"};
+  for (const char* op : ops) {
+    const std::size_t at = text.find(op);
+    if (at == std::string::npos) continue;
+    auto trim = [](std::string x) {
+      const auto b = x.find_first_not_of(" \t");
+      const auto e = x.find_last_not_of(" \t");
+      return b == std::string::npos ? std::string() : x.substr(b, e - b + 1);
+    };
+    BoundClaim c{trim(text.substr(0, at)), op, trim(text.substr(at + std::string(op).size()))};
+    const auto& names = constant_names();
+    if (std::find(names.begin(), names.end(), c.name) == names.end()) {
+      std::string all;
+      for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+      throw BadInput("--claim \"" + text + "\": unknown constant \"" + c.name + "\" (one of " +
+                     all + ")");
+    }
+    try {
+      (void)Interval::from_decimal(c.bound);
+    } catch (const std::invalid_argument& e) {
+      throw BadInput("--claim \"" + text + "\": the bound must be a decimal: " + e.what());
+    }
+    return c;
+  }
+  throw BadInput("--claim \"" + text + "\": expected NAME < DECIMAL (or <=, >, >=)");
+}
+
+Claim check_bound_claim(const Certificate& c, const BoundClaim& claim) {
+  const Constant* k = c.constant(claim.name);
+  if (k == nullptr) throw BadInput("--claim: no constant " + claim.name + " in this certificate");
+  const Interval b = Interval::from_decimal(claim.bound);
+  Claim cl;
+  cl.id = "user:" + claim.text();
+  cl.statement = claim.text() + " (the constant's exact value against the exact decimal)";
+  cl.method = "comparison of the certified enclosure " + fmt_interval(k->value) +
+              " with the enclosure of the decimal";
+  if (claim.op == "<") cl.verdict = verdict_lt(k->value, b);
+  if (claim.op == "<=") cl.verdict = verdict_le(k->value, b);
+  if (claim.op == ">") cl.verdict = verdict_lt(b, k->value);
+  if (claim.op == ">=") cl.verdict = verdict_le(b, k->value);
+  const bool upper = claim.op[0] == '<';
+  cl.margin = upper ? b - k->value : k->value - b;
+  if (cl.verdict == Verdict::refuted) cl.witness = interval_json(k->value);
+  return cl;
 }
 
 }  // namespace ovm

@@ -3,6 +3,9 @@
 // E:equil, R:Pstructure, P:explicitformula, E:levelsetscompact, E:fbound, E:fprimebound.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "ovm/certificate.hpp"
 #include "ovm/interval.hpp"
 #include "ovm/params.hpp"
@@ -23,5 +26,18 @@ XbarResult certify_xbar(const Params<Interval>& p);
 MaximumResult certify_fprime_sup(const Params<Interval>& p);
 
 Certificate certify_constants(const Scenario& s);
+
+// The constant names of the constants certificate, in order.
+const std::vector<std::string>& constant_names();
+
+// A user's claim about a certified constant, "NAME < DECIMAL" (also <=, >, >=), e.g.
+// "ybar < 1.99". parse_bound_claim throws BadInput on a malformed claim or unknown name.
+struct BoundClaim {
+  std::string name, op, bound;
+  std::string text() const { return name + " " + op + " " + bound; }
+};
+BoundClaim parse_bound_claim(const std::string& text);
+// proved only when the enclosure implies it; refuted only when it implies the negation.
+Claim check_bound_claim(const Certificate& c, const BoundClaim& claim);
 
 }  // namespace ovm

@@ -1,0 +1,140 @@
+// The constants certificate against an independent computation of the closed forms in MPFR at
+// 256 bits (tests/support/mpfr_ref), for point scenarios and a parameter box; and false claims.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <string>
+
+#include "mpfr_ref.hpp"
+#include "ovm/constants.hpp"
+
+namespace {
+
+using Strings = std::array<std::string, 6>;  // alpha, beta, d, v0, x0, y0
+
+ovm::Scenario scenario(const std::string& name, const Strings& lo, const Strings& hi) {
+  nlohmann::json j = {{"name", name}};
+  const auto& keys = ovm::param_names();
+  for (std::size_t i = 0; i < 6; ++i) {
+    j[keys[i]] = lo[i] == hi[i] ? nlohmann::json(lo[i]) : nlohmann::json::array({lo[i], hi[i]});
+  }
+  return ovm::parse_scenario(j);
+}
+
+ref::Big reference(const ref::Model& m, const std::string& name) {
+  if (name == "x_inf") return m.x_inf();
+  if (name == "h0") return m.h0();
+  if (name == "ybar") return m.ybar();
+  if (name == "xbar") return m.xbar();
+  if (name == "x_dagger") return m.x_dagger();
+  if (name == "phi_lower") return m.phi_lower();
+  if (name == "varpi_dagger") return m.varpi_dagger();
+  if (name == "delta_bar") return m.delta_bar();
+  if (name == "f_sup") return ref::Big(1.0) / m.alpha;
+  if (name == "fprime_bound_paper") return m.fprime_bound_paper();
+  if (name == "fprime_sup") return m.fprime_sup();
+  ADD_FAILURE() << "no reference for " << name;
+  return ref::Big(0.0);
+}
+
+const Strings kDefault = {"1", "1", "1", "1", "1", "-1"};
+const Strings kSlowFollower = {"0.5", "2", "1.5", "0.3", "0.4", "2.5"};
+const Strings kFastLeader = {"3", "0.1", "0.7", "1.9", "5", "-0.3"};
+const Strings kCloseCall = {"1.7", "0.35", "2.2", "0.75", "0.15", "-4.2"};
+
+class PointScenario : public ::testing::TestWithParam<Strings> {};
+
+TEST_P(PointScenario, EnclosuresContainTheMpfrValuesAndAreTight) {
+  const Strings& p = GetParam();
+  const ovm::Certificate c = ovm::certify_constants(scenario("point", p, p));
+  const ref::Model m(p[0], p[1], p[2], p[3], p[4], p[5]);
+  ASSERT_EQ(c.constants.size(), ovm::constant_names().size());
+  for (const ovm::Constant& k : c.constants) {
+    const ref::Big v = reference(m, k.name);
+    EXPECT_TRUE(ref::inside(v, k.value))
+        << k.name << " = " << ref::str(v) << " not in " << ovm::fmt_interval(k.value);
+    const double rel = k.value.width() / std::fabs(v.to_double());
+    EXPECT_LE(rel, 1e-12) << k.name << " relative width " << rel;
+  }
+  for (const ovm::Claim& cl : c.claims) {
+    EXPECT_EQ(ovm::to_string(cl.verdict), "proved") << cl.id << ": " << cl.statement;
+  }
+  EXPECT_EQ(c.verdict(), ovm::Verdict::proved);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, PointScenario,
+                         ::testing::Values(kDefault, kSlowFollower, kFastLeader, kCloseCall));
+
+TEST(BoxScenario, EnclosuresHoldAtCornersAndCentre) {
+  const Strings lo = {"0.9", "0.95", "1", "0.95", "0.9", "-1.1"};
+  const Strings hi = {"1.1", "1.05", "1", "1.05", "1.1", "-0.9"};
+  const Strings mid = {"1", "1", "1", "1", "1", "-1"};
+  const ovm::Certificate c = ovm::certify_constants(scenario("box", lo, hi));
+  for (const ovm::Claim& cl : c.claims) {
+    EXPECT_EQ(ovm::to_string(cl.verdict), "proved") << cl.id << ": " << cl.statement;
+  }
+  for (int corner = 0; corner <= 64; ++corner) {
+    Strings s;
+    for (int i = 0; i < 6; ++i) s[i] = corner == 64 ? mid[i] : ((corner >> i) & 1 ? hi[i] : lo[i]);
+    const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
+    for (const ovm::Constant& k : c.constants) {
+      const ref::Big v = reference(m, k.name);
+      EXPECT_TRUE(ref::inside(v, k.value))
+          << k.name << " at corner " << corner << " = " << ref::str(v) << " not in "
+          << ovm::fmt_interval(k.value);
+    }
+  }
+}
+
+TEST(FalseClaims, AreNeverProved) {
+  const ovm::Certificate c = ovm::certify_constants(ovm::default_scenario());
+  const ref::Model m("1", "1", "1", "1", "1", "-1");
+  // Just below the true ybar: the claim ybar < bound is false.
+  const std::string below = ref::str(m.ybar() - ref::Big(1e-13), 20);
+  const std::string above = ref::str(m.ybar() + ref::Big(1e-13), 20);
+  EXPECT_EQ(ovm::check_bound_claim(c, ovm::parse_bound_claim("ybar < " + below)).verdict,
+            ovm::Verdict::refuted);
+  EXPECT_EQ(ovm::check_bound_claim(c, ovm::parse_bound_claim("ybar < " + above)).verdict,
+            ovm::Verdict::proved);
+  EXPECT_EQ(ovm::check_bound_claim(c, ovm::parse_bound_claim("ybar > " + above)).verdict,
+            ovm::Verdict::refuted);
+  // A bound within the enclosure's width cannot be decided either way.
+  const std::string inside = ref::str(m.ybar(), 40);
+  EXPECT_EQ(ovm::check_bound_claim(c, ovm::parse_bound_claim("ybar < " + inside)).verdict,
+            ovm::Verdict::inconclusive);
+  // The sharp sup |f'| is not below 0.6495 (it is 3 sqrt 3 / 8 = 0.649519...).
+  EXPECT_EQ(ovm::check_bound_claim(c, ovm::parse_bound_claim("fprime_sup <= 0.6495")).verdict,
+            ovm::Verdict::refuted);
+  // sup |f| = 1/alpha is not attained, but no bound below 1 holds.
+  EXPECT_NE(ovm::check_bound_claim(c, ovm::parse_bound_claim("f_sup < 0.9999999999999")).verdict,
+            ovm::Verdict::proved);
+  EXPECT_NE(ovm::check_bound_claim(c, ovm::parse_bound_claim("xbar >= 4.7581030608729")).verdict,
+            ovm::Verdict::proved);
+}
+
+TEST(FalseClaims, PaperBoundBelowTheSharpSupIsRefuted) {
+  // Asking E:fprimebound's prover to show |f'| <= 0.6 / sqrt(alpha beta) (false: the sup is
+  // 0.6495...) must refute it, with the branch-and-bound lower end as the witness.
+  const auto p = ovm::default_scenario().enclosure();
+  const ovm::MaximumResult sup = ovm::certify_fprime_sup(p);
+  EXPECT_EQ(ovm::verdict_le(sup.value, ovm::Interval::from_decimal("0.6")), ovm::Verdict::refuted);
+  EXPECT_NE(ovm::verdict_le(sup.value, ovm::Interval::from_decimal("0.64951905283832")),
+            ovm::Verdict::proved);
+}
+
+TEST(Xbar, KrawczykBoxContainsTheRootAndNothingElse) {
+  const auto p = ovm::default_scenario().enclosure();
+  const ovm::XbarResult r = ovm::certify_xbar(p);
+  ASSERT_TRUE(r.proved());
+  const ref::Model m("1", "1", "1", "1", "1", "-1");
+  EXPECT_TRUE(ref::inside(m.xbar(), r.krawczyk.root));
+  EXPECT_TRUE(r.krawczyk.box.contains(r.krawczyk.root));
+}
+
+TEST(BoundClaims, MalformedClaimsAreBadInput) {
+  EXPECT_THROW(ovm::parse_bound_claim("ybar 1.9"), ovm::BadInput);
+  EXPECT_THROW(ovm::parse_bound_claim("ybaz < 1.9"), ovm::BadInput);
+  EXPECT_THROW(ovm::parse_bound_claim("ybar < one"), ovm::BadInput);
+}
+
+}  // namespace
