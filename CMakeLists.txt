@@ -24,23 +24,21 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MPFR REQUIRED IMPORTED_TARGET mpfr)
 find_package(Threads REQUIRED)
 
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE OVM_GIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-execute_process(COMMAND git status --porcelain --untracked-files=no
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE OVM_GIT_DIRTY
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT OVM_GIT)
-  set(OVM_GIT "unknown")
-elseif(OVM_GIT_DIRTY)
-  set(OVM_GIT "${OVM_GIT}-dirty")
-endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" OVM_BT)
 string(JOIN " " OVM_FLAGS_STR ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${OVM_BT}} ${OVM_IEEE_FLAGS})
-configure_file(cmake/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/ovm/build_info.hpp @ONLY)
+set(OVM_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/ovm/build_info.hpp)
+add_custom_target(ovm_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${OVM_BUILD_INFO}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER_ID=${CMAKE_CXX_COMPILER_ID}
+          -DCMAKE_CXX_COMPILER_VERSION=${CMAKE_CXX_COMPILER_VERSION}
+          "-DOVM_FLAGS_STR=${OVM_FLAGS_STR}" -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+          -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${OVM_BUILD_INFO}
+  COMMENT "Recording the git commit of this build")
 
 file(GLOB OVM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(ovm STATIC ${OVM_SOURCES})
+add_dependencies(ovm ovm_build_info)
 target_include_directories(ovm PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
 target_compile_options(ovm PUBLIC ${OVM_IEEE_FLAGS} PRIVATE ${OVM_WARNINGS})
 target_link_libraries(ovm PUBLIC Boost::boost Eigen3::Eigen nlohmann_json::nlohmann_json
