@@ -116,9 +116,11 @@ std::string certain_digits_latex(const Interval& x) {
   std::string mantissa = a.substr(0, n);
   std::string out;
   if (ea > 0 && ea <= 21) {
+    // Certain digits that stop before the decimal point cannot be written as a prefix.
+    if (static_cast<long>(n) < ea && !exact) return fallback;
     while (static_cast<long>(mantissa.size()) < ea) mantissa += "0";
     out = mantissa.substr(0, ea);
-    if (static_cast<long>(mantissa.size()) > ea) out += "." + mantissa.substr(ea);
+    if (static_cast<long>(mantissa.size()) > ea || !exact) out += "." + mantissa.substr(ea);
   } else if (ea <= 0 && ea > -8) {
     out = "0." + std::string(static_cast<std::size_t>(-ea), '0') + mantissa;
   } else {
