@@ -13,6 +13,8 @@
 #include <string>
 #include <string_view>
 
+#include "ovm/rounding.hpp"
+
 namespace ovm {
 
 // Raised when an interval operation leaves its domain (log of an interval reaching 0,
@@ -23,10 +25,10 @@ class DomainError : public std::domain_error {
 };
 
 namespace bi = boost::numeric::interval_lib;
+// Outward rounding by error-free transformations in round-to-nearest (rounding.hpp): the
+// correctly rounded directed bounds, without the cost of switching the rounding mode.
 using BoostInterval =
-    boost::numeric::interval<double,
-                             bi::policies<bi::save_state<bi::rounded_arith_std<double>>,
-                                          bi::checking_strict<double>>>;
+    boost::numeric::interval<double, bi::policies<ErrorFreeRounding, bi::checking_strict<double>>>;
 
 class Interval {
  public:
