@@ -1,0 +1,183 @@
+// The validated integrator (ode.hpp) against exact solutions at 256 bits and against the
+// Boost.Odeint reference.
+#include <gtest/gtest.h>
+#include <mpfr.h>
+
+#include "mpfr_ref.hpp"
+#include "ovm/certificate.hpp"
+#include "ovm/model.hpp"
+#include "ovm/ode.hpp"
+#include "ovm/odeint_reference.hpp"
+
+namespace {
+
+using ovm::Interval;
+namespace ode = ovm::ode;
+
+ref::Big cos_big(const ref::Big& x) {
+  ref::Big r;
+  mpfr_cos(r.get(), x.get(), MPFR_RNDN);
+  return r;
+}
+ref::Big sin_big(const ref::Big& x) {
+  ref::Big r;
+  mpfr_sin(r.get(), x.get(), MPFR_RNDN);
+  return r;
+}
+
+TEST(Ode, TaylorCoefficientsOfExp) {
+  ode::Integrator<1> integ([](const auto& u) { return std::array{u[0]}; });
+  const auto c = integ.taylor(ode::Box<1>{Interval(1.0)}, 12);
+  ref::Big fact(1.0);
+  for (int k = 0; k <= 12; ++k) {
+    if (k > 0) fact = fact * ref::Big(static_cast<double>(k));
+    EXPECT_TRUE(ref::inside(ref::Big(1.0) / fact, c[k][0])) << k;
+  }
+}
+
+TEST(Ode, ExpContainsEAtOne) {
+  ode::Integrator<1> integ([](const auto& u) { return std::array{u[0]}; });
+  const auto r = integ.integrate({Interval(1.0)}, 0.0, 1.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  EXPECT_EQ(r.t_reached, 1.0);
+  EXPECT_TRUE(ref::inside(ref::exp(ref::Big(1.0)), r.end[0])) << ovm::fmt_interval(r.end[0]);
+  EXPECT_LT(r.end[0].width(), 4e-15);
+}
+
+TEST(Ode, BoxOfInitialValuesIsMappedTightly) {
+  ode::Integrator<1> integ([](const auto& u) { return std::array{u[0]}; });
+  const auto r = integ.integrate({Interval(1.0 - 1e-3, 1.0 + 1e-3)}, 0.0, 1.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  const ref::Big e = ref::exp(ref::Big(1.0));
+  EXPECT_TRUE(ref::inside(e * ref::Big(1.0 - 1e-3), r.end[0]));
+  EXPECT_TRUE(ref::inside(e * ref::Big(1.0 + 1e-3), r.end[0]));
+  EXPECT_LT(r.end[0].width(), 2e-3 * std::exp(1.0) * (1 + 1e-12));
+}
+
+TEST(Ode, LinearOscillatorContainsExactSolution) {
+  ode::Integrator<2> integ([](const auto& u) { return std::array{u[1], -u[0]}; });
+  const auto r = integ.integrate({Interval(1.0), Interval(0.0)}, 0.0, 10.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  for (const auto& s : r.steps) {
+    const ref::Big t(s.t.hi());
+    EXPECT_TRUE(ref::inside(cos_big(t), s.end[0])) << s.t.hi();
+    EXPECT_TRUE(ref::inside(-sin_big(t), s.end[1])) << s.t.hi();
+  }
+  EXPECT_LT(r.max_end_width(), 1e-13);
+}
+
+// phi' = -phi^2/(phi^2 + 1), phi(-2) = 1 (the barrier ODE with alpha = beta = 1):
+// phi - 1/phi = -2 - y, so phi(y) = ((-2 - y) + sqrt((-2 - y)^2 + 4))/2.
+TEST(Ode, BarrierOdeContainsClosedForm) {
+  ode::Integrator<1> integ([](const auto& u) {
+    const auto p2 = sqr(u[0]);
+    return std::array{-p2 / (p2 + 1.0)};
+  });
+  const auto r = integ.integrate({Interval(1.0)}, -2.0, 2.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  ASSERT_GT(r.steps.size(), 2u);
+  for (const auto& s : r.steps) {
+    const ref::Big w = ref::Big(-2.0) - ref::Big(s.t.hi());
+    const ref::Big exact = (w + ref::sqrt(w * w + ref::Big(4.0))) / ref::Big(2.0);
+    EXPECT_TRUE(ref::inside(exact, s.end[0])) << s.t.hi();
+  }
+  EXPECT_TRUE(ref::inside(ref::sqrt(ref::Big(5.0)) - ref::Big(2.0), r.end[0]));
+  EXPECT_LT(r.end[0].width(), 4e-15);
+}
+
+// The car-following flow B (E:B_dynamic) with alpha = beta = d = v0 = 1 from (1, -1): the
+// Odeint reference lies inside every step's enclosure, and within its own error of the end.
+TEST(Ode, OdeintReferenceInsideEveryStep) {
+  const auto p = ovm::make_params<Interval>(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
+  const auto pd = ovm::midpoint(p);
+  ode::Options opt;
+  opt.positive = {0};
+  opt.names = {"x", "y"};
+  ode::Integrator<2> integ([&](const auto& u) { return ovm::B(p, u[0], u[1]); }, opt);
+  for (double rad : {0.0, 1e-6}) {
+    const auto r =
+        integ.integrate({Interval(1 - rad, 1 + rad), Interval(-1 - rad, -1 + rad)}, 0.0, 20.0);
+    ASSERT_TRUE(r.ok) << r.diagnostic;
+    for (double cx : {-rad, rad}) {
+      for (double cy : {-rad, rad}) {
+        std::vector<double> times;
+        for (const auto& s : r.steps) {
+          times.push_back(s.t.lo() + 0.25 * (s.t.hi() - s.t.lo()));
+          times.push_back(s.t.lo() + 0.75 * (s.t.hi() - s.t.lo()));
+          times.push_back(s.t.hi());
+        }
+        const auto ref = ode::odeint_reference<2>(
+            [&](const auto& u) { return ovm::B(pd, u[0], u[1]); }, {1 + cx, -1 + cy}, 0.0, times);
+        for (std::size_t i = 0; i < r.steps.size(); ++i) {
+          for (int j = 0; j < 3; ++j) {
+            const auto& x = ref[3 * i + j].x;
+            EXPECT_TRUE(r.steps[i].enclosure[0].contains(x[0]) &&
+                        r.steps[i].enclosure[1].contains(x[1]))
+                << "step " << i;
+          }
+          // The reference's own global error is far below 1e-11 here.
+          const auto& x = ref[3 * i + 2].x;
+          EXPECT_TRUE((r.steps[i].end[0] + Interval(-1e-11, 1e-11)).contains(x[0]));
+          EXPECT_TRUE((r.steps[i].end[1] + Interval(-1e-11, 1e-11)).contains(x[1]));
+        }
+      }
+    }
+    EXPECT_LT(r.max_end_width(), rad == 0 ? 1e-13 : 1e-10);
+  }
+}
+
+TEST(Ode, StepReachingZeroIsRejectedWithDiagnostic) {
+  ode::Options opt;
+  opt.positive = {0};
+  opt.names = {"x"};
+  // x' = -1 from x = 1 reaches x = 0 at t = 1.
+  ode::Integrator<1> integ([](const auto& u) { return std::array{0.0 * u[0] - 1.0}; }, opt);
+  const auto r = integ.integrate({Interval(1.0)}, 0.0, 2.0);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.diagnostic.find("x <= 0"), std::string::npos) << r.diagnostic;
+  EXPECT_NE(r.diagnostic.find("cannot continue from t = "), std::string::npos);
+  EXPECT_LE(r.t_reached, 1.0);
+  EXPECT_GT(r.t_reached, 0.99);
+  for (const auto& s : r.steps) EXPECT_GT(s.enclosure[0].lo(), 0.0);
+}
+
+TEST(Ode, SingularityGivesDiagnosticNotAbort) {
+  // x' = -1/x from x = 1: x = sqrt(1 - 2t) dies at t = 1/2.
+  ode::Integrator<1> integ([](const auto& u) { return std::array{-1.0 / u[0]}; });
+  ode::Result<1> r;
+  ASSERT_NO_THROW(r = integ.integrate({Interval(1.0)}, 0.0, 1.0));
+  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.diagnostic.empty());
+  EXPECT_LE(r.t_reached, 0.5);
+  for (const auto& s : r.steps) {
+    const ref::Big exact = ref::sqrt(ref::Big(1.0) - ref::Big(2.0) * ref::Big(s.t.hi()));
+    EXPECT_TRUE(ref::inside(exact, s.end[0]));
+  }
+}
+
+TEST(Ode, OptionsAreHonoured) {
+  ode::Options opt;
+  opt.order = 8;
+  opt.h_max = 0.125;
+  ode::Integrator<1> integ([](const auto& u) { return std::array{u[0]}; }, opt);
+  const auto r = integ.integrate({Interval(1.0)}, 0.0, 1.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  EXPECT_GE(r.steps.size(), 8u);
+  for (const auto& s : r.steps) {
+    EXPECT_EQ(s.order, 8);
+    EXPECT_LE(s.t.hi() - s.t.lo(), 0.125);
+  }
+  EXPECT_TRUE(ref::inside(ref::exp(ref::Big(1.0)), r.end[0]));
+}
+
+TEST(Ode, ParameterBoxEnclosesEveryParameter) {
+  // x' = a x with a in [0.9, 1.1]: x(1) in [e^0.9, e^1.1].
+  const Interval a(0.9, 1.1);
+  ode::Integrator<1> integ([&](const auto& u) { return std::array{a * u[0]}; });
+  const auto r = integ.integrate({Interval(1.0)}, 0.0, 1.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  EXPECT_TRUE(ref::inside(ref::exp(ref::Big(0.9)), r.end[0]));
+  EXPECT_TRUE(ref::inside(ref::exp(ref::Big(1.1)), r.end[0]));
+}
+
+}  // namespace
