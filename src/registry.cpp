@@ -3,12 +3,14 @@
 #include <sstream>
 
 #include "ovm/constants.hpp"
+#include "ovm/stochastic.hpp"
 
 namespace ovm {
 
 const std::vector<RegisteredProof>& registered_proofs() {
   static const std::vector<RegisteredProof> proofs = {
       {"constants", "certify-constants", certify_constants},
+      {"stochastic", "check-stochastic", check_stochastic_default},
   };
   return proofs;
 }

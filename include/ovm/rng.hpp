@@ -1,0 +1,52 @@
+// Counter-based random streams (Random123 Philox4x32-10): the numbers of a path are a pure
+// function of (seed, path index, purpose, position), so every path, and every estimate built
+// from paths, is the same for any number of threads and any order of work.
+#pragma once
+
+#include <Random123/philox.h>
+
+#include <array>
+#include <cstdint>
+
+namespace ovm {
+
+// What a stream is for; part of the counter, so the streams never overlap.
+enum class StreamTag : std::uint32_t { normal = 0, bridge = 1 };
+
+class PhiloxStream {
+ public:
+  using Engine = r123::Philox4x32;
+
+  PhiloxStream(std::uint64_t seed, std::uint64_t path)
+      : key_{{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)}},
+        path_(path) {}
+
+  // The 128 random bits of block `block` (block < 2^60) of the stream `tag`.
+  std::array<std::uint32_t, 4> block(StreamTag tag, std::uint64_t block) const {
+    const Engine::ctr_type ctr = {{static_cast<std::uint32_t>(block),
+                                   static_cast<std::uint32_t>((block >> 32) & 0x0fffffffu) |
+                                       (static_cast<std::uint32_t>(tag) << 28),
+                                   static_cast<std::uint32_t>(path_),
+                                   static_cast<std::uint32_t>(path_ >> 32)}};
+    const Engine::ctr_type r = Engine()(ctr, key_);
+    return {r[0], r[1], r[2], r[3]};
+  }
+
+  // Two uniforms in the open interval (0, 1), 52 random bits each, from one block.
+  std::array<double, 2> uniforms(StreamTag tag, std::uint64_t block_index) const {
+    const std::array<std::uint32_t, 4> w = block(tag, block_index);
+    return {to_open_unit(w[0], w[1]), to_open_unit(w[2], w[3])};
+  }
+
+  // (k + 1/2) 2^-52 for the top 52 bits k of (hi, lo): exact, never 0, never 1.
+  static double to_open_unit(std::uint32_t lo, std::uint32_t hi) {
+    const std::uint64_t k = ((static_cast<std::uint64_t>(hi) << 32) | lo) >> 12;
+    return (static_cast<double>(k) + 0.5) * 0x1p-52;
+  }
+
+ private:
+  Engine::key_type key_;
+  std::uint64_t path_;
+};
+
+}  // namespace ovm

@@ -1,0 +1,18 @@
+// Confidence intervals for the empirical (stochastic) checks.
+#pragma once
+
+#include <cstdint>
+
+namespace ovm {
+
+struct BinomialInterval {
+  double lo, hi;  // a confidence interval for the success probability
+  double level;   // its confidence level, e.g. 0.95
+};
+
+// The exact (Clopper-Pearson) interval for `events` successes in `trials` trials: the
+// alpha/2 and 1 - alpha/2 quantiles of Beta(k, n - k + 1) and Beta(k + 1, n - k), with
+// lo = 0 when k = 0 and hi = 1 when k = n. Coverage is at least `level` for every p.
+BinomialInterval clopper_pearson(std::uint64_t events, std::uint64_t trials, double level = 0.95);
+
+}  // namespace ovm

@@ -1,0 +1,83 @@
+// check-stochastic: T:Hbounded, P:longcollision, T:main and P:consistency on simulated paths.
+#include <sstream>
+
+#include "ovm/cli.hpp"
+#include "ovm/stochastic.hpp"
+
+namespace {
+
+// "0.5,1,2" -> {0.5, 1, 2}; throws BadInput naming the option.
+std::vector<double> parse_list(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) {
+      throw ovm::BadInput(option + " " + text + ": '" + item + "' is not a number");
+    }
+    out.push_back(x);
+  }
+  if (out.empty()) throw ovm::BadInput(option + ": empty list");
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string eps, L, scheme;
+  long long paths = 0, threads = 2;
+  double dt = 0;
+  unsigned long long seed = 0;
+  CLI::App* app = nullptr;
+  ovm::StochasticOptions options;
+
+  ovm::ProofProgram program;
+  program.name = "check-stochastic";
+  program.description =
+      "Check the paper's stochastic claims on simulated paths (Monte Carlo, never a proof): "
+      "T:Hbounded, P:longcollision and T:main on a grid of (eps, L) with Clopper-Pearson "
+      "intervals beside the explicit bounds, the default (X, U) scheme beside naive "
+      "Euler-Maruyama, P:consistency, and the pathwise floor of MATH.md's structural identity. "
+      "Writes OUT/stochastic.json, OUT/stochastic.md and OUT/stochastic.png (with gnuplot). The "
+      "scenario may carry \"eps\", \"L\" (lists) and \"paths\". Exit 0: all consistent; 1: some "
+      "claim refuted; 2: bad input.";
+  program.add_options = [&](CLI::App& a) {
+    app = &a;
+    a.add_option("--eps", eps, "noise strengths, comma-separated (default 4,2,1,0.5)");
+    a.add_option("--L", L,
+                 "horizons, comma-separated multiples of --dt (default 0.0025,0.025,0.25,2.5)");
+    a.add_option("--paths", paths, "paths per (eps, L) cell (default 4000)");
+    a.add_option("--dt", dt, "time step (default 5e-4)");
+    a.add_option("--scheme", scheme, "default (X, U), naive (Euler-Maruyama) or regularised");
+    a.add_option("--seed", seed, "seed of the Philox streams");
+    a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
+  };
+  program.validate = [&](const ovm::Scenario& s) {
+    options = ovm::stochastic_options(s);
+    if (app->count("--eps")) options.eps = parse_list(eps, "--eps");
+    if (app->count("--L")) options.L = parse_list(L, "--L");
+    if (app->count("--paths")) {
+      if (paths < 1) throw ovm::BadInput("--paths: expected a positive integer");
+      options.paths = static_cast<std::uint64_t>(paths);
+    }
+    if (app->count("--dt")) options.dt = dt;
+    if (app->count("--scheme")) options.scheme = ovm::sde::parse_scheme(scheme);
+    if (app->count("--seed")) options.seed = seed;
+    if (app->count("--threads")) {
+      if (threads < 1 || threads > 256) throw ovm::BadInput("--threads: expected 1 .. 256");
+      options.threads = static_cast<int>(threads);
+    }
+    options.progress = app->count("--quiet") == 0;
+    ovm::validate_stochastic_options(options);
+  };
+  program.run = [&](const ovm::Scenario& s) { return ovm::check_stochastic(s, options); };
+  program.write = ovm::write_stochastic;
+  return ovm::proof_main(argc, argv, program);
+}
