@@ -342,6 +342,37 @@ TEST(Jet, CompositionIdentities) {
   }
 }
 
+// Inclusion: the jet over a wide base interval X encloses the coefficients at every point of
+// X, so it must overlap the (tight) point jets at random points of X.
+TEST(Jet, WideBaseIntervalEnclosesPointJets) {
+  using F = J (*)(const J&);
+  const F fs[] = {
+      [](const J& x) { return ovm::exp(x) * ovm::tanh(x); },
+      [](const J& x) { return ovm::log_cosh(2.0 - x) + ovm::sqrt(sqr(x) + 1.0); },
+      [](const J& x) { return ovm::atanh(ovm::tanh(x) * 0.5) / (x + 3.0); },
+      [](const J& x) { return ovm::log(1.0 + sqr(x)) - x * ovm::exp(-x); },
+  };
+  rnd::Args g(0x1e7);
+  long checked = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double a = g.sign() * g.unit() * 2, b = a + g.unit() * std::ldexp(1.0, -g.between(0, 30));
+    const Interval X(a, b);
+    for (const F f : fs) {
+      const J wide = f(J::variable(X, 6));
+      for (int j = 0; j < 3; ++j) {
+        const J point = f(J::variable(Interval(g.inside(a, b)), 6));
+        for (int k = 0; k <= 6; ++k) {
+          ++checked;
+          EXPECT_TRUE(wide[k].overlaps(point[k]))
+              << "base " << rnd::show(X) << ", k = " << k << ": " << rnd::show(wide[k]) << " vs "
+              << rnd::show(point[k]);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(checked, 400 * 4 * 3 * 7);
+}
+
 TEST(Jet, SqrIsTheTightSquare) {
   const J x = J::variable(Interval(-1.0, 2.0), 3);
   const J s = ovm::sqr(x), p = x * x;

@@ -181,6 +181,16 @@ TEST(ExcludesZero, NeverProvesAFunctionWithAZero) {
   EXPECT_TRUE(r.undecided->contains(0.0));
 }
 
+TEST(ExcludesZero, BoxBudgetExhaustedIsNotProved) {
+  // x (x - 0.6) + 0.0901 >= 1e-4 on [0, 1], but its natural enclosure there contains 0: it
+  // needs bisection, so with a budget of one box it is not proved.
+  const auto g = [](const auto& x) { return x * (x - 0.6) + 0.0901; };
+  const auto r = ovm::excludes_zero(g, Interval(0.0, 1.0), 1);
+  EXPECT_FALSE(r.proved);
+  EXPECT_TRUE(r.undecided.has_value());
+  EXPECT_TRUE(ovm::excludes_zero(g, Interval(0.0, 1.0)).proved);
+}
+
 TEST(Maximize, EnclosesKnownMaxima) {
   {
     const auto r = ovm::maximize([](const auto& x) { return x * (1.0 - x); }, Interval(0.0, 1.0));
