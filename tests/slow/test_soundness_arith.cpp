@@ -303,4 +303,40 @@ TEST(ArithmeticSoundness, ContainsExactImageAndIsTight) {
   EXPECT_GT(tallies[3].threw, 1000);  // zero divisors were exercised
 }
 
+// Every pair from a set of extreme doubles: near overflow (DBL_MAX and its neighbours, the
+// ulp of DBL_MAX), around DBL_MIN, subnormals, and powers of two at the edges of the ranges
+// where error-free transformations are exact; as points and as thin intervals.
+TEST(ArithmeticSoundness, ExtremeOperandSweep) {
+  std::vector<double> v = {0.0,       -0.0,     1.0,     0x1p-1074, 3 * 0x1p-1074,
+                           0x1p-1022, 0x1p1023, 0x1p971, 0x1p970,   3 * 0x1p969};
+  for (int e : {-1060, -1021, -1000, -970, -969, -961, -960, -959, -900, -537, -511, 511, 512, 537,
+                969, 999, 1000, 1001}) {
+    v.push_back(std::ldexp(1.0, e));
+    v.push_back(rnd::ulps(std::ldexp(1.0, e), 1));
+    v.push_back(rnd::ulps(std::ldexp(1.0, e), -1));
+    v.push_back(std::ldexp(1.0 + 0x1p-30, e));
+  }
+  for (int k = 0; k < 6; ++k) v.push_back(rnd::ulps(DBL_MAX, -k));
+  const std::size_t n = v.size();
+  for (std::size_t i = 0; i < n; ++i) v.push_back(-v[i]);
+  std::vector<Interval> xs;
+  for (double x : v) {
+    xs.emplace_back(x);
+    const double y = rnd::ulps(x, 1);
+    if (std::isfinite(y)) xs.emplace_back(x, y);
+  }
+  rnd::Args g(0xe7);
+  Checker c;
+  Tally t;
+  for (const auto& a : xs) {
+    for (const auto& b : xs) {
+      for (Op op : {Op::add, Op::sub, Op::mul, Op::div, Op::sqr}) check(g, c, op, a, b, t);
+    }
+  }
+  std::cout << "[soundness] extreme operands: " << xs.size() << " intervals, " << t.checked
+            << " results checked, " << t.failures << " failures\n";
+  for (const auto& f : t.first) ADD_FAILURE() << f;
+  EXPECT_EQ(t.failures, 0);
+}
+
 }  // namespace
