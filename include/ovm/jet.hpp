@@ -37,11 +37,15 @@ class Jet {
   T& operator[](int k) { return c_[k]; }
   const T& value() const { return c_[0]; }
 
+  // A lower-order operand is a constant (its coefficients above its order are 0), so the
+  // result has the higher order; truncating to this jet's order would drop terms of o.
   Jet& operator+=(const Jet& o) {
+    order_ = std::max(order_, o.order_);
     for (int k = 0; k <= order_; ++k) c_[k] = c_[k] + o.c_[k];
     return *this;
   }
   Jet& operator-=(const Jet& o) {
+    order_ = std::max(order_, o.order_);
     for (int k = 0; k <= order_; ++k) c_[k] = c_[k] - o.c_[k];
     return *this;
   }

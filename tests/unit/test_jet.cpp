@@ -402,6 +402,23 @@ TEST(Jet, DoubleJetAgreesWithIntervalJet) {
   }
 }
 
+// A constant (order 0, as from a double) that accumulates jets by += or -= must become a jet
+// of their order, as with the binary operators; otherwise the higher coefficients of the sum
+// are silently dropped, and a prover reading the slope sees 0.
+TEST(Jet, CompoundAssignmentKeepsTheHigherOrder) {
+  const J x = J::variable(Interval(0.5), 3);
+  J acc(0.0);
+  acc += ovm::exp(x);
+  acc -= x;
+  const J direct = 0.0 + ovm::exp(x) - x;
+  ASSERT_EQ(acc.order(), 3);
+  for (int k = 0; k <= 3; ++k) {
+    EXPECT_EQ(acc[k].lo(), direct[k].lo()) << k;
+    EXPECT_EQ(acc[k].hi(), direct[k].hi()) << k;
+  }
+  EXPECT_FALSE(acc[1].contains(0.0));  // exp(0.5) - 1 > 0
+}
+
 TEST(Jet, OrderIsBounded) {
   EXPECT_THROW(J::variable(Interval(0.0), J::kMaxOrder + 1), std::invalid_argument);
   EXPECT_THROW(J::variable(Interval(0.0), -1), std::invalid_argument);

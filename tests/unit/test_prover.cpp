@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "ovm/interval.hpp"
 #include "ovm/prover.hpp"
@@ -228,6 +229,21 @@ TEST(Maximize, EnclosesKnownMaxima) {
     EXPECT_GE(r.value.hi(), 0.5);
     EXPECT_LE(r.value.lo(), 0.25);
   }
+}
+
+// A function written with an accumulator, the natural shape of a model template: the
+// maximum of x on [0, 1] is 1, so the proved upper bound must be >= 1.
+TEST(Maximize, AccumulatedSumIsSound) {
+  const auto g = [](const auto& x) {
+    using S = std::decay_t<decltype(x)>;
+    S sum(0.0);
+    sum += x;
+    sum += 0.5 * sqr(x);
+    return sum;
+  };
+  const auto r = ovm::maximize(g, Interval(0.0, 1.0));
+  EXPECT_GE(r.value.hi(), 1.5) << rnd::show(r.value);
+  EXPECT_LE(r.value.lo(), 1.5);
 }
 
 TEST(Verdicts, FalseClaimsAreNeverProved) {
