@@ -32,6 +32,10 @@ class PhiloxStream {
     return {r[0], r[1], r[2], r[3]};
   }
 
+  // The words of blocks first .. first + count - 1 (word j of block first + i in w[j][i]), the
+  // same as block(); several blocks at a time with SSE2 where available.
+  void blocks(StreamTag tag, std::uint64_t first, int count, std::uint32_t* const w[4]) const;
+
   // Two uniforms in the open interval (0, 1), 52 random bits each, from one block.
   std::array<double, 2> uniforms(StreamTag tag, std::uint64_t block_index) const {
     const std::array<std::uint32_t, 4> w = block(tag, block_index);

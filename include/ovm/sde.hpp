@@ -59,6 +59,9 @@ struct Config {
   // dt/refine, so runs with (dt, refine) and (dt/refine, 1) are driven by the same path.
   int refine = 1;
   bool bridge = true;  // Brownian-bridge correction of tau^H between grid points
+  // Skip the exact H where a convex bound of P proves that no crossing can be recorded; the
+  // results are bitwise the same as without (a speed switch, tested).
+  bool screen_H = true;
   Levels levels;
 };
 

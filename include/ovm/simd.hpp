@@ -23,7 +23,6 @@ extern "C" {
 __m128d _ZGVbN2v_exp(__m128d);
 __m128d _ZGVbN2v_log(__m128d);
 __m128d _ZGVbN2v_sin(__m128d);
-__m128d _ZGVbN2v_cos(__m128d);
 }
 #endif
 
@@ -163,9 +162,6 @@ inline Pair plog(Pair a) {
 inline Pair psin(Pair a) {
   return _ZGVbN2v_sin(a);
 }
-inline Pair pcos(Pair a) {
-  return _ZGVbN2v_cos(a);
-}
 #else
 template <double (*F)(double)>
 Pair papply(Pair a) {
@@ -184,9 +180,6 @@ inline double log1(double x) {
 inline double sin1(double x) {
   return std::sin(x);
 }
-inline double cos1(double x) {
-  return std::cos(x);
-}
 inline Pair pexp(Pair a) {
   return papply<exp1>(a);
 }
@@ -195,9 +188,6 @@ inline Pair plog(Pair a) {
 }
 inline Pair psin(Pair a) {
   return papply<sin1>(a);
-}
-inline Pair pcos(Pair a) {
-  return papply<cos1>(a);
 }
 #endif
 
@@ -210,14 +200,17 @@ struct Vec {
 
   Vec() = default;
   explicit Vec(double a) {
+#pragma GCC unroll 16
     for (Pair& q : p) q = pset(a);
   }
   static Vec load(const double* v) {
     Vec r;
+#pragma GCC unroll 16
     for (int i = 0; i < kPairs; ++i) r.p[i] = pload(v + 2 * i);
     return r;
   }
   void store(double* v) const {
+#pragma GCC unroll 16
     for (int i = 0; i < kPairs; ++i) pstore(v + 2 * i, p[i]);
   }
   double lane(int i) const {
@@ -230,12 +223,14 @@ struct Vec {
 template <class F>
 Vec map(const Vec& a, F f) {
   Vec r;
+#pragma GCC unroll 16
   for (int i = 0; i < kPairs; ++i) r.p[i] = f(a.p[i]);
   return r;
 }
 template <class F>
 Vec map(const Vec& a, const Vec& b, F f) {
   Vec r;
+#pragma GCC unroll 16
   for (int i = 0; i < kPairs; ++i) r.p[i] = f(a.p[i], b.p[i]);
   return r;
 }
@@ -310,9 +305,6 @@ inline Vec log(const Vec& a) {
 inline Vec sin(const Vec& a) {
   return map(a, psin);
 }
-inline Vec cos(const Vec& a) {
-  return map(a, pcos);
-}
 // log cosh x = |x| + log(1 + exp(-2|x|)) - log 2: the formula of the double version, with
 // log(1 + e) for log1p(e) (e in (0, 1]: absolute error a few 1e-16, and log is faster).
 inline Vec log_cosh(const Vec& x) {
@@ -341,12 +333,14 @@ inline Vec andnot(const Vec& a, const Vec& b) {
 }  // ~a & b
 inline Vec select(const Vec& m, const Vec& a, const Vec& b) {
   Vec r;
+#pragma GCC unroll 16
   for (int i = 0; i < kPairs; ++i) r.p[i] = psel(m.p[i], a.p[i], b.p[i]);
   return r;
 }
 // Bit i set when lane i of the mask is set.
 inline unsigned bits(const Vec& m) {
   unsigned r = 0;
+#pragma GCC unroll 16
   for (int i = 0; i < kPairs; ++i) r |= static_cast<unsigned>(pbits(m.p[i])) << (2 * i);
   return r;
 }

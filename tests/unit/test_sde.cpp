@@ -2,9 +2,11 @@
 // P:consistency, and a known-answer Ornstein-Uhlenbeck case.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include "ovm/model.hpp"
 #include "ovm/rng.hpp"
@@ -55,6 +57,74 @@ TEST(Philox, StreamsDependOnSeedPathTagAndBlockOnly) {
   EXPECT_NE(a.block(ovm::StreamTag::normal, 5), a.block(ovm::StreamTag::normal, 6));
   EXPECT_GT(ovm::PhiloxStream::to_open_unit(0, 0), 0.0);
   EXPECT_LT(ovm::PhiloxStream::to_open_unit(0xffffffffu, 0xffffffffu), 1.0);
+}
+
+// Random123's known-answer vector for Philox4x32-10 (counter 0, key 0), through the stream's
+// counter layout; and the four-at-a-time blocks() equal block() everywhere, also where word 0
+// wraps and for counts that are not multiples of four.
+TEST(Philox, KnownAnswerAndVectorisedBlocks) {
+  const std::array<std::uint32_t, 4> kat = {0x6627e8d5u, 0xe169c58du, 0xbc57ac4cu, 0x9b00dbd8u};
+  EXPECT_EQ(ovm::PhiloxStream(0, 0).block(ovm::StreamTag::normal, 0), kat);
+  const ovm::PhiloxStream s(0x1234567890abcdefull, 0xfedcba0987654321ull);
+  for (std::uint64_t first : {0ull, 5ull, 0xfffffffdull, 0x123456789ull}) {
+    for (int count : {4, 6, 32}) {
+      std::vector<std::uint32_t> w0(count), w1(count), w2(count), w3(count);
+      std::uint32_t* const w[4] = {w0.data(), w1.data(), w2.data(), w3.data()};
+      s.blocks(ovm::StreamTag::bridge, first, count, w);
+      for (int i = 0; i < count; ++i) {
+        const auto b = s.block(ovm::StreamTag::bridge, first + static_cast<std::uint64_t>(i));
+        EXPECT_EQ(w0[i], b[0]);
+        EXPECT_EQ(w1[i], b[1]);
+        EXPECT_EQ(w2[i], b[2]);
+        EXPECT_EQ(w3[i], b[3]);
+      }
+    }
+  }
+}
+
+// The increments are standard normal one by one (not only on average): with d huge the U step
+// is U_n - U_{n-1} = alpha v0 dt - eps sqrt(dt) z_{n-1} exactly in law. Checks the variance and
+// the two-sided 2-sigma tail of z_0 and of z_1 (Box-Muller's cos and sin halves) separately.
+TEST(Normals, EachIncrementIsStandardNormal) {
+  const ovm::Params<double> p = ovm::make_params(1.0, 1.0, 1e12, 0.5, 3.0, 1.0);
+  const int paths = 40000;
+  std::vector<double> u1, u2;
+  for (std::int64_t steps : {1, 2}) {
+    Config c = config(p, Scheme::xu, 1.0, 1.0, steps);
+    c.levels = ovm::sde::Levels{};
+    c.levels.h_exceed = std::numeric_limits<double>::infinity();
+    for (const PathResult& r : ovm::sde::simulate(c, paths, 2)) {
+      (steps == 1 ? u1 : u2).push_back(r.u_end);
+    }
+  }
+  const double u0 = ovm::sde::U_of(p, p.x0, p.y0), drift = p.alpha * p.v0;
+  for (int which : {0, 1}) {
+    double s2 = 0, tail = 0;
+    for (int i = 0; i < paths; ++i) {
+      const double z = which == 0 ? -(u1[i] - u0 - drift) : -(u2[i] - u1[i] - drift);
+      s2 += z * z;
+      tail += std::fabs(z) > 2.0;
+    }
+    EXPECT_NEAR(s2 / paths, 1.0, 5 * std::sqrt(2.0 / paths)) << which;
+    EXPECT_NEAR(tail / paths, 0.0455003, 5 * std::sqrt(0.0455 / paths)) << which;
+  }
+}
+
+// Screening H with the convex bound of P changes nothing: bitwise the same results as
+// evaluating H on every step.
+TEST(Simulate, ScreeningOfHIsExact) {
+  for (double eps : {0.8, 4.0}) {
+    Config c = config(default_params(), Scheme::xu, eps, 5e-4, 3000);
+    Config e = c;
+    e.screen_H = false;
+    const auto a = ovm::sde::simulate(c, 96, 2), b = ovm::sde::simulate(e, 96, 2);
+    int crossings = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_TRUE(same(a[i], b[i])) << i;
+      crossings += a[i].n_H >= 1;
+    }
+    EXPECT_GT(crossings, 0);
+  }
 }
 
 TEST(Simulate, BitwiseIdenticalForAnyThreadCountAndPacket) {

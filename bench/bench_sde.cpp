@@ -1,0 +1,82 @@
+// Path-steps per second of the SDE module: the default (X, U) scheme with tau^H tracking and
+// the Brownian-bridge correction (the configuration check-stochastic runs), on one and two
+// threads, beside a plain Euler-Maruyama loop with std::mt19937_64 and
+// std::normal_distribution on the same model in the same run.
+//
+//   build/<dir>/bench/bench_sde --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "ovm/model.hpp"
+#include "ovm/sde.hpp"
+
+namespace {
+
+constexpr double kEps = 0.8, kDt = 1e-3;
+constexpr std::int64_t kSteps = 4000;
+
+ovm::Params<double> params() {
+  return ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
+}
+
+void BM_DefaultScheme(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const std::uint64_t paths = static_cast<std::uint64_t>(state.range(1));
+  ovm::sde::Config c;
+  c.p = params();
+  c.eps = kEps;
+  c.dt = kDt;
+  c.steps = kSteps;
+  c.levels = ovm::sde::default_levels(c.p);
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    c.seed = ++seed;
+    benchmark::DoNotOptimize(ovm::sde::simulate(c, paths, threads));
+  }
+  const double steps = static_cast<double>(state.iterations()) * static_cast<double>(paths) *
+                       static_cast<double>(kSteps);
+  state.counters["path_steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+  state.counters["per_core"] = benchmark::Counter(steps / threads, benchmark::Counter::kIsRate);
+  state.counters["ns_per_step_core"] = benchmark::Counter(
+      steps / threads, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_DefaultScheme)
+    ->Args({1, 256})
+    ->Args({2, 512})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The baseline: explicit Euler-Maruyama on (X, Y) with the model's B, one path after another,
+// std::mt19937_64 and std::normal_distribution; no stopping times tracked.
+void BM_BaselineEulerMaruyama(benchmark::State& state) {
+  const ovm::Params<double> p = params();
+  const std::uint64_t paths = static_cast<std::uint64_t>(state.range(0));
+  std::mt19937_64 gen(1);
+  std::normal_distribution<double> normal;
+  const double sdt = std::sqrt(kDt);
+  for (auto _ : state) {
+    double sum = 0;
+    for (std::uint64_t i = 0; i < paths; ++i) {
+      double x = p.x0, y = p.y0;
+      for (std::int64_t n = 0; n < kSteps; ++n) {
+        const auto b = ovm::B(p, x, y);
+        x += kDt * b[0];
+        y += kDt * b[1] - kEps * sdt * normal(gen);
+      }
+      sum += x;
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  const double steps = static_cast<double>(state.iterations()) * static_cast<double>(paths) *
+                       static_cast<double>(kSteps);
+  state.counters["path_steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+  state.counters["per_core"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+  state.counters["ns_per_step_core"] =
+      benchmark::Counter(steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BaselineEulerMaruyama)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
