@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "ovm/barrier.hpp"
 #include "ovm/constants.hpp"
 #include "ovm/stochastic.hpp"
 
@@ -10,6 +11,7 @@ namespace ovm {
 const std::vector<RegisteredProof>& registered_proofs() {
   static const std::vector<RegisteredProof> proofs = {
       {"constants", "certify-constants", certify_constants},
+      {"barrier", "certify-barrier", certify_barrier},
       {"stochastic", "check-stochastic", check_stochastic_default},
   };
   return proofs;

@@ -365,6 +365,11 @@ Var unary(Tape::Op op, const Var& a, Fn&& fold) {
 }
 }  // namespace tape_detail
 
+// A constant of the recorded field (e.g. a parameter the field needs in Var form).
+inline Var constant(const Var& like, const Interval& c) {
+  return tape_detail::constant(like, c);
+}
+
 inline Var operator+(const Var& a, const Var& b) {
   return tape_detail::binary(Tape::Op::add, a, b);
 }
@@ -547,9 +552,10 @@ void Tape::coefficient(std::vector<T>& c, int stride, int k) const {
 
 // ---------------------------------------------------------------------------------------
 struct Options {
-  int order = 0;         // Taylor order n; 0: chosen from tol (about -ln(tol)/2 + 2)
-  double tol = 1e-17;    // local error target per step, relative to max(1, |x|)
-  double h_min = 1e-10;  // give up (with a diagnostic) below this step
+  int order = 0;            // Taylor order n; 0: chosen from tol (about -ln(tol)/2 + 2)
+  double tol = 1e-17;       // local error target per step, relative to max(1, |x|)
+  double width_tol = 1e-6;  // ... or relative to the width of the set, whichever is larger
+  double h_min = 1e-10;     // give up (with a diagnostic) below this step
   double h_max = std::numeric_limits<double>::infinity();
   long max_steps = 1000000;
   std::vector<int> positive;       // components whose enclosure must stay > 0 (state space x > 0)
@@ -630,6 +636,13 @@ class Integrator {
     Result<N> res;
     res.t_reached = t0;
     res.end = x0;
+    for (int i : opt_.positive) {
+      if (i < 0 || i >= N) {
+        res.diagnostic = "Options::positive names component " + std::to_string(i) +
+                         " of a system with " + std::to_string(N) + " components";
+        return res;
+      }
+    }
     const int n = opt_.effective_order();
     // The set x_hat + C r0 + B r.
     Set set;
@@ -778,7 +791,11 @@ class Integrator {
     // Step size from the last two coefficients at x_hat.
     double scale = 1.0;
     for (int i = 0; i < N; ++i) scale = std::fmax(scale, std::fabs(xh[i]));
-    const double target = opt_.tol * scale;
+    // Over a wide set the remainder cannot reach tol: ask only that it be small against the
+    // set's width.
+    double width = 0;
+    for (int i = 0; i < N; ++i) width = std::fmax(width, hullv[i].width());
+    const double target = std::fmax(opt_.tol * scale, opt_.width_tol * width);
     double h = std::numeric_limits<double>::infinity();
     for (int k = std::max(1, n - 1); k <= n; ++k) {
       double m = 0;
@@ -806,7 +823,7 @@ class Integrator {
       // larger than the point coefficients predict: shrink the step until it meets the target.
       double rem = 0;
       for (int i = 0; i < N; ++i) rem = std::fmax(rem, (cy[i] * hp).mag());
-      if (rem > target && tn < t1 && shrink_tries++ < 8) {
+      if (rem > target && tn < t1 && shrink_tries++ < 30) {
         const double f = 0.9 * std::pow(target / rem, 1.0 / (n + 1));
         h = 2.0 * h * std::clamp(f, 0.1, 0.9);  // the loop halves it again
         continue;
