@@ -18,15 +18,21 @@ namespace ovm {
 
 std::string to_string(Verdict v) {
   switch (v) {
-    case Verdict::proved: return "proved";
-    case Verdict::consistent: return "consistent";
-    case Verdict::refuted: return "refuted";
-    case Verdict::inconclusive: return "inconclusive";
+    case Verdict::proved:
+      return "proved";
+    case Verdict::consistent:
+      return "consistent";
+    case Verdict::refuted:
+      return "refuted";
+    case Verdict::inconclusive:
+      return "inconclusive";
   }
   return "inconclusive";
 }
 
-bool passes(Verdict v) { return v == Verdict::proved || v == Verdict::consistent; }
+bool passes(Verdict v) {
+  return v == Verdict::proved || v == Verdict::consistent;
+}
 
 Verdict Certificate::verdict() const {
   bool any_consistent = false;
@@ -55,14 +61,10 @@ nlohmann::json provenance() {
   char created[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return {{"version", build_info::version},
-          {"git", build_info::git},
-          {"compiler", build_info::compiler},
-          {"flags", build_info::flags},
-          {"build_type", build_info::build_type},
-          {"boost", BOOST_LIB_VERSION},
-          {"mpfr", mpfr_get_version()},
-          {"created", created}};
+  return {{"version", build_info::version},       {"git", build_info::git},
+          {"compiler", build_info::compiler},     {"flags", build_info::flags},
+          {"build_type", build_info::build_type}, {"boost", BOOST_LIB_VERSION},
+          {"mpfr", mpfr_get_version()},           {"created", created}};
 }
 
 std::string fmt_double(double x) {
@@ -172,15 +174,10 @@ nlohmann::json Certificate::to_json() const {
                   {"witness", c.witness},
                   {"details", c.details}});
   }
-  nlohmann::json j = {{"schema", "ovmcert/1"},
-                      {"proof", proof},
-                      {"scenario", scenario.to_json()},
-                      {"provenance", provenance()},
-                      {"constants", consts},
-                      {"claims", cl},
-                      {"findings", findings},
-                      {"seconds", seconds},
-                      {"verdict", to_string(verdict())}};
+  nlohmann::json j = {
+      {"schema", "ovmcert/1"},      {"proof", proof},      {"scenario", scenario.to_json()},
+      {"provenance", provenance()}, {"constants", consts}, {"claims", cl},
+      {"findings", findings},       {"seconds", seconds},  {"verdict", to_string(verdict())}};
   for (auto it = extra.begin(); it != extra.end(); ++it) j[it.key()] = it.value();
   return j;
 }
@@ -202,8 +199,8 @@ std::string Certificate::to_markdown() const {
     md << "| constant | lo | hi | certain digits | what |\n|---|---|---|---|---|\n";
     for (const Constant& c : constants) {
       md << "| `" << c.name << "` | " << fmt_double(c.value.lo()) << " | "
-         << fmt_double(c.value.hi()) << " | $" << certain_digits_latex(c.value) << "$ | "
-         << c.note << " |\n";
+         << fmt_double(c.value.hi()) << " | $" << certain_digits_latex(c.value) << "$ | " << c.note
+         << " |\n";
     }
     md << "\n";
   }
@@ -231,9 +228,8 @@ std::string Certificate::to_markdown() const {
   const nlohmann::json p = provenance();
   md << "## Provenance\n\novmcert " << p["version"].get<std::string>() << " (git "
      << p["git"].get<std::string>() << "), " << p["compiler"].get<std::string>() << ", flags `"
-     << p["flags"].get<std::string>() << "`, Boost " << p["boost"].get<std::string>()
-     << ", MPFR " << p["mpfr"].get<std::string>() << ", created "
-     << p["created"].get<std::string>() << ".\n";
+     << p["flags"].get<std::string>() << "`, Boost " << p["boost"].get<std::string>() << ", MPFR "
+     << p["mpfr"].get<std::string>() << ", created " << p["created"].get<std::string>() << ".\n";
   return md.str();
 }
 

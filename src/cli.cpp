@@ -76,8 +76,8 @@ int proof_main(int argc, char** argv, const ProofProgram& program) {
     }
     if (!quiet) {
       print_summary(cert, std::cout);
-      std::cout << "certificate: " << (std::filesystem::path(out_dir) / (cert.proof + ".md")).string()
-                << "\n";
+      std::cout << "certificate: "
+                << (std::filesystem::path(out_dir) / (cert.proof + ".md")).string() << "\n";
     }
     return passes(cert.verdict()) ? kExitProved : kExitNotProved;
   } catch (const BadInput& e) {

@@ -14,7 +14,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-nlohmann::json box_json(const Interval& x) { return nlohmann::json::array({x.lo(), x.hi()}); }
+nlohmann::json box_json(const Interval& x) {
+  return nlohmann::json::array({x.lo(), x.hi()});
+}
 
 std::string sci(double x) {
   std::ostringstream s;
@@ -54,8 +56,8 @@ Claim claim_equil(const Params<Interval>& p, const Interval& xi_closed) {
   const ExclusionResult left = excludes_zero(g, Interval(0.0, k.box.lo()));
   const ExclusionResult right = excludes_zero(g, Interval(k.box.hi(), kInf));
   c.statement = "V(x/d) = v0 has exactly one solution x_inf in (0, inf); it lies in " +
-                fmt_interval(k.root) + ", which the closed form d V^-1(v0) = " +
-                fmt_interval(xi_closed) + " meets";
+                fmt_interval(k.root) +
+                ", which the closed form d V^-1(v0) = " + fmt_interval(xi_closed) + " meets";
   c.details = {{"krawczyk_box", box_json(k.box)},
                {"krawczyk_image", box_json(k.root)},
                {"exclusion_boxes", left.boxes + right.boxes}};
@@ -100,8 +102,8 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
                {"P_at_x_inf", box_json(p_at_min)},
                {"inf_Pprime_beyond", x1},
                {"Pprime_beyond", box_json(slope_far)}};
-  const bool ok = left.proved && right.proved && neg_left && pos_right &&
-                  p_at_min.contains(0.0) && slope_far.lo() > 0;
+  const bool ok = left.proved && right.proved && neg_left && pos_right && p_at_min.contains(0.0) &&
+                  slope_far.lo() > 0;
   c.verdict = ok ? Verdict::proved : Verdict::inconclusive;
   return c;
 }
@@ -131,8 +133,8 @@ Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
     }
     worst = std::fmax(worst, Interval::hull(quad, formula).width());
   }
-  c.statement = "at " + std::to_string(points.size()) +
-                " points x in [" + sci(points.front()) + ", " + sci(points.back()) +
+  c.statement = "at " + std::to_string(points.size()) + " points x in [" + sci(points.front()) +
+                ", " + sci(points.back()) +
                 "], |P_formula(x) - alpha int_{x_inf}^x (V(s/d) - v0) ds| <= " + sci(worst);
   if (c.verdict == Verdict::refuted) {
     c.statement = "the explicit formula for P equals its defining integral";
@@ -245,7 +247,8 @@ Certificate certify_constants(const Scenario& s) {
     const Interval scaled = 1.0 / (1.0 + (p.beta / p.alpha) * u_all);
     cl.method =
         "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
-        "0) gives " + fmt_interval(scaled) + "; the sup is approached: |f(" + sci(y_far) +
+        "0) gives " +
+        fmt_interval(scaled) + "; the sup is approached: |f(" + sci(y_far) +
         ")| >= " + fmt_double(f_at_far.lo());
     cl.verdict = verdict_le(scaled, Interval(1.0));
     cl.margin = 1.0 - scaled;
@@ -258,9 +261,10 @@ Certificate certify_constants(const Scenario& s) {
     Claim cl;
     cl.id = "E:fprimebound";
     cl.statement = "|f'(y)| <= 1/sqrt(alpha beta) + (alpha/8) sqrt(27/(alpha^3 beta)) for all y";
-    cl.method = "branch and bound on f'^2 (mean-value form with order-1 jets of the model's f') "
-                "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); " +
-                std::to_string(fps.boxes) + " boxes";
+    cl.method =
+        "branch and bound on f'^2 (mean-value form with order-1 jets of the model's f') "
+        "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); " +
+        std::to_string(fps.boxes) + " boxes";
     cl.verdict = verdict_le(fps.value, fpb);
     cl.margin = fpb - fps.value;
     cl.details = {{"sup_fprime", box_json(fps.value)},
@@ -285,19 +289,22 @@ Certificate certify_constants(const Scenario& s) {
   };
 
   const Interval ratio = fpb / fps.value;
-  c.findings.push_back("E:fprimebound is valid but loose: the paper's bound is " +
-                       fmt_interval(ratio) + " times the sharp sup |f'| = " +
-                       fmt_interval(fps.value) + " (attained near y = " + sci(fps.argmax) +
-                       "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).");
-  c.findings.push_back("E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
-                       "but the sup is not attained.");
+  c.findings.push_back(
+      "E:fprimebound is valid but loose: the paper's bound is " + fmt_interval(ratio) +
+      " times the sharp sup |f'| = " + fmt_interval(fps.value) +
+      " (attained near y = " + sci(fps.argmax) +
+      "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).");
+  c.findings.push_back(
+      "E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
+      "but the sup is not attained.");
   return c;
 }
 
 const std::vector<std::string>& constant_names() {
   static const std::vector<std::string> names = {
-      "x_inf",    "h0",        "ybar",  "xbar",  "x_dagger",           "phi_lower",
-      "varpi_dagger", "delta_bar", "f_sup", "fprime_bound_paper", "fprime_sup"};
+      "x_inf",     "h0",           "ybar",      "xbar",  "x_dagger",
+      "phi_lower", "varpi_dagger", "delta_bar", "f_sup", "fprime_bound_paper",
+      "fprime_sup"};
   return names;
 }
 

@@ -56,7 +56,7 @@ double log_cosh_directed(double a, mpfr_rnd_t rnd) {
     // Alternating Taylor series x^2/2 - x^4/12 + x^6/45 - 17 x^8/2520 + ..., whose terms
     // decrease for |x| < pi/2: stopping after a positive term gives an upper bound, after a
     // negative term a lower bound.
-    mpfr_sqr(s.get(), x.get(), MPFR_RNDN);  // exact: 106 bits
+    mpfr_sqr(s.get(), x.get(), MPFR_RNDN);          // exact: 106 bits
     mpfr_div_ui(acc.get(), s.get(), 2, MPFR_RNDN);  // exact
     mpfr_sqr(t.get(), s.get(), opp);
     mpfr_div_ui(t.get(), t.get(), 12, opp);
@@ -125,8 +125,12 @@ Interval sqrt(const Interval& x) {
   if (x.lo() < 0) domain("sqrt", x, "[0, inf)");
   return increasing(mpfr_sqrt, x);
 }
-Interval exp(const Interval& x) { return increasing(mpfr_exp, x); }
-Interval expm1(const Interval& x) { return increasing(mpfr_expm1, x); }
+Interval exp(const Interval& x) {
+  return increasing(mpfr_exp, x);
+}
+Interval expm1(const Interval& x) {
+  return increasing(mpfr_expm1, x);
+}
 Interval log(const Interval& x) {
   if (x.lo() <= 0) domain("log", x, "(0, inf)");
   return increasing(mpfr_log, x);
@@ -135,7 +139,9 @@ Interval log1p(const Interval& x) {
   if (x.lo() <= -1) domain("log1p", x, "(-1, inf)");
   return increasing(mpfr_log1p, x);
 }
-Interval tanh(const Interval& x) { return increasing(mpfr_tanh, x); }
+Interval tanh(const Interval& x) {
+  return increasing(mpfr_tanh, x);
+}
 Interval atanh(const Interval& x) {
   if (x.lo() <= -1 || x.hi() >= 1) domain("atanh", x, "(-1, 1)");
   return increasing(mpfr_atanh, x);

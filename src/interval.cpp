@@ -33,33 +33,59 @@ double Interval::mid() const {
   const double m = 0.5 * lo() + 0.5 * hi();
   return std::fmin(std::fmax(m, lo()), hi());
 }
-double Interval::width() const { return boost::numeric::width(v_); }
-double Interval::rad() const { return (Interval(width()) / 2.0).hi(); }
-double Interval::mag() const { return std::fmax(std::fabs(lo()), std::fabs(hi())); }
+double Interval::width() const {
+  return boost::numeric::width(v_);
+}
+double Interval::rad() const {
+  return (Interval(width()) / 2.0).hi();
+}
+double Interval::mag() const {
+  return std::fmax(std::fabs(lo()), std::fabs(hi()));
+}
 double Interval::mig() const {
   if (lo() <= 0 && 0 <= hi()) return 0.0;
   return std::fmin(std::fabs(lo()), std::fabs(hi()));
 }
 
-Interval& Interval::operator+=(const Interval& o) { return *this = *this + o; }
-Interval& Interval::operator-=(const Interval& o) { return *this = *this - o; }
-Interval& Interval::operator*=(const Interval& o) { return *this = *this * o; }
-Interval& Interval::operator/=(const Interval& o) { return *this = *this / o; }
+Interval& Interval::operator+=(const Interval& o) {
+  return *this = *this + o;
+}
+Interval& Interval::operator-=(const Interval& o) {
+  return *this = *this - o;
+}
+Interval& Interval::operator*=(const Interval& o) {
+  return *this = *this * o;
+}
+Interval& Interval::operator/=(const Interval& o) {
+  return *this = *this / o;
+}
 
-Interval operator-(const Interval& a) { return Interval(-a.boost()); }
-Interval operator+(const Interval& a, const Interval& b) { return Interval(a.boost() + b.boost()); }
-Interval operator-(const Interval& a, const Interval& b) { return Interval(a.boost() - b.boost()); }
-Interval operator*(const Interval& a, const Interval& b) { return Interval(a.boost() * b.boost()); }
+Interval operator-(const Interval& a) {
+  return Interval(-a.boost());
+}
+Interval operator+(const Interval& a, const Interval& b) {
+  return Interval(a.boost() + b.boost());
+}
+Interval operator-(const Interval& a, const Interval& b) {
+  return Interval(a.boost() - b.boost());
+}
+Interval operator*(const Interval& a, const Interval& b) {
+  return Interval(a.boost() * b.boost());
+}
 Interval operator/(const Interval& a, const Interval& b) {
   if (b.lo() <= 0 && 0 <= b.hi()) {
-    throw DomainError("division by an interval containing 0: [" + hex(b.lo()) + ", " +
-                      hex(b.hi()) + "]");
+    throw DomainError("division by an interval containing 0: [" + hex(b.lo()) + ", " + hex(b.hi()) +
+                      "]");
   }
   return Interval(a.boost() / b.boost());
 }
 
-Interval sqr(const Interval& x) { return Interval(boost::numeric::square(x.boost())); }
-Interval abs(const Interval& x) { return Interval(boost::numeric::abs(x.boost())); }
+Interval sqr(const Interval& x) {
+  return Interval(boost::numeric::square(x.boost()));
+}
+Interval abs(const Interval& x) {
+  return Interval(boost::numeric::abs(x.boost()));
+}
 Interval min(const Interval& a, const Interval& b) {
   return Interval(std::fmin(a.lo(), b.lo()), std::fmin(a.hi(), b.hi()));
 }

@@ -15,12 +15,14 @@ struct Range {
 };
 
 constexpr Range kRanges[] = {
-    {"alpha", "(0, inf)"},         {"beta", "(0, inf)"}, {"d", "(0, inf)"},
-    {"v0", "(0, 1 + tanh 2) = (0, 1.9640275800758...)"}, {"x0", "(0, inf)"},
-    {"y0", "(-inf, inf), finite"},
+    {"alpha", "(0, inf)"}, {"beta", "(0, inf)"},
+    {"d", "(0, inf)"},     {"v0", "(0, 1 + tanh 2) = (0, 1.9640275800758...)"},
+    {"x0", "(0, inf)"},    {"y0", "(-inf, inf), finite"},
 };
 
-std::string describe(const nlohmann::json& v) { return v.dump(); }
+std::string describe(const nlohmann::json& v) {
+  return v.dump();
+}
 
 ParamText read_param(const nlohmann::json& j, const Range& r, const std::string& src) {
   const std::string key = r.name;
@@ -30,15 +32,16 @@ ParamText read_param(const nlohmann::json& j, const Range& r, const std::string&
   const nlohmann::json& v = j.at(key);
   auto decimal = [&](const nlohmann::json& e) {
     if (!e.is_string()) {
-      throw BadInput(src + ": key \"" + key + "\" must be a decimal string such as \"1.5\" or a "
-                     "two-element array of them, got " + describe(v));
+      throw BadInput(src + ": key \"" + key +
+                     "\" must be a decimal string such as \"1.5\" or a "
+                     "two-element array of them, got " +
+                     describe(v));
     }
     const std::string s = e.get<std::string>();
     try {
       (void)Interval::from_decimal(s);
     } catch (const std::invalid_argument& err) {
-      throw BadInput(src + ": key \"" + key + "\": " + err.what() + "; allowed range " +
-                     r.allowed);
+      throw BadInput(src + ": key \"" + key + "\": " + err.what() + "; allowed range " + r.allowed);
     }
     return s;
   };
@@ -89,8 +92,7 @@ const std::vector<std::string>& param_names() {
 }
 
 bool Scenario::is_box() const {
-  return alpha.is_box() || beta.is_box() || d.is_box() || v0.is_box() || x0.is_box() ||
-         y0.is_box();
+  return alpha.is_box() || beta.is_box() || d.is_box() || v0.is_box() || x0.is_box() || y0.is_box();
 }
 
 Params<Interval> Scenario::enclosure() const {
@@ -99,8 +101,8 @@ Params<Interval> Scenario::enclosure() const {
 }
 
 nlohmann::json Scenario::to_json() const {
-  return {{"name", name},           {"alpha", alpha.to_json()}, {"beta", beta.to_json()},
-          {"d", d.to_json()},       {"v0", v0.to_json()},       {"x0", x0.to_json()},
+  return {{"name", name},      {"alpha", alpha.to_json()}, {"beta", beta.to_json()},
+          {"d", d.to_json()},  {"v0", v0.to_json()},       {"x0", x0.to_json()},
           {"y0", y0.to_json()}};
 }
 

@@ -21,16 +21,16 @@ std::string to_string(Verdict v);
 bool passes(Verdict v);  // proved or consistent
 
 struct Constant {
-  std::string name;    // as in MATH.md's table
-  Interval value;      // encloses the exact value (for a sup: lo evaluated, hi proved)
-  std::string note;    // what it is, in a few words
+  std::string name;  // as in MATH.md's table
+  Interval value;    // encloses the exact value (for a sup: lo evaluated, hi proved)
+  std::string note;  // what it is, in a few words
 };
 
 struct Claim {
   std::string id;         // the paper's label, e.g. "E:fbound"
   std::string statement;  // what exactly is claimed, with numbers
   Verdict verdict = Verdict::inconclusive;
-  std::string method;     // how the verdict was reached
+  std::string method;              // how the verdict was reached
   std::optional<Interval> margin;  // slack of the inequality, when there is one
   double seconds = 0.0;
   nlohmann::json witness;  // null, or a point that refutes the claim / an undecided box
@@ -42,7 +42,7 @@ struct Certificate {
   Scenario scenario;
   std::vector<Constant> constants;
   std::vector<Claim> claims;
-  std::vector<std::string> findings;  // errata, sharpness remarks (Markdown text)
+  std::vector<std::string> findings;                // errata, sharpness remarks (Markdown text)
   nlohmann::json extra = nlohmann::json::object();  // proof-specific sections of the JSON
   std::string markdown_extra;                       // proof-specific sections of the page
   double seconds = 0.0;

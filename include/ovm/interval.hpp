@@ -45,7 +45,7 @@ class Interval {
 
   double lo() const { return v_.lower(); }
   double hi() const { return v_.upper(); }
-  double mid() const;   // a double inside the interval
+  double mid() const;    // a double inside the interval
   double width() const;  // rounded up
   double rad() const;    // rounded up
   double mag() const;    // max |x|
@@ -71,20 +71,44 @@ Interval operator+(const Interval& a, const Interval& b);
 Interval operator-(const Interval& a, const Interval& b);
 Interval operator*(const Interval& a, const Interval& b);
 Interval operator/(const Interval& a, const Interval& b);
-inline Interval operator+(const Interval& a, double b) { return a + Interval(b); }
-inline Interval operator+(double a, const Interval& b) { return Interval(a) + b; }
-inline Interval operator-(const Interval& a, double b) { return a - Interval(b); }
-inline Interval operator-(double a, const Interval& b) { return Interval(a) - b; }
-inline Interval operator*(const Interval& a, double b) { return a * Interval(b); }
-inline Interval operator*(double a, const Interval& b) { return Interval(a) * b; }
-inline Interval operator/(const Interval& a, double b) { return a / Interval(b); }
-inline Interval operator/(double a, const Interval& b) { return Interval(a) / b; }
+inline Interval operator+(const Interval& a, double b) {
+  return a + Interval(b);
+}
+inline Interval operator+(double a, const Interval& b) {
+  return Interval(a) + b;
+}
+inline Interval operator-(const Interval& a, double b) {
+  return a - Interval(b);
+}
+inline Interval operator-(double a, const Interval& b) {
+  return Interval(a) - b;
+}
+inline Interval operator*(const Interval& a, double b) {
+  return a * Interval(b);
+}
+inline Interval operator*(double a, const Interval& b) {
+  return Interval(a) * b;
+}
+inline Interval operator/(const Interval& a, double b) {
+  return a / Interval(b);
+}
+inline Interval operator/(double a, const Interval& b) {
+  return Interval(a) / b;
+}
 
 // Certain comparisons: true only if the relation holds for every pair of points.
-inline bool certainly_lt(const Interval& a, const Interval& b) { return a.hi() < b.lo(); }
-inline bool certainly_le(const Interval& a, const Interval& b) { return a.hi() <= b.lo(); }
-inline bool certainly_gt(const Interval& a, const Interval& b) { return a.lo() > b.hi(); }
-inline bool certainly_ge(const Interval& a, const Interval& b) { return a.lo() >= b.hi(); }
+inline bool certainly_lt(const Interval& a, const Interval& b) {
+  return a.hi() < b.lo();
+}
+inline bool certainly_le(const Interval& a, const Interval& b) {
+  return a.hi() <= b.lo();
+}
+inline bool certainly_gt(const Interval& a, const Interval& b) {
+  return a.lo() > b.hi();
+}
+inline bool certainly_ge(const Interval& a, const Interval& b) {
+  return a.lo() >= b.hi();
+}
 
 Interval sqr(const Interval& x);
 Interval abs(const Interval& x);
@@ -93,28 +117,50 @@ Interval max(const Interval& a, const Interval& b);
 Interval intersect(const Interval& a, const Interval& b);  // DomainError if disjoint
 
 // Elementary functions: each endpoint correctly rounded in its direction.
-Interval sqrt(const Interval& x);   // domain [0, inf)
+Interval sqrt(const Interval& x);  // domain [0, inf)
 Interval exp(const Interval& x);
 Interval expm1(const Interval& x);
 Interval log(const Interval& x);    // domain (0, inf)
 Interval log1p(const Interval& x);  // domain (-1, inf)
 Interval tanh(const Interval& x);
-Interval atanh(const Interval& x);  // domain (-1, 1)
+Interval atanh(const Interval& x);     // domain (-1, 1)
 Interval log_cosh(const Interval& x);  // log(cosh(x)), even and not monotone
 
 // Point versions for the double instantiation of the model templates, so that model code
 // calls one unqualified name for every scalar type.
-inline double sqr(double x) { return x * x; }
-inline double abs(double x) { return std::fabs(x); }
-inline double min(double a, double b) { return std::fmin(a, b); }
-inline double max(double a, double b) { return std::fmax(a, b); }
-inline double sqrt(double x) { return std::sqrt(x); }
-inline double exp(double x) { return std::exp(x); }
-inline double expm1(double x) { return std::expm1(x); }
-inline double log(double x) { return std::log(x); }
-inline double log1p(double x) { return std::log1p(x); }
-inline double tanh(double x) { return std::tanh(x); }
-inline double atanh(double x) { return std::atanh(x); }
+inline double sqr(double x) {
+  return x * x;
+}
+inline double abs(double x) {
+  return std::fabs(x);
+}
+inline double min(double a, double b) {
+  return std::fmin(a, b);
+}
+inline double max(double a, double b) {
+  return std::fmax(a, b);
+}
+inline double sqrt(double x) {
+  return std::sqrt(x);
+}
+inline double exp(double x) {
+  return std::exp(x);
+}
+inline double expm1(double x) {
+  return std::expm1(x);
+}
+inline double log(double x) {
+  return std::log(x);
+}
+inline double log1p(double x) {
+  return std::log1p(x);
+}
+inline double tanh(double x) {
+  return std::tanh(x);
+}
+inline double atanh(double x) {
+  return std::atanh(x);
+}
 inline double log_cosh(double x) {
   const double a = std::fabs(x);
   return a + std::log1p(std::exp(-2 * a)) - std::numbers::ln2;

@@ -20,8 +20,8 @@ class Jet {
 
   Jet() : order_(0) { c_.fill(T(0.0)); }
   template <class C>
-    requires std::is_constructible_v<T, C>
-  Jet(const C& value, int order = 0) : order_(check(order)) {  // NOLINT: a constant
+  requires std::is_constructible_v<T, C> Jet(const C& value, int order = 0)
+      : order_(check(order)) {  // NOLINT: a constant
     c_.fill(T(0.0));
     c_[0] = T(value);
   }
@@ -113,54 +113,54 @@ Jet<T> operator/(const Jet<T>& a, const Jet<T>& b) {
 
 // Mixed operations with a constant of the coefficient type (or a double).
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator+(Jet<T> a, const C& b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator+(Jet<T> a, const C& b) {
   a[0] = a[0] + T(b);
   return a;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator+(const C& a, Jet<T> b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator+(const C& a, Jet<T> b) {
   b[0] = T(a) + b[0];
   return b;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator-(Jet<T> a, const C& b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator-(Jet<T> a, const C& b) {
   a[0] = a[0] - T(b);
   return a;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator-(const C& a, const Jet<T>& b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator-(const C& a, const Jet<T>& b) {
   Jet<T> r = -b;
   r[0] = T(a) + r[0];
   return r;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator*(Jet<T> a, const C& b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator*(Jet<T> a, const C& b) {
   const T s(b);
   for (int k = 0; k <= a.order(); ++k) a[k] = a[k] * s;
   return a;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator*(const C& a, Jet<T> b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator*(const C& a, Jet<T> b) {
   const T s(a);
   for (int k = 0; k <= b.order(); ++k) b[k] = s * b[k];
   return b;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator/(Jet<T> a, const C& b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator/(Jet<T> a, const C& b) {
   const T s(b);
   for (int k = 0; k <= a.order(); ++k) a[k] = a[k] / s;
   return a;
 }
 template <class T, class C>
-  requires std::is_constructible_v<T, C>
-Jet<T> operator/(const C& a, const Jet<T>& b) {
+requires std::is_constructible_v<T, C> Jet<T>
+operator/(const C& a, const Jet<T>& b) {
   return Jet<T>(T(a), b.order()) / b;
 }
 

@@ -31,7 +31,7 @@ struct KrawczykResult {
   Interval root;        // the Krawczyk image K, which contains the zero
   Interval box;         // the box X with K inside its interior
   int attempts = 0;
-  std::string why;      // when not proved
+  std::string why;  // when not proved
 };
 
 // Krawczyk's test K(X) = m - C g(m) + (1 - C g'(X)) (X - m) subset int(X), which proves a
@@ -122,7 +122,8 @@ ExclusionResult excludes_zero(G&& g, const Interval& domain, long max_boxes = 20
     if (decided) continue;
     if (!std::isfinite(X.lo()) || !std::isfinite(X.hi())) {
       const double a = std::isfinite(X.lo()) ? X.lo() : (std::isfinite(X.hi()) ? X.hi() : 0.0);
-      const double split = std::isfinite(X.hi()) ? std::fmin(a, 0.0) * 2 - 1 : std::fmax(a, 0.0) * 2 + 1;
+      const double split =
+          std::isfinite(X.hi()) ? std::fmin(a, 0.0) * 2 - 1 : std::fmax(a, 0.0) * 2 + 1;
       if (!std::isfinite(split) || !X.contains(split) || split == X.lo() || split == X.hi()) {
         r.undecided = X;
         return r;

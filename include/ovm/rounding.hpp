@@ -23,7 +23,9 @@ inline double next_up(double x) {
   const auto b = std::bit_cast<std::uint64_t>(x);
   return std::bit_cast<double>(x > 0 ? b + 1 : b - 1);
 }
-inline double next_down(double x) { return -next_up(-x); }
+inline double next_down(double x) {
+  return -next_up(-x);
+}
 
 struct ErrorFreeRounding {
   static constexpr double kInf = std::numeric_limits<double>::infinity();

@@ -15,14 +15,26 @@ inline constexpr mpfr_prec_t kPrec = 256;
 
 class Big {
  public:
-  Big() { mpfr_init2(v_, kPrec); mpfr_set_zero(v_, 1); }
-  Big(double x) { mpfr_init2(v_, kPrec); mpfr_set_d(v_, x, MPFR_RNDN); }  // NOLINT
+  Big() {
+    mpfr_init2(v_, kPrec);
+    mpfr_set_zero(v_, 1);
+  }
+  Big(double x) {
+    mpfr_init2(v_, kPrec);
+    mpfr_set_d(v_, x, MPFR_RNDN);
+  }  // NOLINT
   explicit Big(const std::string& decimal) {
     mpfr_init2(v_, kPrec);
     mpfr_set_str(v_, decimal.c_str(), 10, MPFR_RNDN);
   }
-  Big(const Big& o) { mpfr_init2(v_, kPrec); mpfr_set(v_, o.v_, MPFR_RNDN); }
-  Big& operator=(const Big& o) { mpfr_set(v_, o.v_, MPFR_RNDN); return *this; }
+  Big(const Big& o) {
+    mpfr_init2(v_, kPrec);
+    mpfr_set(v_, o.v_, MPFR_RNDN);
+  }
+  Big& operator=(const Big& o) {
+    mpfr_set(v_, o.v_, MPFR_RNDN);
+    return *this;
+  }
   ~Big() { mpfr_clear(v_); }
   mpfr_ptr get() { return v_; }
   mpfr_srcptr get() const { return v_; }

@@ -34,8 +34,8 @@ RunResult run(const std::string& command) {
 
 std::vector<std::string> executables() {
   std::vector<std::string> out;
-  for (const char* name : {"certify-constants", "certify-all", "certify-barrier",
-                           "check-stochastic"}) {
+  for (const char* name :
+       {"certify-constants", "certify-all", "certify-barrier", "check-stochastic"}) {
     const fs::path p = fs::path(OVM_BINARY_DIR) / name;
     if (fs::exists(p)) out.push_back(p.string());
   }
@@ -74,7 +74,8 @@ class BadInput : public ::testing::Test {
       EXPECT_EQ(r.status, 2) << exe << " " << args << "\n" << r.output;
       for (const std::string& e : expect) {
         EXPECT_NE(r.output.find(e), std::string::npos)
-            << exe << ": message does not name \"" << e << "\":\n" << r.output;
+            << exe << ": message does not name \"" << e << "\":\n"
+            << r.output;
       }
       EXPECT_FALSE(fs::exists(out())) << exe << " left " << out() << " behind";
       fs::remove_all(out());
@@ -89,8 +90,14 @@ class BadInput : public ::testing::Test {
 
 TEST_F(BadInput, OutOfRangeValuesNameTheKeyAndTheRange) {
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"alpha", "0"}, {"alpha", "-1"}, {"beta", "0"},   {"d", "-2"},
-      {"x0", "0"},    {"v0", "0"},     {"v0", "-0.5"},  {"v0", "1.97"},
+      {"alpha", "0"},
+      {"alpha", "-1"},
+      {"beta", "0"},
+      {"d", "-2"},
+      {"x0", "0"},
+      {"v0", "0"},
+      {"v0", "-0.5"},
+      {"v0", "1.97"},
       {"v0", "1.9640275800758169"},  // just above 1 + tanh 2 = 1.96402758007581688...
   };
   for (const auto& [key, value] : cases) {
@@ -101,9 +108,9 @@ TEST_F(BadInput, OutOfRangeValuesNameTheKeyAndTheRange) {
 }
 
 TEST_F(BadInput, NonNumericAndWrongTypes) {
-  for (const nlohmann::json& v : {nlohmann::json("abc"), nlohmann::json(1.5),
-                                  nlohmann::json("1.5.2"), nlohmann::json("inf"),
-                                  nlohmann::json("nan"), nlohmann::json(nullptr)}) {
+  for (const nlohmann::json& v :
+       {nlohmann::json("abc"), nlohmann::json(1.5), nlohmann::json("1.5.2"), nlohmann::json("inf"),
+        nlohmann::json("nan"), nlohmann::json(nullptr)}) {
     nlohmann::json j = default_json();
     j["beta"] = v;
     expect_scenario_rejected(j, {"\"beta\""});
@@ -129,8 +136,7 @@ TEST_F(BadInput, Boxes) {
 }
 
 TEST_F(BadInput, MalformedJson) {
-  expect_rejected("--scenario " + write_scenario("{\"alpha\": \"1\",") + " --out " +
-                      out().string(),
+  expect_rejected("--scenario " + write_scenario("{\"alpha\": \"1\",") + " --out " + out().string(),
                   {"not valid JSON"});
   expect_rejected("--scenario " + write_scenario("[1, 2]") + " --out " + out().string(),
                   {"JSON object"});
@@ -161,8 +167,8 @@ TEST_F(BadInput, MalformedClaimOfCertifyConstants) {
   const std::string s = write_scenario(default_json().dump());
   const std::string exe = (fs::path(OVM_BINARY_DIR) / "certify-constants").string();
   for (const char* claim : {"ybar 2", "nosuch < 1", "ybar < x"}) {
-    const RunResult r = run(exe + " --scenario " + s + " --out " + out().string() + " --claim '" +
-                      claim + "'");
+    const RunResult r =
+        run(exe + " --scenario " + s + " --out " + out().string() + " --claim '" + claim + "'");
     EXPECT_EQ(r.status, 2) << r.output;
     EXPECT_NE(r.output.find("--claim"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out()));
@@ -181,8 +187,9 @@ TEST(GoodInput, HelpExitsZeroAndDescribesTheOptions) {
 TEST(GoodInput, CertifyConstantsWritesBothFilesAndExitsZero) {
   const fs::path out = fs::temp_directory_path() / ("ovm-good-" + std::to_string(::getpid()));
   fs::remove_all(out);
-  const RunResult r = run((fs::path(OVM_BINARY_DIR) / "certify-constants").string() + " --scenario " +
-                    OVM_SOURCE_DIR + "/scenarios/default.json --out " + out.string());
+  const RunResult r =
+      run((fs::path(OVM_BINARY_DIR) / "certify-constants").string() + " --scenario " +
+          OVM_SOURCE_DIR + "/scenarios/default.json --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "constants.json"));
   EXPECT_TRUE(fs::exists(out / "constants.md"));
@@ -201,9 +208,9 @@ TEST(GoodInput, CertifyConstantsWritesBothFilesAndExitsZero) {
 
 TEST(GoodInput, RefutedUserClaimExitsOne) {
   const fs::path out = fs::temp_directory_path() / ("ovm-refuted-" + std::to_string(::getpid()));
-  const RunResult r = run((fs::path(OVM_BINARY_DIR) / "certify-constants").string() + " --scenario " +
-                    OVM_SOURCE_DIR + "/scenarios/default.json --out " + out.string() +
-                    " --claim 'ybar < 1.98' --quiet");
+  const RunResult r = run((fs::path(OVM_BINARY_DIR) / "certify-constants").string() +
+                          " --scenario " + OVM_SOURCE_DIR + "/scenarios/default.json --out " +
+                          out.string() + " --claim 'ybar < 1.98' --quiet");
   EXPECT_EQ(r.status, 1) << r.output;
   fs::remove_all(out);
 }

@@ -83,8 +83,8 @@ TEST(CertificateJson, HasTheSchemaOfDesignMd) {
 }
 
 TEST(AtomicWrite, LeavesOnlyTheFinalFiles) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("ovm-cert-" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ovm-cert-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   ovm::Certificate c;
   c.proof = "demo";

@@ -20,11 +20,16 @@ double random_double(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::uniform_int_distribution<int> expo(-1074, 1023);
   switch (kind(rng)) {
-    case 0: return std::ldexp(unit(rng), expo(rng));  // anything, subnormals included
-    case 1: return std::ldexp(unit(rng), -1060);        // subnormal
-    case 2: return std::ldexp(unit(rng), 1023);         // huge
-    case 3: return static_cast<double>(static_cast<int>(unit(rng) * 100));  // small integers
-    default: return std::ldexp(unit(rng), expo(rng) / 16);  // moderate
+    case 0:
+      return std::ldexp(unit(rng), expo(rng));  // anything, subnormals included
+    case 1:
+      return std::ldexp(unit(rng), -1060);  // subnormal
+    case 2:
+      return std::ldexp(unit(rng), 1023);  // huge
+    case 3:
+      return static_cast<double>(static_cast<int>(unit(rng) * 100));  // small integers
+    default:
+      return std::ldexp(unit(rng), expo(rng) / 16);  // moderate
   }
 }
 
@@ -47,16 +52,16 @@ void check_binary(const char* name, Mpfr2 op, double (*down)(double, double),
     const double lo = down(x, y), hi = up(x, y);
     const bool ok = mpfr_cmp_d(exact, lo) >= 0 && mpfr_cmp_d(exact, hi) <= 0;
     if (!ok && ++failures < 5) {
-      ADD_FAILURE() << name << "(" << std::hexfloat << x << ", " << y << ") = [" << lo << ", "
-                    << hi << "] misses the exact result";
+      ADD_FAILURE() << name << "(" << std::hexfloat << x << ", " << y << ") = [" << lo << ", " << hi
+                    << "] misses the exact result";
     }
     op(r53, a, b, MPFR_RNDD);
     const double dd = mpfr_get_d(r53, MPFR_RNDD);
     op(r53, a, b, MPFR_RNDU);
     const double du = mpfr_get_d(r53, MPFR_RNDU);
     const double mag = std::fabs(dd);
-    const bool normal_range = mag >= 0x1p-900 && mag <= 0x1p900 && std::fabs(x) >= 0x1p-900 &&
-                              std::fabs(x) <= 0x1p900;
+    const bool normal_range =
+        mag >= 0x1p-900 && mag <= 0x1p900 && std::fabs(x) >= 0x1p-900 && std::fabs(x) <= 0x1p900;
     if (normal_range) {
       EXPECT_TRUE(lo == dd && hi == du)
           << name << " not correctly rounded at " << std::hexfloat << x << ", " << y;
@@ -69,7 +74,8 @@ void check_binary(const char* name, Mpfr2 op, double (*down)(double, double),
     }
   }
   EXPECT_EQ(failures, 0) << name;
-  std::cout << name << ": " << n << " pairs, " << loose << " bounds one ulp wider than optimal (extreme operands)\n";
+  std::cout << name << ": " << n << " pairs, " << loose
+            << " bounds one ulp wider than optimal (extreme operands)\n";
   mpfr_clears(a, b, exact, r53, static_cast<mpfr_ptr>(nullptr));
 }
 
