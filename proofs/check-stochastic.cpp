@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
       "claim refuted; 2: bad input.";
   program.add_options = [&](CLI::App& a) {
     app = &a;
-    a.add_option("--eps", eps, "noise strengths, comma-separated (default 4,2,1,0.5)");
+    a.add_option("--eps", eps, "noise strengths, comma-separated (default 5,2,1,0.5)");
     a.add_option("--L", L,
                  "horizons, comma-separated multiples of --dt (default 0.0025,0.025,0.25,2.5)");
     a.add_option("--paths", paths, "paths per (eps, L) cell (default 4000)");

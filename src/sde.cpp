@@ -297,9 +297,11 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
     record(bits(Xn < x_D) & alive, open_D, t, n_D);
     record(bits(Xn < x_r) & alive, open_r, t, n_r);
     if (open_agree) {
-      record(bits((Xn < agree_x) | (agree_y < abs(Yn))) & alive, open_agree, t, n_agree);
+      // Outside agree_delta, or not a number (a blown-up explicit scheme).
+      const unsigned inside = bits((agree_x <= Xn) & (abs(Yn) <= agree_y));
+      record(~inside & alive, open_agree, t, n_agree);
     }
-    const unsigned col = bits(Xn <= zero) & alive;
+    const unsigned col = ~bits(zero < Xn) & alive;  // X <= 0, or not a number
     if (col) {  // a collided lane keeps its last state from now on
       record(col, alive, t, n_col);
       alignas(16) double m[kLanes];

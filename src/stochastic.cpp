@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -114,7 +115,7 @@ BarrierK barrier_K_estimates(const Params<double>& p) {
 
 StochasticOptions stochastic_options(const Scenario& s) {
   StochasticOptions o;
-  o.eps = {4, 2, 1, 0.5};
+  o.eps = {5, 2, 1, 0.5};
   o.L = {0.0025, 0.025, 0.25, 2.5};
   if (s.raw.is_object()) {
     if (s.raw.contains("eps")) o.eps = json_list(s.raw["eps"], "eps");
@@ -458,7 +459,9 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
     const std::int64_t upto = np < 0 ? steps : np;
     exits += np >= 1;
     for (std::int64_t n = 0; n <= upto; ++n) {
-      mismatch += tp[i].x[n] != tm[i].x[n] || tp[i].y[n] != tm[i].y[n];
+      mismatch +=
+          std::bit_cast<std::uint64_t>(tp[i].x[n]) != std::bit_cast<std::uint64_t>(tm[i].x[n]) ||
+          std::bit_cast<std::uint64_t>(tp[i].y[n]) != std::bit_cast<std::uint64_t>(tm[i].y[n]);
     }
     if (np >= 1 && nm >= 1 && nm < np) ++order_bad;
     if (np < 0 && nm >= 1) ++order_bad;
@@ -790,10 +793,10 @@ bool draw_figure(const Certificate& c, const std::filesystem::path& dir) {
   }
   {
     std::ofstream g(script);
-    g << "set terminal pngcairo size 1000,650\n"
+    g << "set terminal pngcairo size 900,650\n"
       << "set output '" << png.string() << "'\n"
       << "set logscale xy\nset format y '10^{%L}'\nset format x '10^{%L}'\n"
-      << "set xlabel 'eps^2 L'\nset ylabel 'probability'\nset key outside right\n"
+      << "set xlabel 'eps^2 L'\nset ylabel 'probability'\nset key left top inside font ',9'\n"
       << "set title 'check-stochastic: estimates with 95% intervals against the bounds'\n"
       << "plot '" << data.string()
       << "' index 0 with yerrorbars pt 7 lc 1 title 'T:Hbounded estimate',"

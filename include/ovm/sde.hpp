@@ -75,7 +75,7 @@ struct PathResult {
   std::int64_t n_D = -1;          // tau^D
   std::int64_t n_r = -1;          // first X < r
   std::int64_t n_agree = -1;      // tau^{eps,delta}: exit of agree_delta
-  std::int64_t n_collision = -1;  // X <= 0: only a wrong scheme reports one
+  std::int64_t n_collision = -1;  // X <= 0 or not a number: only a wrong scheme reports one
   double x_min = 0;               // min over the grid of X (up to a collision)
   double m_max = 0;               // max over the grid of -U
   double x_end = 0, y_end = 0, u_end = 0;
