@@ -662,7 +662,13 @@ class Integrator {
         return res;
       }
       std::string why;
-      if (!step(n, t, t1, h_next, ratio, set, res, why)) {
+      bool stepped = false;
+      try {
+        stepped = step(n, t, t1, h_next, ratio, set, res, why);
+      } catch (const DomainError& e) {
+        why = e.what();
+      }
+      if (!stepped) {
         res.diagnostic = where(t, res.end) + ": " + why;
         return res;
       }
