@@ -134,6 +134,17 @@ BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierCons
   return e;
 }
 
+Verdict verdict_inf_phi_dagger_ge(const Params<Interval>& p, const BarrierEnclosure& e,
+                                  const Interval& bound) {
+  if (!e.ok) return Verdict::inconclusive;
+  for (const auto& st : e.steps) {
+    if (!(st.enclosure.lo() > 0 && f(p, st.enclosure).hi() < 0)) return Verdict::inconclusive;
+  }
+  Interval at = e.closed_at_ybar;
+  if (e.at_ybar.overlaps(at)) at = intersect(e.at_ybar, at);
+  return verdict_le(bound, at);
+}
+
 SupResult sup_abs(const std::function<Interval(const Interval&)>& enclose, double lo, double hi,
                   double lb_max, double rel_tol, long max_boxes, double min_width) {
   struct Box {
@@ -326,7 +337,7 @@ Certificate certify_barrier(const Scenario& s) {
     cl.details = {{"phi_dagger_at_ybar_integrator", box_json(e.at_ybar)},
                   {"phi_dagger_at_ybar_closed_form", box_json(e.closed_at_ybar)},
                   {"phi_lower", box_json(b.phi_lower)}};
-    const Verdict direct = verdict_le(b.phi_lower, phi_min);
+    const Verdict direct = verdict_inf_phi_dagger_ge(p, e, b.phi_lower);
     const bool via_barrier = lowerbarrier.verdict == Verdict::proved;
     cl.verdict = direct == Verdict::refuted ? direct
                  : (decreasing && (direct == Verdict::proved || via_barrier))

@@ -38,6 +38,12 @@ struct BarrierEnclosure {
 BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierConstants<Interval>& b,
                                     int split = 4, const ode::Options& options = {});
 
+// The verdict of inf_{abs(y) <= ybar} phi_dagger(y) >= bound: phi_dagger is decreasing where
+// every step enclosure has phi > 0 (f(phi) < 0), so the inf is phi_dagger(ybar), enclosed by
+// the integrator and the closed form; inconclusive when the integration did not succeed.
+Verdict verdict_inf_phi_dagger_ge(const Params<Interval>& p, const BarrierEnclosure& e,
+                                  const Interval& bound);
+
 // sup |g| over [lo, hi] by branch and bound, for g given by a box enclosure: `enclose(T)`
 // contains g over T; the lower end comes from points m <= lb_max (so that it is attained).
 // Boxes narrower than min_width are not split (over a parameter box lo and hi cannot meet).

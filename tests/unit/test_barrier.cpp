@@ -141,9 +141,19 @@ TEST(Barrier, FalseClaimsAreNotProved) {
   const auto b = ovm::barrier_constants(p);
   const ovm::Certificate c = ovm::certify_barrier(ovm::default_scenario());
   const Interval phi_min = c.constant("phi_dagger_min")->value;
-  // inf phi_dagger >= 1.01 * (true min) is false: the verdict must be refuted.
-  EXPECT_EQ(ovm::verdict_le(phi_min * 1.01, phi_min), ovm::Verdict::refuted);
-  EXPECT_NE(ovm::verdict_le(phi_min * (1 + 1e-15), phi_min), ovm::Verdict::proved);
+  // inf phi_dagger >= 1.01 * (true min) is false: it must be refuted, never proved; a bound
+  // just above the true min is not proved either; 0.99 * min is proved.
+  const ovm::BarrierEnclosure e = ovm::enclose_phi_dagger(p, b);
+  const ref::Model m("1", "1", "1", "1", "1", "-1");
+  const Big K1 = m.alpha * m.x_dagger() - m.beta / m.x_dagger();
+  const Big w = K1 - Big(2.0) * m.ybar();
+  const double true_min =
+      ((w + ref::sqrt(w * w + Big(4.0) * m.alpha * m.beta)) / (Big(2.0) * m.alpha)).to_double();
+  EXPECT_EQ(ovm::verdict_inf_phi_dagger_ge(p, e, Interval(true_min) * 1.01), ovm::Verdict::refuted);
+  EXPECT_NE(ovm::verdict_inf_phi_dagger_ge(p, e, Interval(std::nextafter(phi_min.hi(), 1.0))),
+            ovm::Verdict::proved);
+  EXPECT_EQ(ovm::verdict_inf_phi_dagger_ge(p, e, Interval(true_min) * 0.99), ovm::Verdict::proved);
+  EXPECT_EQ(ovm::verdict_inf_phi_dagger_ge(p, e, b.phi_lower), ovm::Verdict::proved);
   // A false lower barrier (1/x_dagger + (y + ybar)/(4 beta))^-1 exceeds phi_dagger at ybar.
   const Interval wrong = 1.0 / (1.0 / b.x_dagger + 2.0 * b.ybar / (4.0 * p.beta));
   EXPECT_EQ(ovm::verdict_le(wrong, phi_min), ovm::Verdict::refuted);
