@@ -585,8 +585,11 @@ void write_barrier(const Certificate& c, const std::filesystem::path& dir) {
       "form'\n"
       "unset multiplot\n";
   write_file_atomic(dir / "barrier.gp", script);
-  const std::string cmd = "command -v gnuplot > /dev/null 2>&1 && cd '" + dir.string() +
-                          "' && gnuplot barrier.gp > /dev/null 2>&1";
+  std::string quoted = "'";
+  for (char ch : dir.string()) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  quoted += "'";
+  const std::string cmd = "command -v gnuplot > /dev/null 2>&1 && cd " + quoted +
+                          " && gnuplot barrier.gp > /dev/null 2>&1";
   const bool made = std::system(cmd.c_str()) == 0 && std::filesystem::exists(dir / "barrier.png");
   out.markdown_extra +=
       "## Figure\n\n" +
