@@ -1,8 +1,11 @@
 #include "ovm/rng.hpp"
 
 #if defined(__x86_64__) && defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #define OVM_RNG_SSE2 1
+#if defined(__GNUC__)
+#define OVM_RNG_AVX2 1  // a function with the avx2 target, used where the CPU has it
+#endif
 #endif
 
 namespace ovm {
@@ -20,6 +23,55 @@ inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
 }
 #endif
 
+#ifdef OVM_RNG_AVX2
+// The same on eight counters (only integer instructions: the words are identical).
+__attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __m256i& hi) {
+  const __m256i even = _mm256_mul_epu32(a, m);
+  const __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
+  const __m256i low32 = _mm256_set1_epi64x(0xffffffffLL);
+  hi = _mm256_or_si256(_mm256_srli_epi64(even, 32), _mm256_andnot_si256(low32, odd));
+  return _mm256_or_si256(_mm256_and_si256(even, low32), _mm256_slli_epi64(odd, 32));
+}
+
+__attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2,
+                                            std::uint32_t c3, std::uint32_t key0,
+                                            std::uint32_t key1, int count,
+                                            std::uint32_t* const w[4]) {
+  const __m256i m0 = _mm256_set1_epi32(static_cast<int>(0xD2511F53u));
+  const __m256i m1 = _mm256_set1_epi32(static_cast<int>(0xCD9E8D57u));
+  int i = 0;
+  for (; i + 8 <= count; i += 8) {
+    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
+    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)),
+                                  _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0));
+    __m256i x1 = _mm256_set1_epi32(static_cast<int>(c1));
+    __m256i x2 = _mm256_set1_epi32(static_cast<int>(c2));
+    __m256i x3 = _mm256_set1_epi32(static_cast<int>(c3));
+    std::uint32_t k0 = key0, k1 = key1;
+    for (int r = 0; r < 10; ++r) {
+      if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
+      __m256i hi0, hi1;
+      const __m256i lo0 = mulhilo8(x0, m0, hi0);
+      const __m256i lo1 = mulhilo8(x2, m1, hi1);
+      x0 = _mm256_xor_si256(_mm256_xor_si256(hi1, x1), _mm256_set1_epi32(static_cast<int>(k0)));
+      x1 = lo1;
+      x2 = _mm256_xor_si256(_mm256_xor_si256(hi0, x3), _mm256_set1_epi32(static_cast<int>(k1)));
+      x3 = lo0;
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[0] + i), x0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[1] + i), x1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[2] + i), x2);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[3] + i), x3);
+  }
+  return i;
+}
+
+bool has_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+#endif
+
 }  // namespace
 
 void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count,
@@ -33,6 +85,12 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count,
     const __m128i m1 = _mm_set1_epi32(static_cast<int>(0xCD9E8D57u));
     const std::uint32_t c1 = static_cast<std::uint32_t>((first >> 32) & 0x0fffffffu) |
                              (static_cast<std::uint32_t>(tag) << 28);
+#ifdef OVM_RNG_AVX2
+    if (has_avx2()) {
+      i = philox8(static_cast<std::uint32_t>(first), c1, static_cast<std::uint32_t>(path_),
+                  static_cast<std::uint32_t>(path_ >> 32), key_[0], key_[1], count, w);
+    }
+#endif
     for (; i + 4 <= count; i += 4) {
       const std::uint32_t b = static_cast<std::uint32_t>(first) + static_cast<std::uint32_t>(i);
       __m128i x0 = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(b)), _mm_set_epi32(3, 2, 1, 0));

@@ -269,7 +269,7 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
     Vec Hn = Hc;
     bool exact = !c.screen_H;
     if (!exact && (open_H & alive)) {
-      const Vec Hub = sqr(Yn) / 2.0 + pbound.upper(Xn);
+      const Vec Hub = 0.5 * sqr(Yn) + pbound.upper(Xn);
       Vec need = c_H <= Hub;
       if (c.bridge) need = need | (bridge_scale * (c_H - Hc) * (c_H - Hub) < 40.0 * sqr(Y));
       exact = (bits(need) & open_H & alive) != 0;
@@ -294,8 +294,8 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
       record(hit, open_H, t, n_H);
     }
     hc_exact = exact;
-    record(bits(Xn < x_D) & alive, open_D, t, n_D);
-    record(bits(Xn < x_r) & alive, open_r, t, n_r);
+    if (open_D) record(bits(Xn < x_D) & alive, open_D, t, n_D);
+    if (open_r) record(bits(Xn < x_r) & alive, open_r, t, n_r);
     if (open_agree) {
       // Outside agree_delta, or not a number (a blown-up explicit scheme).
       const unsigned inside = bits((agree_x <= Xn) & (abs(Yn) <= agree_y));

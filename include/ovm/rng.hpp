@@ -33,7 +33,7 @@ class PhiloxStream {
   }
 
   // The words of blocks first .. first + count - 1 (word j of block first + i in w[j][i]), the
-  // same as block(); several blocks at a time with SSE2 where available.
+  // same as block(); several blocks at a time with SSE2 or AVX2 where available.
   void blocks(StreamTag tag, std::uint64_t first, int count, std::uint32_t* const w[4]) const;
 
   // Two uniforms in the open interval (0, 1), 52 random bits each, from one block.

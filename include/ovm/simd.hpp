@@ -268,7 +268,11 @@ inline Vec operator*(const Vec& a, double b) {
 inline Vec operator*(double a, const Vec& b) {
   return Vec(a) * b;
 }
+// Division by a power of two is exact scaling, so multiplying by its (exact) reciprocal gives
+// the same correctly rounded result; other divisors divide.
 inline Vec operator/(const Vec& a, double b) {
+  int e = 0;
+  if (std::frexp(b, &e) == 0.5) return a * Vec(1.0 / b);
   return a / Vec(b);
 }
 inline Vec operator/(double a, const Vec& b) {
