@@ -4,6 +4,7 @@
 
 #include "ovm/barrier.hpp"
 #include "ovm/constants.hpp"
+#include "ovm/region.hpp"
 #include "ovm/stochastic.hpp"
 
 namespace ovm {
@@ -12,6 +13,7 @@ const std::vector<RegisteredProof>& registered_proofs() {
   static const std::vector<RegisteredProof> proofs = {
       {"constants", "certify-constants", certify_constants},
       {"barrier", "certify-barrier", certify_barrier},
+      {"region", "certify-region", [](const Scenario& s) { return certify_region(s); }},
       {"stochastic", "check-stochastic", check_stochastic_default},
   };
   return proofs;

@@ -34,8 +34,8 @@ RunResult run(const std::string& command) {
 
 std::vector<std::string> executables() {
   std::vector<std::string> out;
-  for (const char* name :
-       {"certify-constants", "certify-all", "certify-barrier", "check-stochastic"}) {
+  for (const char* name : {"certify-constants", "certify-all", "certify-barrier", "certify-region",
+                           "check-stochastic"}) {
     const fs::path p = fs::path(OVM_BINARY_DIR) / name;
     if (fs::exists(p)) out.push_back(p.string());
   }

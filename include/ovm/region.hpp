@@ -1,0 +1,28 @@
+// The region certificate (E:digammaclaim): digamma <= 0 on the danger region
+// { (x, y) : phi_lower/2 <= x <= phi(y), |y| <= ybar }, and digamma_max = sup digamma there.
+#pragma once
+
+#include "ovm/certificate.hpp"
+#include "ovm/prover2d.hpp"
+#include "ovm/scenario.hpp"
+
+namespace ovm {
+
+// sup digamma over the danger region, by branch and bound (prover2d.hpp) on the barrier's
+// interval enclosures of phi and phi' (barrier_model.hpp).
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 30000);
+
+// The same over a parameter box, bisecting the box (widest parameter first) where the sign is
+// undecided, up to max_parameter_boxes pieces. value is the hull over the pieces.
+struct RegionCover {
+  Interval value;
+  Region2dMaximum best, worst;  // the pieces with the largest lower and upper ends
+  long boxes = 0;
+  int parameter_boxes = 0;
+  bool complete = false;  // false when a refuting piece stopped the cover early
+};
+RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes);
+
+Certificate certify_region(const Scenario& s, int max_parameter_boxes = 64);
+
+}  // namespace ovm
