@@ -141,6 +141,35 @@ TEST(Ode, StepReachingZeroIsRejectedWithDiagnostic) {
   for (const auto& s : r.steps) EXPECT_GT(s.enclosure[0].lo(), 0.0);
 }
 
+// The close call x0 = 0.1, y0 = -10: x dips towards 0 (to about 0.05) but never reaches it;
+// steps whose enclosure would reach x <= 0 are rejected and retried smaller, and the
+// integration succeeds with every enclosure in x > 0 and the reference inside.
+TEST(Ode, CloseCallIsIntegratedInsideTheStateSpace) {
+  const auto p = ovm::make_params<Interval>(1.0, 1.0, 1.0, 1.0, 0.1, -10.0);
+  const auto pd = ovm::midpoint(p);
+  ode::Options opt;
+  opt.positive = {0};
+  opt.names = {"x", "y"};
+  ode::Integrator<2> integ([&](const auto& u) { return ovm::B(p, u[0], u[1]); }, opt);
+  const auto r = integ.integrate({Interval(0.1), Interval(-10.0)}, 0.0, 5.0);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  double min_x = 1.0;
+  std::vector<double> times;
+  for (const auto& s : r.steps) {
+    EXPECT_GT(s.enclosure[0].lo(), 0.0);
+    min_x = std::fmin(min_x, s.enclosure[0].lo());
+    times.push_back(s.t.lo() + 0.5 * (s.t.hi() - s.t.lo()));
+  }
+  EXPECT_LT(min_x, 0.07);
+  const auto ref = ode::odeint_reference<2>([&](const auto& u) { return ovm::B(pd, u[0], u[1]); },
+                                            {0.1, -10.0}, 0.0, times);
+  for (std::size_t i = 0; i < r.steps.size(); ++i) {
+    EXPECT_TRUE(r.steps[i].enclosure[0].contains(ref[i].x[0]) &&
+                r.steps[i].enclosure[1].contains(ref[i].x[1]))
+        << i;
+  }
+}
+
 TEST(Ode, SingularityGivesDiagnosticNotAbort) {
   // x' = -1/x from x = 1: x = sqrt(1 - 2t) dies at t = 1/2.
   ode::Integrator<1> integ([](const auto& u) { return std::array{-1.0 / u[0]}; });
