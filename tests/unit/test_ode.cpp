@@ -5,6 +5,7 @@
 
 #include "mpfr_ref.hpp"
 #include "ovm/certificate.hpp"
+#include "ovm/jet.hpp"
 #include "ovm/model.hpp"
 #include "ovm/ode.hpp"
 #include "ovm/odeint_reference.hpp"
@@ -32,6 +33,31 @@ TEST(Ode, TaylorCoefficientsOfExp) {
   for (int k = 0; k <= 12; ++k) {
     if (k > 0) fact = fact * ref::Big(static_cast<double>(k));
     EXPECT_TRUE(ref::inside(ref::Big(1.0) / fact, c[k][0])) << k;
+  }
+}
+
+// Every operation of the tape (+, -, *, /, sqr, sqrt, exp, log, tanh, log_cosh, atanh, with
+// constants on either side) against ovm::Jet: the solution's Taylor coefficients from the
+// tape replay and from jets (x_{k+1} = F(x)_k / (k + 1), one jet evaluation per order)
+// must intersect, and the replay must be about as tight as the jets.
+TEST(Ode, TapeReplayAgreesWithJets) {
+  auto field = [](const auto& u) {
+    const auto x = u[0];
+    return std::array{tanh(x) + exp(x) / (1.0 + sqr(x)) - log_cosh(x) * 0.5 + sqrt(2.0 + x * x) -
+                      log(3.0 - x) + atanh(x / 4.0) - 2.0 / (x + 5.0)};
+  };
+  const int n = 14;
+  ode::Integrator<1> integ(field);
+  const Interval x0 = Interval::from_decimal("0.3");
+  const auto c = integ.taylor(ode::Box<1>{x0}, n);
+  ovm::Jet<Interval> x(x0, n);
+  for (int k = 0; k < n; ++k) {
+    const ovm::Jet<Interval> fx = field(std::array{x})[0];
+    x[k + 1] = fx[k] / static_cast<double>(k + 1);
+  }
+  for (int k = 0; k <= n; ++k) {
+    EXPECT_TRUE(c[k][0].overlaps(x[k])) << k;
+    EXPECT_LE(c[k][0].width(), 4 * x[k].width() + 1e-15) << k;  // as tight as the jets
   }
 }
 
