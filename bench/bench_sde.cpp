@@ -6,6 +6,7 @@
 //   build/<dir>/bench/bench_sde --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <random>
 
 #include "ovm/model.hpp"
@@ -20,6 +21,16 @@ ovm::Params<double> params() {
   return ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
 }
 
+// Counters: per_core_steps_per_s and ns_per_step_core use the process CPU time (all threads),
+// so they are per core; wall_steps_per_s uses the wall clock (the two-thread speed-up is its
+// ratio between the two rows, meaningful on an otherwise idle machine).
+void set_counters(benchmark::State& state, double steps, double wall_seconds) {
+  state.counters["per_core_steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+  state.counters["ns_per_step_core"] =
+      benchmark::Counter(steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["wall_steps_per_s"] = steps / wall_seconds;
+}
+
 void BM_DefaultScheme(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const std::uint64_t paths = static_cast<std::uint64_t>(state.range(1));
@@ -30,22 +41,23 @@ void BM_DefaultScheme(benchmark::State& state) {
   c.steps = kSteps;
   c.levels = ovm::sde::default_levels(c.p);
   std::uint64_t seed = 0;
+  double wall = 0;
   for (auto _ : state) {
     c.seed = ++seed;
+    const auto start = std::chrono::steady_clock::now();
     benchmark::DoNotOptimize(ovm::sde::simulate(c, paths, threads));
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  const double steps = static_cast<double>(state.iterations()) * static_cast<double>(paths) *
-                       static_cast<double>(kSteps);
-  state.counters["path_steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
-  state.counters["per_core"] = benchmark::Counter(steps / threads, benchmark::Counter::kIsRate);
-  state.counters["ns_per_step_core"] = benchmark::Counter(
-      steps / threads, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  set_counters(state,
+               static_cast<double>(state.iterations()) * static_cast<double>(paths) *
+                   static_cast<double>(kSteps),
+               wall);
 }
 BENCHMARK(BM_DefaultScheme)
     ->Args({1, 256})
     ->Args({2, 512})
     ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+    ->MeasureProcessCPUTime();
 
 // The baseline: explicit Euler-Maruyama on (X, Y) with the model's B, one path after another,
 // std::mt19937_64 and std::normal_distribution; no stopping times tracked.
@@ -55,7 +67,9 @@ void BM_BaselineEulerMaruyama(benchmark::State& state) {
   std::mt19937_64 gen(1);
   std::normal_distribution<double> normal;
   const double sdt = std::sqrt(kDt);
+  double wall = 0;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     double sum = 0;
     for (std::uint64_t i = 0; i < paths; ++i) {
       double x = p.x0, y = p.y0;
@@ -67,15 +81,17 @@ void BM_BaselineEulerMaruyama(benchmark::State& state) {
       sum += x;
     }
     benchmark::DoNotOptimize(sum);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  const double steps = static_cast<double>(state.iterations()) * static_cast<double>(paths) *
-                       static_cast<double>(kSteps);
-  state.counters["path_steps_per_s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
-  state.counters["per_core"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
-  state.counters["ns_per_step_core"] =
-      benchmark::Counter(steps, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  set_counters(state,
+               static_cast<double>(state.iterations()) * static_cast<double>(paths) *
+                   static_cast<double>(kSteps),
+               wall);
 }
-BENCHMARK(BM_BaselineEulerMaruyama)->Arg(64)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BaselineEulerMaruyama)
+    ->Arg(64)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 
