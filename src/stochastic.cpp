@@ -99,18 +99,42 @@ BarrierPoint barrier_phi(const Params<double>& p, double y) {
 BarrierK barrier_K_estimates(const Params<double>& p) {
   const double yb = ybar(p);
   const double varpi = varpi_dagger(p);
-  BarrierK k{0, 0, 0};
-  auto visit = [&](double y) {
+  // |phi|, |phi'|, |phi''| at y.
+  auto values = [&](double y) {
     const BarrierPoint b = barrier_phi(p, y);
-    k.K0 = std::max(k.K0, std::fabs(b.phi));
-    k.K1 = std::max(k.K1, std::fabs(b.dphi));
-    k.K2 = std::max(k.K2, std::fabs(b.d2phi));
+    return std::array<double, 3>{std::fabs(b.phi), std::fabs(b.dphi), std::fabs(b.d2phi)};
   };
-  constexpr int kGrid = 20000;
-  for (int i = 0; i <= kGrid; ++i) visit(-yb + yb * i / kGrid);  // [-ybar, 0]: phi = phi_dagger
-  const double top = std::min(varpi, yb);                        // the transition [0, varpi]
-  for (int i = 0; i <= kGrid; ++i) visit(top * i / kGrid);
-  return k;
+  // Grid maxima of the three on [lo, hi], each refined by golden-section search on the grid
+  // cells beside its best point (the sup of a smooth function is rarely at a grid point).
+  std::array<double, 3> best{0, 0, 0};
+  auto scan = [&](double lo, double hi) {
+    constexpr int kGrid = 20000;
+    std::array<int, 3> at{0, 0, 0};
+    std::array<double, 3> top{-1, -1, -1};
+    for (int i = 0; i <= kGrid; ++i) {
+      const std::array<double, 3> v = values(lo + (hi - lo) * i / kGrid);
+      for (int j = 0; j < 3; ++j) {
+        if (v[j] > top[j]) top[j] = v[j], at[j] = i;
+      }
+    }
+    for (int j = 0; j < 3; ++j) {
+      double a = lo + (hi - lo) * std::max(0, at[j] - 1) / kGrid;
+      double b = lo + (hi - lo) * std::min(kGrid, at[j] + 1) / kGrid;
+      const double r = (std::sqrt(5.0) - 1) / 2;
+      for (int it = 0; it < 80; ++it) {
+        const double c = b - r * (b - a), d = a + r * (b - a);
+        if (values(c)[j] >= values(d)[j]) {
+          b = d;
+        } else {
+          a = c;
+        }
+      }
+      best[j] = std::max({best[j], top[j], values((a + b) / 2)[j]});
+    }
+  };
+  scan(-yb, 0.0);                  // phi = phi_dagger there
+  scan(0.0, std::min(varpi, yb));  // the transition; phi is constant beyond varpi
+  return {best[0], best[1], best[2]};
 }
 
 StochasticOptions stochastic_options(const Scenario& s) {
@@ -617,8 +641,10 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
       "K^2 eps^2 L for that term is nevertheless right. The Markov step should read "
       "Delta >= phi_lower^2/4 (not >).");
   cert.findings.push_back(
-      "The K bounds of phi are floating-point grid estimates (the flattened barrier computed here "
-      "from MATH.md's definitions, closed-form phi_dagger and the smooth step rho), not proved "
+      "The K bounds of phi are floating-point estimates (grid maxima refined by golden-section "
+      "search on "
+      "the flattened barrier computed here from MATH.md's definitions, closed-form phi_dagger "
+      "and the smooth step rho), not proved "
       "enclosures: K_phi_0 = " +
       num(K.K0, 6) + ", K_phi_1 = " + num(K.K1, 6) + ", K_phi_2 = " + num(K.K2, 6) +
       ". K_phi_2 is large because varpi_dagger = " + num(varpi_dagger(p), 4) +
@@ -695,7 +721,7 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
      << "| x_dagger | <= " << num(xdag_hi, 17) << " | interval enclosure (hi end) |\n"
      << "| varpi_dagger | " << num(varpi_dagger(p), 6) << " | double |\n"
      << "| K_phi_0 | " << num(K.K0, 6)
-     << " | floating-point estimate (grid sup on [-ybar, ybar]) |\n"
+     << " | floating-point estimate (grid and golden-section maximum on [-ybar, ybar]) |\n"
      << "| K_phi_1 | " << num(K.K1, 6) << " | floating-point estimate |\n"
      << "| K_phi_2 | " << num(K.K2, 6) << " | floating-point estimate |\n"
      << "| C1 = x_dagger K_phi_2 | " << num(C1, 6) << " | |\n"
@@ -747,7 +773,9 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
       {"K_phi_2", K.K2},
       {"C1", C1},
       {"C2", C2},
-      {"K_source", "floating-point grid estimates (barrier computed from MATH.md's definitions)"}};
+      {"K_source",
+       "floating-point estimates: grid maxima refined by golden-section search (barrier computed "
+       "from MATH.md's definitions)"}};
   cert.extra["pathwise_floor"] = {{"paths", all_floor.paths},
                                   {"violations", all_floor.violations},
                                   {"min_slack", all_floor.min_slack},
