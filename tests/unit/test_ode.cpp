@@ -42,6 +42,7 @@ TEST(Ode, TaylorCoefficientsOfExp) {
 // must intersect, and the replay must be about as tight as the jets.
 TEST(Ode, TapeReplayAgreesWithJets) {
   auto field = [](const auto& u) {
+    using ovm::log_cosh, ovm::sqr;  // for the double reference
     const auto x = u[0];
     return std::array{tanh(x) + exp(x) / (1.0 + sqr(x)) - log_cosh(x) * 0.5 + sqrt(2.0 + x * x) -
                       log(3.0 - x) + atanh(x / 4.0) - 2.0 / (x + 5.0)};
@@ -59,6 +60,28 @@ TEST(Ode, TapeReplayAgreesWithJets) {
     EXPECT_TRUE(c[k][0].overlaps(x[k])) << k;
     EXPECT_LE(c[k][0].width(), 4 * x[k].width() + 1e-15) << k;  // as tight as the jets
   }
+}
+
+// The same field from a box: the Jacobians (Grad replay of every operation) drive Lohner's
+// method; the references from both ends of the box lie in the end enclosure.
+TEST(Ode, BoxThroughEveryOperation) {
+  auto field = [](const auto& u) {
+    using ovm::log_cosh, ovm::sqr;  // for the double reference
+    const auto x = u[0];
+    return std::array{tanh(x) + exp(x) / (1.0 + sqr(x)) - log_cosh(x) * 0.5 + sqrt(2.0 + x * x) -
+                      log(3.0 - x) + atanh(x / 4.0) - 2.0 / (x + 5.0)};
+  };
+  ode::Integrator<1> integ(field);
+  const auto r = integ.integrate({Interval(0.3 - 1e-6, 0.3 + 1e-6)}, 0.0, 0.5);
+  ASSERT_TRUE(r.ok) << r.diagnostic;
+  for (double x0 : {0.3 - 1e-6, 0.3 + 1e-6}) {
+    const auto ref = ode::odeint_reference<1>(field, {x0}, 0.0, {0.5});
+    EXPECT_TRUE((r.end[0] + Interval(-1e-12, 1e-12)).contains(ref[0].x[0])) << x0;
+  }
+  // The flow spreads the box by its derivative; the enclosure adds less than 1e-4 of that.
+  const double spread = ode::odeint_reference<1>(field, {0.3 + 1e-6}, 0.0, {0.5})[0].x[0] -
+                        ode::odeint_reference<1>(field, {0.3 - 1e-6}, 0.0, {0.5})[0].x[0];
+  EXPECT_LT(r.end[0].width(), spread * (1 + 1e-4));
 }
 
 TEST(Ode, ExpContainsEAtOne) {
