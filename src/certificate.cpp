@@ -73,6 +73,21 @@ std::string fmt_double(double x) {
   return buf;
 }
 
+std::string fmt_seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", s);
+  return buf;
+}
+
+std::string md_cell(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '|') out += '\\';
+    out += ch == '\n' ? ' ' : ch;
+  }
+  return out;
+}
+
 std::string fmt_interval(const Interval& x) {
   // Appending (rather than "[" + ...) avoids a GCC 12 -Wrestrict false positive.
   std::string s("[");
@@ -199,8 +214,8 @@ std::string Certificate::to_markdown() const {
     md << "| constant | lo | hi | certain digits | what |\n|---|---|---|---|---|\n";
     for (const Constant& c : constants) {
       md << "| `" << c.name << "` | " << fmt_double(c.value.lo()) << " | "
-         << fmt_double(c.value.hi()) << " | $" << certain_digits_latex(c.value) << "$ | " << c.note
-         << " |\n";
+         << fmt_double(c.value.hi()) << " | $" << certain_digits_latex(c.value) << "$ | "
+         << md_cell(c.note) << " |\n";
     }
     md << "\n";
   }
@@ -208,9 +223,9 @@ std::string Certificate::to_markdown() const {
     md << "## Claims\n\n| claim | verdict | statement | margin | method | s |\n"
           "|---|---|---|---|---|---|\n";
     for (const Claim& c : claims) {
-      md << "| `" << c.id << "` | **" << to_string(c.verdict) << "** | " << c.statement << " | "
-         << (c.margin ? fmt_interval(*c.margin) : std::string("")) << " | " << c.method << " | "
-         << fmt_double(std::round(c.seconds * 1000) / 1000) << " |\n";
+      md << "| `" << c.id << "` | **" << to_string(c.verdict) << "** | " << md_cell(c.statement)
+         << " | " << (c.margin ? fmt_interval(*c.margin) : std::string("")) << " | "
+         << md_cell(c.method) << " | " << fmt_seconds(c.seconds) << " |\n";
     }
     md << "\n";
     for (const Claim& c : claims) {

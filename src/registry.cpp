@@ -40,8 +40,7 @@ Certificate assemble_report(const Scenario& s, const std::vector<Certificate>& p
                      {"json", c.proof + ".json"},
                      {"markdown", c.proof + ".md"}});
     md << "| " << c.proof << " | **" << to_string(c.verdict()) << "** | " << c.claims.size()
-       << " | " << fmt_double(std::round(c.seconds * 100) / 100) << " | [" << c.proof << ".md]("
-       << c.proof << ".md) |\n";
+       << " | " << fmt_seconds(c.seconds) << " | [" << c.proof << ".md](" << c.proof << ".md) |\n";
   }
   md << "\nCite the constants with `constants.tex` (one macro per constant, certain digits "
         "only).\n\n";

@@ -79,5 +79,7 @@ void write_certificate(const Certificate& c, const std::filesystem::path& dir);
 // Markdown helpers shared by the reports.
 std::string fmt_interval(const Interval& x);  // "[lo, hi]" with 17 significant digits
 std::string fmt_double(double x);
+std::string fmt_seconds(double s);             // "0.00312"
+std::string md_cell(const std::string& text);  // escapes | for a Markdown table cell
 
 }  // namespace ovm
