@@ -33,7 +33,7 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
 int main(int argc, char** argv) {
   std::string eps, L, scheme;
   long long paths = 0, threads = 2;
-  double dt = 0;
+  double dt = 0, r = 0;
   unsigned long long seed = 0;
   CLI::App* app = nullptr;
   ovm::StochasticOptions options;
@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     a.add_option("--dt", dt, "time step (default 5e-4)");
     a.add_option("--scheme", scheme, "default (X, U), naive (Euler-Maruyama) or regularised");
     a.add_option("--seed", seed, "seed of the Philox streams");
+    a.add_option("--r", r, "also estimate P(first X < r before L), an estimate without a bound");
     a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
   };
   program.validate = [&](const ovm::Scenario& s) {
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
     if (app->count("--dt")) options.dt = dt;
     if (app->count("--scheme")) options.scheme = ovm::sde::parse_scheme(scheme);
     if (app->count("--seed")) options.seed = seed;
+    if (app->count("--r")) options.r = r;
     if (app->count("--threads")) {
       if (threads < 1 || threads > 256) throw ovm::BadInput("--threads: expected 1 .. 256");
       options.threads = static_cast<int>(threads);

@@ -174,6 +174,7 @@ void validate_stochastic_options(const StochasticOptions& o) {
   }
   if (o.paths < 1 || o.paths > 100000000) throw BadInput("--paths: expected 1 .. 1e8");
   if (o.threads < 1 || o.threads > 256) throw BadInput("--threads: expected 1 .. 256");
+  if (!std::isfinite(o.r) || o.r < 0) throw BadInput("--r: expected a number >= 0");
 }
 
 namespace {
@@ -325,6 +326,7 @@ sde::Config base_config(const Params<double>& p, const StochasticOptions& o, Sch
   c.steps = steps;
   c.seed = o.seed;
   c.levels = sde::default_levels(p);
+  c.levels.x_near = o.r;
   c.delta = scheme == Scheme::regularised ? delta_bar(p) / 2.0 : 0.0;
   return c;
 }
@@ -409,9 +411,10 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
     if (o.scheme == Scheme::xu) floor.add(res, true);
     for (double L : L_sorted) {
       const std::int64_t N = sde::steps_for(L, o.dt);
-      std::uint64_t nH = 0, nD = 0, nC = 0;
+      std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0;
       for (const sde::PathResult& r : res) {
         nH += sde::before(r.n_H, N);
+        nR += sde::before(r.n_r, N);
         nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
         nC += sde::before(r.n_collision, N);
       }
@@ -426,6 +429,12 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                        "(exact: the structural identity)");
       m.more["paper_bound"] = hb ? json(*hb + db) : json();
       rows.push_back(m);
+      if (o.r > 0) {
+        Row near = make_row("X<r", "info", start, o.scheme, eps, L, o.dt, o.paths, nR, level,
+                            std::nullopt, "(no bound: an estimate only)");
+        near.more["r"] = o.r;
+        rows.push_back(near);
+      }
     }
   }
 
@@ -668,8 +677,10 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
      << (s.is_box() ? " (box centre)" : "") << ". Each interval is a " << num(level * 100, 3)
      << "% Clopper-Pearson interval; where no event was seen the estimate is an upper "
         "confidence bound only (the event is too rare to see with this many paths).\n\n";
-  for (const char* claim : {"T:Hbounded", "P:longcollision", "T:main"}) {
-    md << "### " << claim << "\n\n" << kRowHeader;
+  for (const char* claim : {"T:Hbounded", "P:longcollision", "T:main", "X<r"}) {
+    if (std::string(claim) == "X<r" && !(o.r > 0)) continue;
+    md << "### " << (std::string(claim) == "X<r" ? "First X < r = " + num(o.r, 6) : claim) << "\n\n"
+       << kRowHeader;
     for (const Row& r : rows) {
       if (r.claim == claim) md << row_md(r);
     }
@@ -763,7 +774,8 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                            {"scheme", sde::scheme_name(o.scheme)},
                            {"seed", o.seed},
                            {"threads", o.threads},
-                           {"ci_level", level}};
+                           {"ci_level", level},
+                           {"r", o.r}};
   cert.extra["longcollision_constants"] = {
       {"ybar_hi", ybar_hi},
       {"phi_lower_lo", phil_lo},

@@ -24,13 +24,15 @@ struct StochasticOptions {
   std::uint64_t seed = 20240601;
   int threads = 2;
   double level = 0.95;    // confidence level of the intervals
+  double r = 0;           // > 0: also estimate P(first X < r before L) (no bound)
   bool progress = false;  // a progress line on stderr
 };
 
 // The defaults, then the scenario's optional keys "eps", "L" (lists) and "paths".
 // Throws BadInput on malformed keys.
 StochasticOptions stochastic_options(const Scenario& s);
-// Checks ranges (eps, L, dt > 0 and finite, L a multiple of dt, paths >= 1, threads >= 1).
+// Checks ranges (eps, L, dt > 0 and finite, L a multiple of dt, paths >= 1, threads >= 1,
+// r >= 0).
 void validate_stochastic_options(const StochasticOptions& o);
 
 // The flattened barrier phi (E:barrierdef) in floating point, from MATH.md's definitions

@@ -65,7 +65,7 @@ class CheckStochastic : public ::testing::Test {
 TEST_F(CheckStochastic, BadOptionsExitTwoAndWriteNothing) {
   for (const char* args :
        {"--eps -1", "--eps 1,x", "--eps ''", "--L 0.0001", "--L 0", "--dt 0", "--dt 2", "--paths 0",
-        "--threads 0", "--threads 1000", "--scheme euler", "--dt 0.001 --L 0.0025"}) {
+        "--threads 0", "--threads 1000", "--scheme euler", "--r -1", "--dt 0.001 --L 0.0025"}) {
     const RunResult r = check(args, "out");
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find("check-stochastic"), std::string::npos) << r.output;
@@ -82,7 +82,7 @@ TEST_F(CheckStochastic, BadOptionsExitTwoAndWriteNothing) {
 }
 
 TEST_F(CheckStochastic, SmallRunWritesRowsIndependentOfThreads) {
-  const std::string grid = "--eps 4,1 --L 0.0025,0.025 --paths 300 ";
+  const std::string grid = "--eps 4,1 --L 0.0025,0.025 --paths 300 --r 0.3 ";
   const RunResult a = check(grid + "--threads 1", "a");
   ASSERT_EQ(a.status, 0) << a.output;
   const RunResult b = check(grid + "--threads 2", "b");
@@ -90,7 +90,7 @@ TEST_F(CheckStochastic, SmallRunWritesRowsIndependentOfThreads) {
   EXPECT_TRUE(fs::exists(dir_ / "a" / "stochastic.md"));
   const nlohmann::json ra = rows("a"), rb = rows("b");
   EXPECT_EQ(ra, rb);
-  int hbounded = 0;
+  int hbounded = 0, near = 0;
   for (const nlohmann::json& r : ra) {
     for (const char* key : {"claim", "eps", "L", "dt", "scheme", "paths", "events", "estimate",
                             "ci", "ci_level", "bound", "verdict"}) {
@@ -99,11 +99,13 @@ TEST_F(CheckStochastic, SmallRunWritesRowsIndependentOfThreads) {
     EXPECT_LE(r["ci"][0].get<double>(), r["estimate"].get<double>());
     EXPECT_GE(r["ci"][1].get<double>(), r["estimate"].get<double>());
     if (r["claim"] == "T:Hbounded") ++hbounded;
+    if (r["claim"] == "X<r") ++near;
     if (r["claim"] == "T:main" && r["scheme"] == "default") {
       EXPECT_EQ(r["events"], 0);
     }
   }
   EXPECT_EQ(hbounded, 4);
+  EXPECT_EQ(near, 4);
   std::ifstream in(dir_ / "a" / "stochastic.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["verdict"], "consistent");
