@@ -2,7 +2,8 @@
 // model.hpp run on it unchanged (P = double, S = Vec), one lane per path. Arithmetic is IEEE
 // lane by lane; the elementary functions come from glibc's vector math library (libmvec, a few
 // ulp) on x86-64, and from <cmath> elsewhere. Every lane is computed independently, so a
-// path's result does not depend on which packet or lane it runs in.
+// path's result does not depend on which packet or lane it runs in. SSE2 by default; a build
+// with AVX2 enabled (-mavx2, -march=x86-64-v3) uses 4-lane vectors, about 1.4x faster.
 #pragma once
 
 #include <array>
@@ -11,25 +12,92 @@
 #include <numbers>
 
 #if defined(__x86_64__) && defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 35))
 #define OVM_SIMD_LIBMVEC 1
 #endif
 #define OVM_SIMD_SSE2 1
+#if defined(__AVX2__)
+#define OVM_SIMD_AVX2 1  // a build for AVX2 machines (e.g. -march=x86-64-v3): 4 lanes a pair
+#endif
 #endif
 
 #ifdef OVM_SIMD_LIBMVEC
 extern "C" {
+#ifdef OVM_SIMD_AVX2
+__m256d _ZGVdN4v_exp(__m256d);
+__m256d _ZGVdN4v_log(__m256d);
+__m256d _ZGVdN4v_sin(__m256d);
+#else
 __m128d _ZGVbN2v_exp(__m128d);
 __m128d _ZGVbN2v_log(__m128d);
 __m128d _ZGVbN2v_sin(__m128d);
+#endif
 }
 #endif
 
 namespace ovm::simd {
 
-#ifdef OVM_SIMD_SSE2
+#if defined(OVM_SIMD_AVX2)
+using Pair = __m256d;  // a "pair" is the hardware vector: 4 lanes here
+inline constexpr int kPairLanes = 4;
+inline Pair pset(double a) {
+  return _mm256_set1_pd(a);
+}
+inline Pair pload(const double* p) {
+  return _mm256_loadu_pd(p);
+}
+inline void pstore(double* p, Pair a) {
+  _mm256_storeu_pd(p, a);
+}
+inline Pair padd(Pair a, Pair b) {
+  return _mm256_add_pd(a, b);
+}
+inline Pair psub(Pair a, Pair b) {
+  return _mm256_sub_pd(a, b);
+}
+inline Pair pmul(Pair a, Pair b) {
+  return _mm256_mul_pd(a, b);
+}
+inline Pair pdiv(Pair a, Pair b) {
+  return _mm256_div_pd(a, b);
+}
+inline Pair psqrt(Pair a) {
+  return _mm256_sqrt_pd(a);
+}
+inline Pair pmin(Pair a, Pair b) {
+  return _mm256_min_pd(a, b);
+}
+inline Pair pmax(Pair a, Pair b) {
+  return _mm256_max_pd(a, b);
+}
+inline Pair plt(Pair a, Pair b) {
+  return _mm256_cmp_pd(a, b, _CMP_LT_OQ);
+}
+inline Pair ple(Pair a, Pair b) {
+  return _mm256_cmp_pd(a, b, _CMP_LE_OQ);
+}
+inline Pair pand(Pair a, Pair b) {
+  return _mm256_and_pd(a, b);
+}
+inline Pair por(Pair a, Pair b) {
+  return _mm256_or_pd(a, b);
+}
+inline Pair pandnot(Pair a, Pair b) {
+  return _mm256_andnot_pd(a, b);
+}  // ~a & b
+inline Pair psel(Pair m, Pair a, Pair b) {
+  return _mm256_blendv_pd(b, a, m);
+}
+inline int pbits(Pair m) {
+  return _mm256_movemask_pd(m);
+}
+inline Pair pabs(Pair a) {
+  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a);
+}
+#elif defined(OVM_SIMD_SSE2)
 using Pair = __m128d;
+inline constexpr int kPairLanes = 2;
 inline Pair pset(double a) {
   return _mm_set1_pd(a);
 }
@@ -86,6 +154,7 @@ inline Pair pabs(Pair a) {
   return _mm_andnot_pd(_mm_set1_pd(-0.0), a);
 }
 #else
+inline constexpr int kPairLanes = 2;
 struct Pair {
   double v[2];
 };
@@ -152,7 +221,17 @@ inline Pair pabs(Pair a) {
 }
 #endif
 
-#ifdef OVM_SIMD_LIBMVEC
+#if defined(OVM_SIMD_LIBMVEC) && defined(OVM_SIMD_AVX2)
+inline Pair pexp(Pair a) {
+  return _ZGVdN4v_exp(a);
+}
+inline Pair plog(Pair a) {
+  return _ZGVdN4v_log(a);
+}
+inline Pair psin(Pair a) {
+  return _ZGVdN4v_sin(a);
+}
+#elif defined(OVM_SIMD_LIBMVEC)
 inline Pair pexp(Pair a) {
   return _ZGVbN2v_exp(a);
 }
@@ -191,8 +270,9 @@ inline Pair psin(Pair a) {
 }
 #endif
 
-inline constexpr int kPairs = 8;           // pairs per packet: enough to overlap latencies
-inline constexpr int kLanes = 2 * kPairs;  // paths per packet
+// Hardware vectors per packet: enough to overlap latencies; 16 paths per packet.
+inline constexpr int kPairs = 16 / kPairLanes;
+inline constexpr int kLanes = kPairLanes * kPairs;  // paths per packet
 
 // A packet of kLanes doubles; masks are packets whose lanes are all-ones or all-zeros.
 struct Vec {
@@ -206,12 +286,12 @@ struct Vec {
   static Vec load(const double* v) {
     Vec r;
 #pragma GCC unroll 16
-    for (int i = 0; i < kPairs; ++i) r.p[i] = pload(v + 2 * i);
+    for (int i = 0; i < kPairs; ++i) r.p[i] = pload(v + kPairLanes * i);
     return r;
   }
   void store(double* v) const {
 #pragma GCC unroll 16
-    for (int i = 0; i < kPairs; ++i) pstore(v + 2 * i, p[i]);
+    for (int i = 0; i < kPairs; ++i) pstore(v + kPairLanes * i, p[i]);
   }
   double lane(int i) const {
     alignas(16) double v[kLanes];
@@ -345,7 +425,7 @@ inline Vec select(const Vec& m, const Vec& a, const Vec& b) {
 inline unsigned bits(const Vec& m) {
   unsigned r = 0;
 #pragma GCC unroll 16
-  for (int i = 0; i < kPairs; ++i) r |= static_cast<unsigned>(pbits(m.p[i])) << (2 * i);
+  for (int i = 0; i < kPairs; ++i) r |= static_cast<unsigned>(pbits(m.p[i])) << (kPairLanes * i);
   return r;
 }
 
