@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     return ovm::assemble_report(s, parts);
   };
   program.write = [&](const ovm::Certificate& report, const std::filesystem::path& out) {
-    for (const ovm::Certificate& c : parts) ovm::write_certificate(c, out);
+    const auto& proofs = ovm::registered_proofs();
+    for (std::size_t i = 0; i < parts.size(); ++i) proofs[i].write(parts[i], out);
     ovm::write_certificate(report, out);
     ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(report));
   };

@@ -1,6 +1,7 @@
 // The proofs that the driver (certify-all) runs, in order. Each proof executable has an entry.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -14,6 +15,8 @@ struct RegisteredProof {
   std::string name;        // the certificate's proof name: "constants", "barrier", ...
   std::string executable;  // the stand-alone executable: "certify-constants", ...
   std::function<Certificate(const Scenario&)> run;
+  // Writes the certificate and whatever goes with it (figures, data).
+  std::function<void(const Certificate&, const std::filesystem::path&)> write = write_certificate;
 };
 
 const std::vector<RegisteredProof>& registered_proofs();
