@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "ovm/barrier.hpp"
 #include "ovm/jet.hpp"
 #include "ovm/model.hpp"
 #include "ovm/stats.hpp"
@@ -365,15 +366,32 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
   const double ybar_hi = ybar(pe).hi();
   const double phil_lo = phi_lower(pe).lo();
   const double xdag_hi = x_dagger(pe).hi();
+  // The K bounds of phi: the hi ends of the barrier certificate's K_phi_1, K_phi_2 when it
+  // proves E:phibds; else the floating-point estimates (which are always shown beside).
   const BarrierK K = barrier_K_estimates(p);
-  const double C1 = x_dagger(p) * K.K2;
-  const double C2 = K.K1 * K.K1;
+  const Certificate barrier = certify_barrier(s);
+  bool k_certified = false;
+  for (const Claim& cl : barrier.claims) {
+    if (cl.id == "E:phibds") k_certified = cl.verdict == Verdict::proved;
+  }
+  const Constant* kc1 = barrier.constant("K_phi_1");
+  const Constant* kc2 = barrier.constant("K_phi_2");
+  k_certified = k_certified && kc1 != nullptr && kc2 != nullptr;
+  const double K1 = k_certified ? kc1->value.hi() : K.K1;
+  const double K2 = k_certified ? kc2->value.hi() : K.K2;
+  const double C1 = (Interval(xdag_hi) * Interval(K2)).hi();
+  const double C2 = sqr(Interval(K1)).hi();
+  const std::string k_source =
+      k_certified ? "hi ends of the barrier certificate's enclosures (E:phibds proved)"
+                  : "floating-point estimates (the barrier certificate did not prove E:phibds)";
   auto hbound = [&](double eps, double L) -> std::optional<double> {
     if (eps * eps * L > 1.0) return std::nullopt;
     return (4.0 * sqr(Interval(eps)) * sqr(Interval(ybar_hi)) * Interval(L)).hi();
   };
   auto dbound = [&](double eps, double L) {
-    return 4.0 / (phil_lo * phil_lo) * (C1 + C2) * eps * eps * L;
+    return (4.0 / sqr(Interval(phil_lo)) * (Interval(C1) + Interval(C2)) * sqr(Interval(eps)) *
+            Interval(L))
+        .hi();
   };
 
   const double L_max = *std::max_element(o.L.begin(), o.L.end());
@@ -542,8 +560,8 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
         count_rows("P:longcollision", [](const Row& r) { return *r.bound < 1; });
     c.statement =
         "P(tau^D < L ^ tau^H) <= (4/phi_lower^2)(C1 + C2) eps^2 L with C1 = x_dagger K_phi_2 = " +
-        num(C1) + ", C2 = K_phi_1^2 = " + num(C2) +
-        " (floating-point estimates of K, see the derivation); the bound is below 1 in " +
+        num(C1) + ", C2 = K_phi_1^2 = " + num(C2) + " (K: " + k_source +
+        "; the derivation is in the report); the bound is below 1 in " +
         std::to_string(nonvacuous) + " cells; events seen in " + std::to_string(seen) +
         " cells (tau^D is too rare to see elsewhere: upper confidence bounds only)";
     c.verdict = worst(rows, "P:longcollision");
@@ -650,19 +668,20 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
       "K^2 eps^2 L for that term is nevertheless right. The Markov step should read "
       "Delta >= phi_lower^2/4 (not >).");
   cert.findings.push_back(
-      "The K bounds of phi are floating-point estimates (grid maxima refined by golden-section "
-      "search on "
-      "the flattened barrier computed here from MATH.md's definitions, closed-form phi_dagger "
-      "and the smooth step rho), not proved "
-      "enclosures: K_phi_0 = " +
-      num(K.K0, 6) + ", K_phi_1 = " + num(K.K1, 6) + ", K_phi_2 = " + num(K.K2, 6) +
+      "The K bounds of phi used in the P:longcollision bound: " + k_source +
+      ": K_phi_1 <= " + num(K1, 17) + ", K_phi_2 <= " + num(K2, 17) +
+      ". An independent floating-point cross-check (the flattened barrier computed here from "
+      "MATH.md's definitions, closed-form phi_dagger and the smooth step rho; grid maxima "
+      "refined by golden-section search) gives K_phi_0 = " +
+      num(K.K0, 12) + ", K_phi_1 = " + num(K.K1, 12) + ", K_phi_2 = " + num(K.K2, 12) +
       ". K_phi_2 is large because varpi_dagger = " + num(varpi_dagger(p), 4) +
       " is small (rho''/varpi^2), which makes the P:longcollision bound vacuous except for "
       "tiny eps^2 L.");
   if (s.is_box()) {
     cert.findings.push_back(
         "The scenario is a parameter box: the simulation uses its centre; the bounds use the "
-        "box's rigorous ends of ybar and phi_lower (the K estimates are at the centre).");
+        "box's rigorous ends of ybar and phi_lower and the barrier certificate's K over the box "
+        "(the floating-point cross-check of K is at the centre).");
   }
   if (o.scheme == Scheme::regularised) {
     cert.findings.push_back("--scheme regularised simulates B^(delta) with delta = delta_bar/2 = " +
@@ -731,10 +750,11 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
      << "| phi_lower | >= " << num(phil_lo, 17) << " | interval enclosure (lo end) |\n"
      << "| x_dagger | <= " << num(xdag_hi, 17) << " | interval enclosure (hi end) |\n"
      << "| varpi_dagger | " << num(varpi_dagger(p), 6) << " | double |\n"
-     << "| K_phi_0 | " << num(K.K0, 6)
-     << " | floating-point estimate (grid and golden-section maximum on [-ybar, ybar]) |\n"
-     << "| K_phi_1 | " << num(K.K1, 6) << " | floating-point estimate |\n"
-     << "| K_phi_2 | " << num(K.K2, 6) << " | floating-point estimate |\n"
+     << "| K_phi_1 | <= " << num(K1, 17) << " | " << k_source << " |\n"
+     << "| K_phi_2 | <= " << num(K2, 17) << " | " << k_source << " |\n"
+     << "| K_phi_0, K_phi_1, K_phi_2 (cross-check) | " << num(K.K0, 12) << ", " << num(K.K1, 12)
+     << ", " << num(K.K2, 12)
+     << " | floating point: grid and golden-section maximum on [-ybar, ybar] |\n"
      << "| C1 = x_dagger K_phi_2 | " << num(C1, 6) << " | |\n"
      << "| C2 = K_phi_1^2 | " << num(C2, 6) << " | |\n"
      << "| 4 (C1 + C2) / phi_lower^2 | " << num(4 * (C1 + C2) / (phil_lo * phil_lo), 6)
@@ -776,18 +796,16 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                            {"threads", o.threads},
                            {"ci_level", level},
                            {"r", o.r}};
-  cert.extra["longcollision_constants"] = {
-      {"ybar_hi", ybar_hi},
-      {"phi_lower_lo", phil_lo},
-      {"x_dagger_hi", xdag_hi},
-      {"K_phi_0", K.K0},
-      {"K_phi_1", K.K1},
-      {"K_phi_2", K.K2},
-      {"C1", C1},
-      {"C2", C2},
-      {"K_source",
-       "floating-point estimates: grid maxima refined by golden-section search (barrier computed "
-       "from MATH.md's definitions)"}};
+  cert.extra["longcollision_constants"] = {{"ybar_hi", ybar_hi},
+                                           {"phi_lower_lo", phil_lo},
+                                           {"x_dagger_hi", xdag_hi},
+                                           {"K_phi_1", K1},
+                                           {"K_phi_2", K2},
+                                           {"K_certified", k_certified},
+                                           {"K_source", k_source},
+                                           {"K_float_estimates", {K.K0, K.K1, K.K2}},
+                                           {"C1", C1},
+                                           {"C2", C2}};
   cert.extra["pathwise_floor"] = {{"paths", all_floor.paths},
                                   {"violations", all_floor.violations},
                                   {"min_slack", all_floor.min_slack},
