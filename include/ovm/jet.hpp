@@ -7,6 +7,7 @@
 #include <array>
 #include <cassert>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "ovm/interval.hpp"
@@ -37,15 +38,23 @@ class Jet {
   T& operator[](int k) { return c_[k]; }
   const T& value() const { return c_[0]; }
 
-  // A lower-order operand is a constant (its coefficients above its order are 0), so the
-  // result has the higher order; truncating to this jet's order would drop terms of o.
+  // An order-0 jet is a constant (its higher coefficients are 0), so the result has the
+  // higher order. Two jets of different positive orders are truncated differently: their
+  // combination would have wrong higher coefficients, so it is refused.
+  int combined_order(const Jet& o) const {
+    if (order_ > 0 && o.order_ > 0 && order_ != o.order_) {
+      throw std::invalid_argument("jets of different orders " + std::to_string(order_) +
+                                  " and " + std::to_string(o.order_) + " cannot be combined");
+    }
+    return std::max(order_, o.order_);
+  }
   Jet& operator+=(const Jet& o) {
-    order_ = std::max(order_, o.order_);
+    order_ = combined_order(o);
     for (int k = 0; k <= order_; ++k) c_[k] = c_[k] + o.c_[k];
     return *this;
   }
   Jet& operator-=(const Jet& o) {
-    order_ = std::max(order_, o.order_);
+    order_ = combined_order(o);
     for (int k = 0; k <= order_; ++k) c_[k] = c_[k] - o.c_[k];
     return *this;
   }
@@ -62,7 +71,7 @@ class Jet {
 namespace jet_detail {
 template <class T>
 int common_order(const Jet<T>& a, const Jet<T>& b) {
-  return std::max(a.order(), b.order());
+  return a.combined_order(b);
 }
 // sum_{i=lo}^{hi} a_i b_{k-i}
 template <class T>

@@ -426,3 +426,15 @@ TEST(Jet, OrderIsBounded) {
 }
 
 }  // namespace
+
+TEST(Jet, DifferentPositiveOrdersAreRefused) {
+  using J = ovm::Jet<ovm::Interval>;
+  const J a = J::variable(ovm::Interval(1.0), 1);
+  const J b = J::variable(ovm::Interval(1.0), 3);
+  EXPECT_THROW(a + b, std::invalid_argument);
+  EXPECT_THROW(a * b, std::invalid_argument);
+  EXPECT_THROW(a / b, std::invalid_argument);
+  // A constant (order 0) combines with any order.
+  EXPECT_NO_THROW(J(ovm::Interval(2.0)) * b);
+  EXPECT_EQ((J(ovm::Interval(2.0)) + b).order(), 3);
+}
