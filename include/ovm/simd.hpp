@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -351,8 +352,10 @@ inline Vec operator*(double a, const Vec& b) {
 // Division by a power of two is exact scaling, so multiplying by its (exact) reciprocal gives
 // the same correctly rounded result; other divisors divide.
 inline Vec operator/(const Vec& a, double b) {
-  int e = 0;
-  if (std::frexp(b, &e) == 0.5) return a * Vec(1.0 / b);
+  const std::uint64_t u = std::bit_cast<std::uint64_t>(b);
+  const std::uint64_t exponent = (u >> 52) & 0x7ff;
+  const bool power_of_two = (u & 0xfffffffffffffull) == 0 && exponent != 0 && exponent < 0x7fe;
+  if (power_of_two) return a * Vec(1.0 / b);  // 1/b is exact and normal
   return a / Vec(b);
 }
 inline Vec operator/(double a, const Vec& b) {
