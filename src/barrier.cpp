@@ -16,17 +16,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-nlohmann::json box_json(const Interval& x) {
-  return nlohmann::json::array({x.lo(), x.hi()});
-}
-
-std::string sci(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
-
 bool finite(const Interval& x) {
   return std::isfinite(x.lo()) && std::isfinite(x.hi());
 }
@@ -147,52 +136,11 @@ Verdict verdict_inf_phi_dagger_ge(const Params<Interval>& p, const BarrierEnclos
 
 SupResult sup_abs(const std::function<Interval(const Interval&)>& enclose, double lo, double hi,
                   double lb_max, double rel_tol, long max_boxes, double min_width) {
-  struct Box {
-    Interval x;
-    double ub;
-    bool operator<(const Box& o) const { return ub < o.ub; }
+  auto upper = [&](const Interval& X) { return enclose(X).mag(); };
+  auto lower = [&](double m) {
+    return m > lb_max ? -std::numeric_limits<double>::infinity() : enclose(Interval(m)).mig();
   };
-  SupResult r;
-  double lb = 0.0;  // |g| >= 0
-  auto bound = [&](const Interval& X) {
-    try {
-      return enclose(X).mag();
-    } catch (const DomainError&) {
-      return kInf;
-    }
-  };
-  auto point = [&](double m) {
-    if (m > lb_max) return;
-    try {
-      const double v = enclose(Interval(m)).mig();
-      if (v > lb) {
-        lb = v;
-        r.argmax = m;
-      }
-    } catch (const DomainError&) {
-    }
-  };
-  std::priority_queue<Box> queue;
-  queue.push({Interval(lo, hi), bound(Interval(lo, hi))});
-  point(Interval(lo, hi).mid());
-  while (true) {
-    const Box top = queue.top();
-    ++r.boxes;
-    const double mid = top.x.mid();
-    const bool tight = top.ub - lb <= rel_tol * lb;
-    if (tight || r.boxes >= max_boxes || mid <= top.x.lo() || mid >= top.x.hi() ||
-        top.x.width() <= min_width) {
-      r.converged = tight;
-      r.value = Interval(std::fmin(lb, top.ub), top.ub);
-      return r;
-    }
-    queue.pop();
-    const Interval left(top.x.lo(), mid), right(mid, top.x.hi());
-    queue.push({left, bound(left)});
-    queue.push({right, bound(right)});
-    point(left.mid());
-    point(right.mid());
-  }
+  return branch_and_bound(upper, lower, Interval(lo, hi), rel_tol, max_boxes, min_width, 0.0);
 }
 
 SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Interval>& b,
@@ -256,8 +204,8 @@ Certificate certify_barrier(const Scenario& s) {
       cl.verdict = Verdict::refuted;
     } else {
       cl.verdict = Verdict::proved;
-      cl.statement += "; largest width at a step end: integrator " + sci(e.max_width_ode) +
-                      ", closed form " + sci(e.max_width_closed);
+      cl.statement += "; largest width at a step end: integrator " + fmt_short(e.max_width_ode) +
+                      ", closed form " + fmt_short(e.max_width_closed);
     }
     return cl;
   });
@@ -334,9 +282,9 @@ Certificate certify_barrier(const Scenario& s) {
         "or E:lowerbarrier at y = ybar, whose right-hand side is exactly phi_lower (this holds "
         "for every parameter of a box)";
     cl.margin = phi_min - b.phi_lower;
-    cl.details = {{"phi_dagger_at_ybar_integrator", box_json(e.at_ybar)},
-                  {"phi_dagger_at_ybar_closed_form", box_json(e.closed_at_ybar)},
-                  {"phi_lower", box_json(b.phi_lower)}};
+    cl.details = {{"phi_dagger_at_ybar_integrator", interval_pair(e.at_ybar)},
+                  {"phi_dagger_at_ybar_closed_form", interval_pair(e.closed_at_ybar)},
+                  {"phi_lower", interval_pair(b.phi_lower)}};
     const Verdict direct = verdict_inf_phi_dagger_ge(p, e, b.phi_lower);
     const bool via_barrier = lowerbarrier.verdict == Verdict::proved;
     cl.verdict = direct == Verdict::refuted ? direct
@@ -364,10 +312,10 @@ Certificate certify_barrier(const Scenario& s) {
     cl.statement =
         "on [-ybar, ybar]: abs(phi_dagger) <= K_phi_dagger_0, abs(phi_dagger') <= K_phi_dagger_1, "
         "abs(phi_dagger'') <= K_phi_dagger_2 (hi ends: " +
-        sci(K0d.hi()) + ", " + sci(K1d.hi()) + ", " + sci(K2d.hi()) +
+        fmt_short(K0d.hi()) + ", " + fmt_short(K1d.hi()) + ", " + fmt_short(K2d.hi()) +
         "), each below the paper's x_dagger + 2 ybar/alpha, 1/alpha, "
         "fprime_bound_paper/alpha (" +
-        sci(K0p.hi()) + ", " + sci(K1p.hi()) + ", " + sci(K2p.hi()) + ")";
+        fmt_short(K0p.hi()) + ", " + fmt_short(K1p.hi()) + ", " + fmt_short(K2p.hi()) + ")";
     cl.method =
         "sup abs(phi_dagger) = phi_dagger(-ybar) = x_dagger (decreasing and positive); sup "
         "abs(f(phi)) "
@@ -380,9 +328,9 @@ Certificate certify_barrier(const Scenario& s) {
     const bool mono = slope.lo() > 0;
     const Verdict v0 = verdict_le(K0d, K0p), v1 = verdict_le(K1d, K1p), v2 = verdict_le(K2d, K2p);
     cl.margin = K2p - K2d;
-    cl.details = {{"K_paper", {box_json(K0p), box_json(K1p), box_json(K2p)}},
+    cl.details = {{"K_paper", {interval_pair(K0p), interval_pair(K1p), interval_pair(K2p)}},
                   {"ratio_paper_to_certified",
-                   {box_json(K0p / K0d), box_json(K1p / K1d), box_json(K2p / K2d)}},
+                   {interval_pair(K0p / K0d), interval_pair(K1p / K1d), interval_pair(K2p / K2d)}},
                   {"argmax_phi_second_value", arg2}};
     if (v0 == Verdict::refuted || v1 == Verdict::refuted || v2 == Verdict::refuted) {
       cl.verdict = Verdict::refuted;
@@ -416,7 +364,7 @@ Certificate certify_barrier(const Scenario& s) {
         ">= 0 on [0, varpi] (phi_dagger decreasing); phi(ybar) enclosed";
     cl.margin = inf_phi - b.phi_lower;
     cl.details = {{"sup_rho_prime_over_cover", sup_rho_prime},
-                  {"phi_at_ybar", box_json(inf_phi)},
+                  {"phi_at_ybar", interval_pair(inf_phi)},
                   {"varpi_below_ybar", flat_inside}};
     // With varpi <= ybar: inf phi = phi_dagger(varpi) >= phi_dagger(ybar) >= phi_lower
     // (E:philowerbound), for every parameter; otherwise phi(ybar) is compared directly.
@@ -470,7 +418,8 @@ Certificate certify_barrier(const Scenario& s) {
     cl.statement =
         "on [-ybar, ybar]: abs(phi) <= K_phi_0 = x_dagger, abs(phi') <= K_phi_1, abs(phi'') <= "
         "K_phi_2 (hi ends: " +
-        sci(b.x_dagger.hi()) + ", " + sci(K1phi.hi()) + ", " + sci(K2phi.hi()) + ")";
+        fmt_short(b.x_dagger.hi()) + ", " + fmt_short(K1phi.hi()) + ", " + fmt_short(K2phi.hi()) +
+        ")";
     cl.method =
         "abs(phi) <= phi(-ybar) = x_dagger (L:phiprops); on [-ybar, 0] phi = phi_dagger "
         "(E:barrierbounds, branch and bound over the values [phi_dagger(0), x_dagger]); on the "
@@ -478,11 +427,11 @@ Certificate certify_barrier(const Scenario& s) {
         "order-3 jets of phi_transition, intersected with E:barrierderivatives evaluated with "
         "rigorous rho, rho', rho'' (tails near t = 0, 1 by explicit bounds); 0 on [varpi, ybar]. " +
         std::to_string(s1.boxes + s2.boxes) + " boxes";
-    cl.details = {{"sup_abs_phi_prime_transition", box_json(s1.value)},
+    cl.details = {{"sup_abs_phi_prime_transition", interval_pair(s1.value)},
                   {"argmax_t_phi_prime", s1.argmax},
-                  {"sup_abs_phi_second_transition", box_json(s2.value)},
+                  {"sup_abs_phi_second_transition", interval_pair(s2.value)},
                   {"argmax_t_phi_second", s2.argmax},
-                  {"sup_abs_phi_second_left", box_json(K2left)},
+                  {"sup_abs_phi_second_left", interval_pair(K2left)},
                   {"converged", s1.converged && s2.converged}};
     const bool ok = decreasing && rho_nonincreasing && finite(K1phi) && finite(K2phi);
     cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
@@ -522,16 +471,16 @@ Certificate certify_barrier(const Scenario& s) {
   md << "## phi_dagger: validated integrator against the closed form\n\n"
      << e.steps.size() << " steps over s = y + ybar in [0, 2 ybar] (" << e.pieces
      << " piece(s) of the parameter box); largest width at a step end: integrator "
-     << sci(e.max_width_ode) << ", closed form " << sci(e.max_width_closed)
+     << fmt_short(e.max_width_ode) << ", closed form " << fmt_short(e.max_width_closed)
      << "; every step's enclosures intersect: " << (e.overlap ? "yes" : "**no**") << ".\n\n";
   md << "| y at step end | integrator | closed form |\n|---|---|---|\n";
   for (const auto& st : e.steps) {
     if (st.piece != 0) break;
-    steps.push_back({{"s", box_json(st.s)},
-                     {"enclosure", box_json(st.enclosure)},
-                     {"end", box_json(st.end)},
-                     {"closed_form_end", box_json(st.closed_end)}});
-    md << "| " << sci((Interval(st.s.hi()) - b.ybar).mid()) << " | " << fmt_interval(st.end)
+    steps.push_back({{"s", interval_pair(st.s)},
+                     {"enclosure", interval_pair(st.enclosure)},
+                     {"end", interval_pair(st.end)},
+                     {"closed_form_end", interval_pair(st.closed_end)}});
+    md << "| " << fmt_short((Interval(st.s.hi()) - b.ybar).mid()) << " | " << fmt_interval(st.end)
        << " | " << fmt_interval(st.closed_end) << " |\n";
   }
   md << "\n";

@@ -73,6 +73,16 @@ std::string fmt_double(double x) {
   return buf;
 }
 
+nlohmann::json interval_pair(const Interval& x) {
+  return nlohmann::json::array({x.lo(), x.hi()});
+}
+
+std::string fmt_short(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
 std::string fmt_seconds(double s) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", s);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "ovm/model.hpp"
 #include "ovm/quadrature.hpp"
@@ -13,17 +12,6 @@ namespace ovm {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-nlohmann::json box_json(const Interval& x) {
-  return nlohmann::json::array({x.lo(), x.hi()});
-}
-
-std::string sci(double x) {
-  std::ostringstream s;
-  s.precision(6);
-  s << x;
-  return s.str();
-}
 
 // A floating-point root of P(x) = target on (x_inf, inf): P is convex and increasing there,
 // so Newton from the right of the root converges monotonically.
@@ -58,15 +46,15 @@ Claim claim_equil(const Params<Interval>& p, const Interval& xi_closed) {
   c.statement = "V(x/d) = v0 has exactly one solution x_inf in (0, inf); it lies in " +
                 fmt_interval(k.root) +
                 ", which the closed form d V^-1(v0) = " + fmt_interval(xi_closed) + " meets";
-  c.details = {{"krawczyk_box", box_json(k.box)},
-               {"krawczyk_image", box_json(k.root)},
+  c.details = {{"krawczyk_box", interval_pair(k.box)},
+               {"krawczyk_image", interval_pair(k.root)},
                {"exclusion_boxes", left.boxes + right.boxes}};
   if (!left.proved || !right.proved) {
     c.verdict = Verdict::inconclusive;
-    c.witness = box_json(left.proved ? *right.undecided : *left.undecided);
+    c.witness = interval_pair(left.proved ? *right.undecided : *left.undecided);
   } else if (!k.root.overlaps(xi_closed)) {
     c.verdict = Verdict::refuted;
-    c.witness = {{"closed_form", box_json(xi_closed)}, {"root", box_json(k.root)}};
+    c.witness = {{"closed_form", interval_pair(xi_closed)}, {"root", interval_pair(k.root)}};
   } else {
     c.verdict = Verdict::proved;
   }
@@ -98,10 +86,10 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
   const double x1 = (Interval(k.box.hi()) + p.d.hi()).hi();
   const Interval slope_far = dP(Interval(x1, kInf));
   c.margin = slope_far;
-  c.details = {{"zero_of_Pprime", box_json(k.root)},
-               {"P_at_x_inf", box_json(p_at_min)},
+  c.details = {{"zero_of_Pprime", interval_pair(k.root)},
+               {"P_at_x_inf", interval_pair(p_at_min)},
                {"inf_Pprime_beyond", x1},
-               {"Pprime_beyond", box_json(slope_far)}};
+               {"Pprime_beyond", interval_pair(slope_far)}};
   const bool ok = left.proved && right.proved && neg_left && pos_right && p_at_min.contains(0.0) &&
                   slope_far.lo() > 0;
   c.verdict = ok ? Verdict::proved : Verdict::inconclusive;
@@ -126,16 +114,17 @@ Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
     const Interval body = x >= m ? integrate(dP, m, x) : -integrate(dP, x, m);
     const Interval quad = head + body;
     const Interval formula = potential(p, Interval(x));
-    rows.push_back({{"x", x}, {"quadrature", box_json(quad)}, {"formula", box_json(formula)}});
+    rows.push_back(
+        {{"x", x}, {"quadrature", interval_pair(quad)}, {"formula", interval_pair(formula)}});
     if (!quad.overlaps(formula)) {
       c.verdict = Verdict::refuted;
       c.witness = rows.back();
     }
     worst = std::fmax(worst, Interval::hull(quad, formula).width());
   }
-  c.statement = "at " + std::to_string(points.size()) + " points x in [" + sci(points.front()) +
-                ", " + sci(points.back()) +
-                "], |P_formula(x) - alpha int_{x_inf}^x (V(s/d) - v0) ds| <= " + sci(worst);
+  c.statement = "at " + std::to_string(points.size()) + " points x in [" +
+                fmt_short(points.front()) + ", " + fmt_short(points.back()) +
+                "], |P_formula(x) - alpha int_{x_inf}^x (V(s/d) - v0) ds| <= " + fmt_short(worst);
   if (c.verdict == Verdict::refuted) {
     c.statement = "the explicit formula for P equals its defining integral";
   }
@@ -198,7 +187,7 @@ Certificate certify_constants(const Scenario& s) {
     cl.verdict = xb.proved() ? Verdict::proved : Verdict::inconclusive;
     if (xb.krawczyk.proved) {
       cl.statement += "; xbar in " + fmt_interval(xb.krawczyk.root);
-      cl.details = {{"krawczyk_box", box_json(xb.krawczyk.box)},
+      cl.details = {{"krawczyk_box", interval_pair(xb.krawczyk.box)},
                     {"exclusion_boxes", xb.left.boxes + xb.right.boxes}};
     } else {
       cl.details = {{"why", xb.krawczyk.why}};
@@ -226,7 +215,7 @@ Certificate certify_constants(const Scenario& s) {
     const Interval ybar_check = sqr(yb) / 2.0 - (h + 1.0);
     const bool ordered = xb.krawczyk.proved && xi.hi() < xbar.lo();
     cl.margin = xbar - xi;
-    cl.details = {{"ybar_sq_half_minus_h0_plus_1", box_json(ybar_check)}};
+    cl.details = {{"ybar_sq_half_minus_h0_plus_1", interval_pair(ybar_check)}};
     cl.verdict = structure && xb.proved() && ordered && ybar_check.contains(0.0)
                      ? Verdict::proved
                      : Verdict::inconclusive;
@@ -248,7 +237,7 @@ Certificate certify_constants(const Scenario& s) {
     cl.method =
         "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
         "0) gives " +
-        fmt_interval(scaled) + "; the sup is approached: |f(" + sci(y_far) +
+        fmt_interval(scaled) + "; the sup is approached: |f(" + fmt_short(y_far) +
         ")| >= " + fmt_double(f_at_far.lo());
     cl.verdict = verdict_le(scaled, Interval(1.0));
     cl.margin = 1.0 - scaled;
@@ -267,9 +256,9 @@ Certificate certify_constants(const Scenario& s) {
         std::to_string(fps.boxes) + " boxes";
     cl.verdict = verdict_le(fps.value, fpb);
     cl.margin = fpb - fps.value;
-    cl.details = {{"sup_fprime", box_json(fps.value)},
+    cl.details = {{"sup_fprime", interval_pair(fps.value)},
                   {"argmax", fps.argmax},
-                  {"ratio_paper_to_sharp", box_json(fpb / fps.value)}};
+                  {"ratio_paper_to_sharp", interval_pair(fpb / fps.value)}};
     if (cl.verdict == Verdict::refuted) cl.witness = {{"y", fps.argmax}};
     return cl;
   }));
@@ -292,7 +281,7 @@ Certificate certify_constants(const Scenario& s) {
   c.findings.push_back(
       "E:fprimebound is valid but loose: the paper's bound is " + fmt_interval(ratio) +
       " times the sharp sup |f'| = " + fmt_interval(fps.value) +
-      " (attained near y = " + sci(fps.argmax) +
+      " (attained near y = " + fmt_short(fps.argmax) +
       "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).");
   c.findings.push_back(
       "E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "

@@ -11,6 +11,7 @@
 #include "ovm/barrier_model.hpp"
 #include "ovm/certificate.hpp"
 #include "ovm/ode.hpp"
+#include "ovm/prover.hpp"
 #include "ovm/scenario.hpp"
 
 namespace ovm {
@@ -47,12 +48,7 @@ Verdict verdict_inf_phi_dagger_ge(const Params<Interval>& p, const BarrierEnclos
 // sup |g| over [lo, hi] by branch and bound, for g given by a box enclosure: `enclose(T)`
 // contains g over T; the lower end comes from points m <= lb_max (so that it is attained).
 // Boxes narrower than min_width are not split (over a parameter box lo and hi cannot meet).
-struct SupResult {
-  Interval value;  // lo: |g| at a point, hi: proved bound
-  double argmax = 0;
-  long boxes = 0;
-  bool converged = false;
-};
+using SupResult = MaximumResult;  // lo: |g| at a point, hi: proved bound
 SupResult sup_abs(const std::function<Interval(const Interval&)>& enclose, double lo, double hi,
                   double lb_max, double rel_tol = 1e-9, long max_boxes = 200000,
                   double min_width = 0.0);

@@ -63,6 +63,7 @@ Claim timed_claim(F&& make) {
 }
 
 nlohmann::json interval_json(const Interval& x);  // {lo, hi, lo_hex, hi_hex}
+nlohmann::json interval_pair(const Interval& x);  // [lo, hi]
 nlohmann::json provenance();
 
 // The digits of an enclosure that are certain, e.g. "1.985145031234\ldots"; or a LaTeX
@@ -79,7 +80,8 @@ void write_certificate(const Certificate& c, const std::filesystem::path& dir);
 // Markdown helpers shared by the reports.
 std::string fmt_interval(const Interval& x);  // "[lo, hi]" with 17 significant digits
 std::string fmt_double(double x);
-std::string fmt_seconds(double s);             // "0.00312"
+std::string fmt_seconds(double s);
+std::string fmt_short(double x);  // 6 significant digits, for statements             // "0.00312"
 std::string md_cell(const std::string& text);  // escapes | for a Markdown table cell
 
 }  // namespace ovm

@@ -145,34 +145,42 @@ ExclusionResult excludes_zero(G&& g, const Interval& domain, long max_boxes = 20
 }
 
 struct MaximumResult {
-  Interval value;  // lo: g at `argmax` (a rigorous lower bound of the sup); hi: proved bound
+  Interval value;  // lo: a value attained at `argmax` (a lower bound of the sup); hi: proved
   double argmax = 0.0;
   long boxes = 0;
   bool converged = false;  // hi - lo within the requested tolerance
 };
 
-// Encloses sup g over a compact domain by branch and bound with the mean-value form
-// g(X) in g(m) + g'(X)(X - m), intersected with the natural enclosure.
-template <class G>
-MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
-                       long max_boxes = 200000) {
+// Branch and bound for sup g over a compact domain, with g known through upper(X), a proved
+// bound of g over the box X, and lower(m), a value of g attained at the point m (-inf when
+// there is none). The box with the largest bound is bisected until that bound is within
+// rel_tol of the best attained value, the box budget is spent, or boxes reach min_width. A
+// DomainError in upper counts as an unbounded box, in lower as no value.
+template <class Upper, class Lower>
+MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& domain, double rel_tol,
+                               long max_boxes, double min_width = 0.0,
+                               double lb = -std::numeric_limits<double>::infinity()) {
   struct Box {
     Interval x;
     double ub;
     bool operator<(const Box& o) const { return ub < o.ub; }
   };
   MaximumResult r;
-  double lb = -std::numeric_limits<double>::infinity();
   auto bound = [&](const Interval& X) {
     const double m = X.mid();
-    const Interval gm = g(Interval(m));
-    if (gm.lo() > lb) {
-      lb = gm.lo();
-      r.argmax = m;
+    try {
+      const double v = lower(m);
+      if (v > lb) {
+        lb = v;
+        r.argmax = m;
+      }
+    } catch (const DomainError&) {
     }
-    const auto [gx, slope] = value_and_slope(g, X);
-    const Interval mv = gm + slope * (X - m);
-    return std::fmin(gx.hi(), mv.hi());
+    try {
+      return upper(X);
+    } catch (const DomainError&) {
+      return std::numeric_limits<double>::infinity();
+    }
   };
   std::priority_queue<Box> queue;
   queue.push({domain, bound(domain)});
@@ -182,7 +190,8 @@ MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
     const double tol = rel_tol * std::fmax(std::fabs(lb), std::numeric_limits<double>::min());
     const double mid = top.x.mid();
     const bool tight = top.ub - lb <= tol;
-    if (tight || r.boxes >= max_boxes || mid <= top.x.lo() || mid >= top.x.hi()) {
+    if (tight || r.boxes >= max_boxes || mid <= top.x.lo() || mid >= top.x.hi() ||
+        top.x.width() <= min_width) {
       r.converged = tight;
       r.value = Interval(std::fmin(lb, top.ub), top.ub);
       return r;
@@ -192,6 +201,21 @@ MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
     queue.push({left, bound(left)});
     queue.push({right, bound(right)});
   }
+}
+
+// sup g over a compact domain with the mean-value form g(X) in g(m) + g'(X)(X - m),
+// intersected with the natural enclosure.
+template <class G>
+MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
+                       long max_boxes = 200000) {
+  auto upper = [&](const Interval& X) {
+    const auto [gx, slope] = value_and_slope(g, X);
+    const double m = X.mid();
+    const Interval mv = g(Interval(m)) + slope * (X - m);
+    return std::fmin(gx.hi(), mv.hi());
+  };
+  auto lower = [&](double m) { return g(Interval(m)).lo(); };
+  return branch_and_bound(upper, lower, domain, rel_tol, max_boxes);
 }
 
 }  // namespace ovm
