@@ -12,25 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "run_command.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int status;
-  std::string output;  // stdout and stderr together
-};
-
-RunResult run(const std::string& command) {
-  RunResult r{-1, ""};
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) r.output += buf.data();
-  const int raw = ::pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
+using testing_support::run;
+using testing_support::RunResult;
 
 std::vector<std::string> executables() {
   std::vector<std::string> out;
