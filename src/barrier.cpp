@@ -172,7 +172,7 @@ SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Inter
   return sup_abs(enclose, 0.0, t_max, lb_max, rel_tol, 200000, box ? 0x1p-14 : 0.0);
 }
 
-Certificate certify_barrier(const Scenario& s) {
+Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   const Params<Interval> p = s.enclosure();
   const BarrierConstants<Interval> b = barrier_constants(p);
   Certificate c;
@@ -181,12 +181,12 @@ Certificate certify_barrier(const Scenario& s) {
 
   BarrierEnclosure e;
   Claim cross = timed_claim([&] {
-    e = enclose_phi_dagger(p, b);
+    e = enclose_phi_dagger(p, b, 4, options);
     Claim cl;
     cl.id = "E:stochasticbarrier";
     cl.method =
         "validated Taylor integration (ode.hpp: order " +
-        std::to_string(ode::Options{}.effective_order()) +
+        std::to_string(options.effective_order()) +
         ", high-order a-priori enclosure, Lohner QR) of phi' = f(phi), phi(-ybar) = x_dagger, "
         "in s = y + ybar, driven by the model's f; independently the closed form "
         "((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) on every step";

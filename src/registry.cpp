@@ -12,7 +12,8 @@ namespace ovm {
 const std::vector<RegisteredProof>& registered_proofs() {
   static const std::vector<RegisteredProof> proofs = {
       {"constants", "certify-constants", certify_constants},
-      {"barrier", "certify-barrier", certify_barrier, write_barrier},
+      {"barrier", "certify-barrier", [](const Scenario& s) { return certify_barrier(s); },
+       write_barrier},
       {"region", "certify-region", [](const Scenario& s) { return certify_region(s); }},
       {"stochastic", "check-stochastic", check_stochastic_default, write_stochastic},
   };

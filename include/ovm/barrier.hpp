@@ -59,7 +59,8 @@ SupResult sup_abs(const std::function<Interval(const Interval&)>& enclose, doubl
 SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Interval>& b,
                          int derivative, double rel_tol = 1e-12);
 
-Certificate certify_barrier(const Scenario& s);
+// The barrier certificate; `options` set the validated integrator (order, tol, h_min).
+Certificate certify_barrier(const Scenario& s, const ode::Options& options = {});
 
 // barrier.json/.md plus the figure: barrier.gp, barrier-curves.dat, barrier-widths.dat and,
 // when gnuplot is installed, barrier.png (referenced from barrier.md).

@@ -164,6 +164,24 @@ TEST_F(BadInput, MalformedClaimOfCertifyConstants) {
   }
 }
 
+TEST_F(BadInput, OutOfRangeOptionsOfTheProvers) {
+  const std::string s = write_scenario(default_json().dump());
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"certify-barrier", "--order 50"},
+      {"certify-barrier", "--tol 0"},
+      {"certify-barrier", "--min-step -1"},
+      {"certify-barrier", "--order x"},
+      {"certify-region", "--max-parameter-boxes 0"},
+  };
+  for (const auto& [name, option] : cases) {
+    const std::string exe = (fs::path(OVM_BINARY_DIR) / name).string();
+    const RunResult r = run(exe + " --scenario " + s + " --out " + out().string() + " " + option);
+    EXPECT_EQ(r.status, 2) << name << " " << option << "\n" << r.output;
+    EXPECT_NE(r.output.find(option.substr(0, option.find(' '))), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out())) << name << " " << option;
+  }
+}
+
 TEST(GoodInput, HelpExitsZeroAndDescribesTheOptions) {
   for (const std::string& exe : executables()) {
     const RunResult r = run(exe + " --help");
