@@ -43,8 +43,8 @@ class Jet {
   // combination would have wrong higher coefficients, so it is refused.
   int combined_order(const Jet& o) const {
     if (order_ > 0 && o.order_ > 0 && order_ != o.order_) {
-      throw std::invalid_argument("jets of different orders " + std::to_string(order_) +
-                                  " and " + std::to_string(o.order_) + " cannot be combined");
+      throw std::invalid_argument("jets of different orders " + std::to_string(order_) + " and " +
+                                  std::to_string(o.order_) + " cannot be combined");
     }
     return std::max(order_, o.order_);
   }
