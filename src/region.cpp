@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ovm/barrier_model.hpp"
+#include "ovm/jet.hpp"
 #include "ovm/model.hpp"
 #include "ovm/prover.hpp"
 
@@ -26,11 +27,30 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes) {
     return std::fabs(y) <= b.ybar.lo() && x >= x_min.hi() &&
            x <= phi_enclosure(p, b, Interval(y)).value.lo();
   };
-  auto g = [&](const Interval& X, const Interval& Y) { return digamma(p, b, X, Y); };
+  // The x-derivative of digamma over X x Y (an order-1 jet in x, for every y of Y): where it
+  // has a sign, the sup over X is attained at one edge of X and X need not be split.
+  auto x_slope = [&](const Interval& X, const Interval& Y, const Interval& phi_prime) {
+    using J = Jet<Interval>;
+    return digamma_from(p, J::variable(X, 1), J(Y), J(phi_prime))[1];
+  };
+  auto g = [&](const Interval& X, const Interval& Y) {
+    const Interval phi_prime = phi_enclosure(p, b, Y).d1;
+    const Interval natural = digamma_from(p, X, Y, phi_prime);
+    if (X.is_point()) return natural;
+    const Interval slope = x_slope(X, Y, phi_prime);
+    if (slope.lo() < 0 && slope.hi() > 0) return natural;
+    const double edge = slope.lo() >= 0 ? X.hi() : X.lo();
+    const double at_edge = digamma_from(p, Interval(edge), Y, phi_prime).hi();
+    return Interval(natural.lo(), std::fmin(natural.hi(), at_edge));
+  };
+  auto split_x = [&](const Interval& X, const Interval& Y) {
+    const Interval slope = x_slope(X, Y, phi_enclosure(p, b, Y).d1);
+    return slope.lo() < 0 && slope.hi() > 0;
+  };
   const Interval y_range(-b.ybar.hi(), b.ybar.hi());
   // Absolute tolerance relative to the scale of digamma (which is -y for y >= varpi).
-  const double tol = 1e-7 * std::fmax(b.ybar.hi(), 1e-300);
-  return maximize_2d(g, section, inside, y_range, tol, max_boxes);
+  const double tol = 1e-10 * std::fmax(b.ybar.hi(), 1e-300);
+  return maximize_2d(g, section, inside, y_range, tol, max_boxes, split_x);
 }
 
 RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes) {

@@ -10,6 +10,7 @@
 #include <queue>
 
 #include "ovm/interval.hpp"
+#include "ovm/rounding.hpp"
 
 namespace ovm {
 
@@ -22,10 +23,15 @@ struct Region2dMaximum {
 };
 
 // g(X, Y) -> Interval; section(Y) -> optional<Interval> (a superset of the x-section of the
-// region over Y, nullopt when empty); inside(x, y) -> bool (true only if proved in region).
-template <class G, class Section, class Inside>
+// region over Y, nullopt when empty); inside(x, y) -> bool (true only if proved in region);
+// split_x(X, Y) -> bool: whether splitting X can help (false where g's bound over X is already
+// exact in x, e.g. attained at an edge); by default the wider side is split.
+struct SplitWider {
+  bool operator()(const Interval&, const Interval&) const { return true; }
+};
+template <class G, class Section, class Inside, class SplitX = SplitWider>
 Region2dMaximum maximize_2d(G&& g, Section&& section, Inside&& inside, const Interval& y_range,
-                            double abs_tol, long max_boxes) {
+                            double abs_tol, long max_boxes, SplitX&& split_x = SplitX()) {
   struct Box {
     Interval x, y;
     double ub;
@@ -39,15 +45,25 @@ Region2dMaximum maximize_2d(G&& g, Section&& section, Inside&& inside, const Int
     if (!s) return;
     if (X0.hi() < s->lo() || X0.lo() > s->hi()) return;
     const Interval X = intersect(X0, *s);
-    const double mx = X.mid(), my = Y.mid();
-    if (inside(mx, my)) {
-      const Interval gm = g(Interval(mx), Interval(my));
-      if (gm.lo() > lb) {
-        lb = gm.lo();
-        r.argmax_x = mx;
-        r.argmax_y = my;
+    // Attained values at the centre and on both x-edges (where g is monotone in x, its sup
+    // over the box lies on an edge), stepping a few doubles inward until the point is proved
+    // to be in the region.
+    const double my = Y.mid();
+    auto attained = [&](double mx, double (*inward)(double)) {
+      for (int k = 0; k < 16 && X.contains(mx); ++k, mx = inward(mx)) {
+        if (!inside(mx, my)) continue;
+        const Interval gm = g(Interval(mx), Interval(my));
+        if (gm.lo() > lb) {
+          lb = gm.lo();
+          r.argmax_x = mx;
+          r.argmax_y = my;
+        }
+        return;
       }
-    }
+    };
+    attained(X.mid(), next_up);
+    attained(X.lo(), next_up);
+    attained(X.hi(), next_down);
     queue.push({X, Y, g(X, Y).hi()});
   };
   const std::optional<Interval> s0 = section(y_range);
@@ -75,8 +91,10 @@ Region2dMaximum maximize_2d(G&& g, Section&& section, Inside&& inside, const Int
     }
     queue.pop();
     // Split the side that is wider relative to the whole domain's scale.
-    const bool split_x = splittable_x && (!splittable_y || top.x.width() >= top.y.width());
-    if (split_x) {
+    const bool along_x =
+        splittable_x &&
+        (!splittable_y || (top.x.width() >= top.y.width() && split_x(top.x, top.y)));
+    if (along_x) {
       push(Interval(top.x.lo(), mx), top.y);
       push(Interval(mx, top.x.hi()), top.y);
     } else {

@@ -44,9 +44,12 @@ TEST(Region, DefaultScenarioDigammaIsNegativeAndTheSupIsEnclosed) {
 
 TEST(Region, FalseBoundsAreNotProved) {
   const ovm::Region2dMaximum& m = default_max();
-  // sup digamma is about -0.0046: "digamma <= -0.01" is false and must be refuted.
-  EXPECT_EQ(ovm::verdict_le(m.value, ovm::Interval(-0.01)), ovm::Verdict::refuted);
-  EXPECT_NE(ovm::verdict_le(m.value, ovm::Interval(-0.0046)), ovm::Verdict::proved);
+  // digamma at a point of the region is a lower bound of the sup: a bound below it is false.
+  const auto p = ovm::midpoint(ovm::default_scenario().enclosure());
+  const auto b = ovm::barrier_constants(p);
+  const double at = ovm::digamma(p, b, m.argmax_x, m.argmax_y);
+  EXPECT_EQ(ovm::verdict_le(m.value, ovm::Interval(-0.0047)), ovm::Verdict::refuted);
+  EXPECT_NE(ovm::verdict_le(m.value, ovm::Interval(at - 1e-9)), ovm::Verdict::proved);
 }
 
 TEST(Region, CertificateHasTheClaimAndTheConstant) {
