@@ -283,6 +283,17 @@ Certificate certify_constants(const Scenario& s) {
       " times the sharp sup |f'| = " + fmt_interval(fps.value) +
       " (attained near y = " + fmt_short(fps.argmax) +
       "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).");
+  // Erratum in the proof of L:collision_avoid: V(phi^2(y)/d) where V(phi(y)/d) is meant. The
+  // two differ wherever phi != 1, e.g. at phi = x_dagger/2.
+  const Interval phi_w = xd / 2.0;
+  c.findings.push_back(
+      "Erratum (proof of L:collision_avoid, the display for xi'(y)): V(phi^2(y)/d) is written "
+      "where the substitution of E:localpara gives V(phi(y)/d); they differ, e.g. at phi = "
+      "x_dagger/2: V(phi/d) "
+      "- v0 = " +
+      fmt_interval(V(p, phi_w / p.d) - p.v0) +
+      " but V(phi^2/d) - v0 = " + fmt_interval(V(p, sqr(phi_w) / p.d) - p.v0) +
+      "; the next inequality of the proof uses V(phi/d) again, so only the display is affected.");
   c.findings.push_back(
       "E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
       "but the sup is not attained.");
