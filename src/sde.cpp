@@ -1,6 +1,8 @@
 #include "ovm/sde.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -14,6 +16,7 @@
 namespace ovm::sde {
 
 using simd::kLanes;
+using simd::kPairs;
 using simd::Vec;
 
 std::string scheme_name(Scheme s) {
@@ -57,56 +60,112 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBuffer = 64;  // normals per lane per refill (32 Philox blocks)
 
-// Two blocks' words (w0..w3 of blocks q, q + 1) to u1 = (k + 1/2) 2^-52 with k the top 52 bits
-// of (w1, w0) (PhiloxStream::to_open_unit), and, from the top 52 bits k' of (w3, w2), the angle
-// ((k' >> 3) + 1/2) 2^-49 pi/4 and three signs +-1 (bits 0, 1, 2: swap cos and sin, the
-// signs of z_{2q} and z_{2q+1}).
-void words_to_doubles(const std::uint32_t* w0, const std::uint32_t* w1, const std::uint32_t* w2,
-                      const std::uint32_t* w3, double (&v)[5][2]) {
-#ifdef OVM_SIMD_SSE2
-  const __m128i lo = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(w0));
-  const __m128i hi = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(w1));
-  const __m128i lo2 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(w2));
-  const __m128i hi2 = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(w3));
-  const __m128i k = _mm_srli_epi64(_mm_unpacklo_epi32(lo, hi), 12);
-  const __m128i k2 = _mm_srli_epi64(_mm_unpacklo_epi32(lo2, hi2), 12);
-  // An integer below 2^52 as a double: OR it into the mantissa of 2^52, subtract 2^52.
-  const __m128i two52 = _mm_set1_epi64x(0x4330000000000000LL);
-  const __m128d t52 = _mm_set1_pd(0x1p52);
-  const __m128d kd = _mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(k, two52)), t52);
-  const __m128d ad = _mm_sub_pd(_mm_castsi128_pd(_mm_or_si128(_mm_srli_epi64(k2, 3), two52)), t52);
-  const __m128d half = _mm_set1_pd(0.5);
-  _mm_storeu_pd(v[0], _mm_mul_pd(_mm_add_pd(kd, half), _mm_set1_pd(0x1p-52)));
-  _mm_storeu_pd(v[1], _mm_mul_pd(_mm_mul_pd(_mm_add_pd(ad, half), _mm_set1_pd(0x1p-49)),
-                                 _mm_set1_pd(std::numbers::pi / 4)));
-  const __m128i one = _mm_set1_epi64x(1);
-  const __m128i unit = _mm_set1_epi64x(0x3FF0000000000000LL);  // 1.0; the sign bit from k'
-  _mm_storeu_pd(v[2],
-                _mm_castsi128_pd(_mm_or_si128(unit, _mm_slli_epi64(_mm_and_si128(k2, one), 63))));
-  _mm_storeu_pd(v[3], _mm_castsi128_pd(_mm_or_si128(
-                          unit, _mm_slli_epi64(_mm_and_si128(_mm_srli_epi64(k2, 1), one), 63))));
-  _mm_storeu_pd(v[4], _mm_castsi128_pd(_mm_or_si128(
-                          unit, _mm_slli_epi64(_mm_and_si128(_mm_srli_epi64(k2, 2), one), 63))));
-#else
-  for (int i = 0; i < 2; ++i) {
-    v[0][i] = PhiloxStream::to_open_unit(w0[i], w1[i]);
-    const std::uint64_t k = ((static_cast<std::uint64_t>(w3[i]) << 32) | w2[i]) >> 12;
-    v[1][i] = (static_cast<double>(k >> 3) + 0.5) * 0x1p-49 * (std::numbers::pi / 4);
-    v[2][i] = (k & 1u) ? -1.0 : 1.0;
-    v[3][i] = (k & 2u) ? -1.0 : 1.0;
-    v[4][i] = (k & 4u) ? -1.0 : 1.0;
+// The ziggurat of Marsaglia and Tsang (2000) for the standard normal, with 128 layers of equal
+// area v under f(x) = exp(-x^2/2): layer 0 is the rectangle [0, x_0) x [0, f(r)) with
+// x_0 = v / f(r) and x_1 = r (its part beyond r stands for the tail x > r), layer i >= 1 the
+// rectangle [0, x_i) x [f(x_i), f(x_{i+1})), x_128 = 0. A uniform point of a uniformly chosen
+// layer is below f (accept) or is rejected; the law is exact (up to the rounding of the table),
+// the method's speed coming from accepting x < x_{i+1} at once (about 97% of draws).
+class Ziggurat {
+ public:
+  static constexpr int kLayers = 128;
+  Ziggurat() {
+    // r solves "the layers close at the top": x_128 = 0, i.e. f(x_127) + v / x_127 = 1, with
+    // v = r f(r) + int_r^inf f; bisection in long double (the recursion loses digits).
+    long double lo = 3.0L, hi = 4.0L;
+    for (int it = 0; it < 200; ++it) {
+      const long double r = (lo + hi) / 2;
+      (closes_early(r) ? lo : hi) = r;
+    }
+    const long double r = (lo + hi) / 2, v = area(r);
+    long double x = r;
+    x_[0] = static_cast<double>(v / f(r));
+    x_[1] = static_cast<double>(r);
+    for (int i = 1; i < kLayers - 1; ++i) {
+      x = std::sqrt(-2.0L * std::log(f(x) + v / x));
+      x_[i + 1] = static_cast<double>(x);
+    }
+    x_[kLayers] = 0.0;
+    for (int i = 0; i <= kLayers; ++i) f_[i] = std::exp(-0.5 * x_[i] * x_[i]);
+    f_[0] = 0.0;  // layer 0 starts at y = 0
+    r_ = x_[1];
   }
-#endif
-}
+  // The standard normal z_j of a path from the 64 random bits w of its normal stream: bits 0-6
+  // the layer, bit 7 the sign, bits 12-63 the uniform; a draw that is not accepted at once goes
+  // on with the blocks j 2^20 + k, k = 0, 1, ..., of the stream normal_tail.
+  double sample(std::uint64_t w, const PhiloxStream& s, std::uint64_t j) const {
+    const std::uint64_t i = w & 0x7f;
+    const double x = unit(w) * x_[i];
+    if (x < x_[i + 1]) [[likely]]
+      return with_sign(x, w);
+    return rejected(static_cast<int>(i), x, w, s, j);
+  }
+  static const Ziggurat& instance() {
+    static const Ziggurat z;
+    return z;
+  }
 
-// The standard normals z_j of kLanes paths, j = 0, 1, ...: Box-Muller on block j/2 of the
-// path's normal stream, z_{2q} = R cos(theta), z_{2q+1} = R sin(theta) with R = sqrt(-2 log u1)
-// (u1: words 0, 1) and theta uniform on [0, 2 pi) drawn as an octant (3 bits of words 2, 3)
-// and an angle in [0, pi/4) (the other 49 bits): there sin is one vector call and
-// cos = sqrt(1 - sin^2) is well conditioned.
+ private:
+  [[gnu::noinline]] double rejected(int i, double x, std::uint64_t w, const PhiloxStream& s,
+                                    std::uint64_t j) const {
+    const auto more = [&s, j](std::uint64_t k) {
+      return s.block(StreamTag::normal_tail, (j << 20) + k);
+    };
+    for (std::uint64_t k = 0;;) {
+      if (i == 0) {  // the tail beyond r (Marsaglia 1964): r + t, t = -log(u1)/r, until accepted
+        for (;; ++k) {
+          const std::array<std::uint32_t, 4> b = more(k);
+          const double t = -std::log(unit(join(b[0], b[1]))) / r_;
+          if (-2.0 * std::log(unit(join(b[2], b[3]))) > t * t) return with_sign(r_ + t, w);
+        }
+      }
+      const std::array<std::uint32_t, 4> b = more(k++);
+      if (f_[i] + unit(join(b[0], b[1])) * (f_[i + 1] - f_[i]) < std::exp(-0.5 * x * x)) {
+        return with_sign(x, w);  // the wedge of layer i, below f
+      }
+      // Rejected: a new draw from the words 0, 1 of the next block.
+      const std::array<std::uint32_t, 4> c = more(k++);
+      w = join(c[0], c[1]);
+      i = static_cast<int>(w & 0x7f);
+      x = unit(w) * x_[i];
+      if (x < x_[i + 1]) return with_sign(x, w);
+    }
+  }
+  // x >= 0 with the sign of bit 7 of w.
+  static double with_sign(double x, std::uint64_t w) {
+    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) | (w & 0x80) << 56);
+  }
+  static std::uint64_t join(std::uint32_t lo, std::uint32_t hi) {
+    return (static_cast<std::uint64_t>(hi) << 32) | lo;
+  }
+  // (k + 1/2) 2^-52 for the top 52 bits k of w, as PhiloxStream::to_open_unit.
+  static double unit(std::uint64_t w) { return (static_cast<double>(w >> 12) + 0.5) * 0x1p-52; }
+  static long double f(long double x) { return std::exp(-x * x / 2); }
+  static long double area(long double r) {
+    return r * f(r) +
+           std::sqrt(std::numbers::pi_v<long double> / 2) * std::erfc(r / std::sqrt(2.0L));
+  }
+  // Whether the layers built from r reach f = 1 before the 128th closes (then v is too large,
+  // and r must grow).
+  static bool closes_early(long double r) {
+    const long double v = area(r);
+    long double x = r;
+    for (int i = 1; i < kLayers - 1; ++i) {
+      const long double y = f(x) + v / x;
+      if (y >= 1) return true;
+      x = std::sqrt(-2.0L * std::log(y));
+    }
+    return f(x) + v / x > 1;
+  }
+  double x_[kLayers + 1], f_[kLayers + 1], r_;
+};
+
+// The standard normals z_j of kLanes paths, j = 0, 1, ...: z_{2q} from words 0, 1 and z_{2q+1}
+// from words 2, 3 of block q of the path's normal stream, by the ziggurat (the rare draws it
+// does not accept at once continue on the stream normal_tail, at blocks j 2^20 + k).
 class NormalSource {
  public:
-  NormalSource(std::uint64_t seed, std::uint64_t first_path) {
+  NormalSource(std::uint64_t seed, std::uint64_t first_path) : zig_(Ziggurat::instance()) {
     for (int l = 0; l < kLanes; ++l) streams_.emplace_back(seed, first_path + l);
   }
   // z_j for every lane; j must not decrease.
@@ -120,34 +179,20 @@ class NormalSource {
   void refill(std::int64_t base) {
     base_ = base;
     constexpr int kBlocks = kBuffer / 2;
-    alignas(16) double u1[kBlocks][kLanes], angle[kBlocks][kLanes];
-    alignas(16) double swap[kBlocks][kLanes], sign0[kBlocks][kLanes], sign1[kBlocks][kLanes];
     alignas(16) std::uint32_t w0[kBlocks], w1[kBlocks], w2[kBlocks], w3[kBlocks];
     std::uint32_t* const w[4] = {w0, w1, w2, w3};
     for (int l = 0; l < kLanes; ++l) {
-      streams_[l].blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBlocks, w);
-      for (int q = 0; q < kBlocks; q += 2) {
-        double v[5][2];
-        words_to_doubles(w0 + q, w1 + q, w2 + q, w3 + q, v);
-        for (int i = 0; i < 2; ++i) {
-          u1[q + i][l] = v[0][i];
-          angle[q + i][l] = v[1][i];
-          swap[q + i][l] = v[2][i];
-          sign0[q + i][l] = v[3][i];
-          sign1[q + i][l] = v[4][i];
-        }
+      const PhiloxStream& s = streams_[l];
+      s.blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBlocks, w);
+      for (int q = 0; q < kBlocks; ++q) {
+        const std::uint64_t j = static_cast<std::uint64_t>(base + 2 * q);
+        buf_[2 * q][l] = zig_.sample((static_cast<std::uint64_t>(w1[q]) << 32) | w0[q], s, j);
+        buf_[2 * q + 1][l] =
+            zig_.sample((static_cast<std::uint64_t>(w3[q]) << 32) | w2[q], s, j + 1);
       }
     }
-    const Vec zero(0.0);
-    for (int q = 0; q < kBlocks; ++q) {
-      const Vec r = sqrt(-2.0 * log(Vec::load(u1[q])));
-      const Vec sn = sin(Vec::load(angle[q]));
-      const Vec cs = sqrt(1.0 - sn * sn);
-      const Vec sw = Vec::load(swap[q]) < zero;
-      (r * Vec::load(sign0[q]) * select(sw, sn, cs)).store(buf_[2 * q]);
-      (r * Vec::load(sign1[q]) * select(sw, cs, sn)).store(buf_[2 * q + 1]);
-    }
   }
+  const Ziggurat& zig_;
   std::vector<PhiloxStream> streams_;
   std::int64_t base_ = -kBuffer;
   alignas(16) double buf_[kBuffer][kLanes];
@@ -179,22 +224,28 @@ class PotentialBound {
       ub_[k] = m + 1e-9 * (1.0 + std::fabs(m));
       prev = next;
     }
+    ub_[kCells] = kInf;
   }
-  // An upper bound of P(x) in every lane; +inf outside [0, hi).
-  Vec upper(const Vec& x) const {
-    alignas(16) double xs[kLanes], out[kLanes];
-    x.store(xs);
-    for (int l = 0; l < kLanes; ++l) {
-      const double t = xs[l] * inv_h_;
-      out[l] = (t >= 0.0 && t < kCells) ? ub_[static_cast<int>(t)] : kInf;
+  // An upper bound of P(x) in both lanes; +inf outside [0, hi).
+  simd::Pair upper(simd::Pair x) const {
+    alignas(32) double ts[simd::kPairLanes];
+    simd::pstore(ts, simd::pmul(x, simd::pset(inv_h_)));
+    double out[simd::kPairLanes];
+    for (int l = 0; l < simd::kPairLanes; ++l) {
+      const double t = ts[l];
+      out[l] = ub_[(t >= 0.0 && t < kCells) ? static_cast<int>(t) : kCells];
     }
-    return Vec::load(out);
+#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
+    return _mm_set_pd(out[1], out[0]);  // not through memory: no store-forwarding stall
+#else
+    return simd::pload(out);
+#endif
   }
 
  private:
   static constexpr int kCells = 4096;
   double hi_, inv_h_;
-  double ub_[kCells];
+  double ub_[kCells + 1];
 };
 
 // One packet of kLanes paths, first_path .. first_path + kLanes - 1; `trace` (optional) gets the
@@ -210,13 +261,17 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
   // xu: (1 + alpha dt) X^2 - b X - beta dt = 0.
   const double qa = 1.0 + p.alpha * dt;
   const double inv_2qa = 1.0 / (2.0 * qa);
-  const double four_qa_beta_dt = 4.0 * qa * p.beta * dt;
-  const double two_beta_dt = 2.0 * p.beta * dt;
+  const simd::Pair k_dt = simd::pset(dt), k_eps = simd::pset(eps);
+  const simd::Pair k_4qbd = simd::pset(4.0 * qa * p.beta * dt), k_inv_2qa = simd::pset(inv_2qa);
+  const simd::Pair k_2bd = simd::pset(2.0 * p.beta * dt), k_inv_d = simd::pset(1.0 / p.d);
+  const simd::Pair k_alpha = simd::pset(p.alpha), k_beta = simd::pset(p.beta);
+  const simd::Pair k_v = simd::pset(p.tanh2 - p.v0);
 
   NormalSource normals(c.seed, first_path);
   Vec X(p.x0), Y(p.y0);
   Vec U = U_of(p, X, Y);
-  Vec Hc = H(p, X, Y);  // H at the last grid point: exact, or an upper bound < h_exceed
+  Vec Hc = H(p, X, Y);             // H at the last grid point: exact, or an upper bound < h_exceed
+  Vec Pp = potential_prime(p, X);  // xu: P'(X), from the previous step
   bool hc_exact = true;
   Vec xmin = X, M = -U, slack(kInf);
   const Vec c_H(lv.h_exceed), x_D(lv.x_danger), x_r(lv.x_near), zero(0.0);
@@ -244,15 +299,38 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
     for (int i = 1; i < c.refine; ++i) z = z + normals.get(n * c.refine + i);
     const Vec dW = sdw * z;
     Vec Xn, Yn, Un, g;  // g = alpha X - beta/X at the new point
+    Vec Ppn = Pp;       // xu: P'(Xn)
     if (c.scheme == Scheme::xu) {
-      Un = U - dt * potential_prime(p, X) - eps * dW;
-      const Vec b = X + dt * Un;
-      const Vec s = sqrt(b * b + four_qa_beta_dt);
-      Xn = (b + s) * inv_2qa;
-      const Vec negative = b < zero;  // then the other form of the root avoids cancellation
-      if (bits(negative)) Xn = select(negative, two_beta_dt / (s - b), Xn);
-      g = U_of(p, Xn, zero);
-      Yn = Un - g;  // Y = U - alpha X + beta/X
+      // A hardware vector at a time in each stage, so that the temporaries stay in registers;
+      // the stages keep the packet's vectors independent (the latencies overlap).
+      using namespace simd;
+      Vec arg;
+#pragma GCC unroll 16
+      for (int k = 0; k < kPairs; ++k) {
+        const Pair un = psub(psub(U.p[k], pmul(k_dt, Pp.p[k])), pmul(k_eps, dW.p[k]));
+        const Pair b = padd(X.p[k], pmul(k_dt, un));
+        const Pair s = psqrt(padd(pmul(b, b), k_4qbd));
+        Pair xn = pmul(padd(b, s), k_inv_2qa);
+        const Pair neg = plt(b, pset(0.0));  // then the other form of the root avoids cancellation
+        if (pbits(neg)) [[unlikely]]
+          xn = psel(neg, pdiv(k_2bd, psub(s, b)), xn);
+        arg.p[k] = pmin(pmul(pset(2.0), psub(pmul(xn, k_inv_d), pset(2.0))), pset(40.0));
+        Un.p[k] = un;
+        Xn.p[k] = xn;
+      }
+      // P'(Xn) = alpha (V(Xn/d) - v0) (E:function_V) for the next step, and g, with one
+      // division for 1/Xn and tanh(Xn/d - 2) = 1 - 2/(1 + e), e = exp(2 (Xn/d - 2)) (capped at
+      // exp(40): beyond, the tanh is 1 in double anyway); a few 1e-16 from the templates.
+      const Vec e = exp(arg);
+#pragma GCC unroll 16
+      for (int k = 0; k < kPairs; ++k) {
+        const Pair xn = Xn.p[k];
+        const Pair a = padd(pset(1.0), e.p[k]);
+        const Pair inv = pdiv(pset(1.0), pmul(a, xn));
+        Ppn.p[k] = pmul(k_alpha, padd(psub(pset(1.0), pmul(pset(2.0), pmul(xn, inv))), k_v));
+        g.p[k] = psub(pmul(k_alpha, xn), pmul(k_beta, pmul(a, inv)));
+        Yn.p[k] = psub(Un.p[k], g.p[k]);  // Y = U - alpha X + beta/X
+      }
     } else {
       const auto drift = c.scheme == Scheme::naive ? B(p, X, Y) : B_delta(p, X, Y, c.delta);
       Xn = X + dt * drift[0];
@@ -269,11 +347,21 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
     Vec Hn = Hc;
     bool exact = !c.screen_H;
     if (!exact && (open_H & alive)) {
-      const Vec Hub = 0.5 * sqr(Yn) + pbound.upper(Xn);
-      Vec need = c_H <= Hub;
-      if (c.bridge) need = need | (bridge_scale * (c_H - Hc) * (c_H - Hub) < 40.0 * sqr(Y));
-      exact = (bits(need) & open_H & alive) != 0;
-      Hn = Hub;
+      unsigned need = 0;
+#pragma GCC unroll 16
+      for (int k = 0; k < kPairs; ++k) {
+        using namespace simd;
+        const Pair hub = padd(pmul(pset(0.5), pmul(Yn.p[k], Yn.p[k])), pbound.upper(Xn.p[k]));
+        Pair nd = ple(c_H.p[k], hub);
+        if (c.bridge) {
+          const Pair lhs =
+              pmul(pmul(pset(bridge_scale), psub(c_H.p[k], Hc.p[k])), psub(c_H.p[k], hub));
+          nd = por(nd, plt(lhs, pmul(pset(40.0), pmul(Y.p[k], Y.p[k]))));
+        }
+        need |= static_cast<unsigned>(pbits(nd)) << (simd::kPairLanes * k);
+        Hn.p[k] = hub;
+      }
+      exact = (need & open_H & alive) != 0;
     }
     if (exact) {
       if (!hc_exact) Hc = H(p, X, Y);
@@ -294,15 +382,25 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
       record(hit, open_H, t, n_H);
     }
     hc_exact = exact;
-    if (open_D) record(bits(Xn < x_D) & alive, open_D, t, n_D);
-    if (open_r) record(bits(Xn < x_r) & alive, open_r, t, n_r);
-    if (open_agree) {
-      // Outside agree_delta, or not a number (a blown-up explicit scheme).
-      const unsigned inside = bits((agree_x <= Xn) & (abs(Yn) <= agree_y));
-      record(~inside & alive, open_agree, t, n_agree);
+    unsigned below_D = 0, below_r = 0, inside = 0, positive = 0;
+#pragma GCC unroll 16
+    for (int k = 0; k < kPairs; ++k) {
+      using namespace simd;
+      const Pair xn = Xn.p[k];
+      const int shift = kPairLanes * k;
+      below_D |= static_cast<unsigned>(pbits(plt(xn, x_D.p[k]))) << shift;
+      below_r |= static_cast<unsigned>(pbits(plt(xn, x_r.p[k]))) << shift;
+      inside |= static_cast<unsigned>(
+                    pbits(pand(ple(agree_x.p[k], xn), ple(pabs(Yn.p[k]), agree_y.p[k]))))
+                << shift;
+      positive |= static_cast<unsigned>(pbits(plt(zero.p[k], xn))) << shift;
     }
-    const unsigned col = ~bits(zero < Xn) & alive;  // X <= 0, or not a number
-    if (col) {  // a collided lane keeps its last state from now on
+    if (open_D) record(below_D & alive, open_D, t, n_D);
+    if (open_r) record(below_r & alive, open_r, t, n_r);
+    // Outside agree_delta, or not a number (a blown-up explicit scheme).
+    if (open_agree) record(~inside & alive, open_agree, t, n_agree);
+    const unsigned col = ~positive & alive;  // X <= 0, or not a number
+    if (col) {                               // a collided lane keeps its last state from now on
       record(col, alive, t, n_col);
       alignas(16) double m[kLanes];
       for (int l = 0; l < kLanes; ++l) m[l] = (alive >> l & 1u) ? -1.0 : 0.0;
@@ -314,17 +412,23 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
       Un = select(live, Un, U);
       g = select(live, g, U - Y);
       Hn = select(live, Hn, Hc);
+      Ppn = select(live, Ppn, Pp);
     }
 
-    // The pathwise floor at new minima: alpha X - beta/X >= -max(-U).
-    const Vec newmin = Xn < xmin;
-    M = max(M, -Un);
-    slack = min(slack, select(newmin, g + M, Vec(kInf)));
-    xmin = min(xmin, Xn);
+// The pathwise floor at new minima: alpha X - beta/X >= -max(-U).
+#pragma GCC unroll 16
+    for (int k = 0; k < kPairs; ++k) {
+      using namespace simd;
+      const Pair newmin = plt(Xn.p[k], xmin.p[k]);
+      M.p[k] = pmax(M.p[k], psub(pset(0.0), Un.p[k]));
+      slack.p[k] = pmin(slack.p[k], psel(newmin, padd(g.p[k], M.p[k]), pset(kInf)));
+      xmin.p[k] = pmin(xmin.p[k], Xn.p[k]);
+    }
     X = Xn;
     Y = Yn;
     U = Un;
     Hc = Hn;
+    Pp = Ppn;
     if (trace) {
       alignas(16) double xs[kLanes], ys[kLanes];
       X.store(xs);

@@ -776,7 +776,7 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
         "- P:consistency: Euler-Maruyama on B^(delta) for delta_bar and delta_bar/2 (and the "
         "default scheme), min(paths, 128) paths at the largest eps.\n"
         "- Random numbers: Random123 Philox4x32-10 keyed by the seed, counter (block, tag, path); "
-        "Box-Muller normals. Identical results for any --threads.\n"
+        "ziggurat normals (Marsaglia-Tsang). Identical results for any --threads.\n"
         "- The paper's bounds use the interval enclosures' ends of ybar and phi_lower; the "
         "simulation uses the parameter point "
      << (s.is_box() ? "at the box's centre" : "of the scenario") << ".\n\n";

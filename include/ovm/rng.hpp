@@ -11,7 +11,7 @@
 namespace ovm {
 
 // What a stream is for; part of the counter, so the streams never overlap.
-enum class StreamTag : std::uint32_t { normal = 0, bridge = 1 };
+enum class StreamTag : std::uint32_t { normal = 0, bridge = 1, normal_tail = 2 };
 
 class PhiloxStream {
  public:

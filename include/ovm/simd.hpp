@@ -28,11 +28,9 @@ extern "C" {
 #ifdef OVM_SIMD_AVX2
 __m256d _ZGVdN4v_exp(__m256d);
 __m256d _ZGVdN4v_log(__m256d);
-__m256d _ZGVdN4v_sin(__m256d);
 #else
 __m128d _ZGVbN2v_exp(__m128d);
 __m128d _ZGVbN2v_log(__m128d);
-__m128d _ZGVbN2v_sin(__m128d);
 #endif
 }
 #endif
@@ -229,18 +227,12 @@ inline Pair pexp(Pair a) {
 inline Pair plog(Pair a) {
   return _ZGVdN4v_log(a);
 }
-inline Pair psin(Pair a) {
-  return _ZGVdN4v_sin(a);
-}
 #elif defined(OVM_SIMD_LIBMVEC)
 inline Pair pexp(Pair a) {
   return _ZGVbN2v_exp(a);
 }
 inline Pair plog(Pair a) {
   return _ZGVbN2v_log(a);
-}
-inline Pair psin(Pair a) {
-  return _ZGVbN2v_sin(a);
 }
 #else
 template <double (*F)(double)>
@@ -257,17 +249,11 @@ inline double exp1(double x) {
 inline double log1(double x) {
   return std::log(x);
 }
-inline double sin1(double x) {
-  return std::sin(x);
-}
 inline Pair pexp(Pair a) {
   return papply<exp1>(a);
 }
 inline Pair plog(Pair a) {
   return papply<log1>(a);
-}
-inline Pair psin(Pair a) {
-  return papply<sin1>(a);
 }
 #endif
 
@@ -388,9 +374,6 @@ inline Vec exp(const Vec& a) {
 }
 inline Vec log(const Vec& a) {
   return map(a, plog);
-}
-inline Vec sin(const Vec& a) {
-  return map(a, psin);
 }
 // log cosh x = |x| + log(1 + exp(-2|x|)) - log 2: the formula of the double version, with
 // log(1 + e) for log1p(e) (e in (0, 1]: absolute error a few 1e-16, and log is faster).

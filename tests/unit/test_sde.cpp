@@ -84,7 +84,8 @@ TEST(Philox, KnownAnswerAndVectorisedBlocks) {
 
 // The increments are standard normal one by one (not only on average): with d huge the U step
 // is U_n - U_{n-1} = alpha v0 dt - eps sqrt(dt) z_{n-1} exactly in law. Checks the variance and
-// the two-sided 2-sigma tail of z_0 and of z_1 (Box-Muller's cos and sin halves) separately.
+// the two-sided 2-sigma tail of z_0 and of z_1 (from words 0, 1 and words 2, 3 of a Philox
+// block) separately.
 TEST(Normals, EachIncrementIsStandardNormal) {
   const ovm::Params<double> p = ovm::make_params(1.0, 1.0, 1e12, 0.5, 3.0, 1.0);
   const int paths = 40000;
@@ -111,9 +112,10 @@ TEST(Normals, EachIncrementIsStandardNormal) {
 }
 
 // Screening H with the convex bound of P changes nothing: bitwise the same results as
-// evaluating H on every step.
+// evaluating H on every step. At eps = 0.8 a crossing before t = 1.5 is rare (about 0.2% of
+// paths), so the crossings that make the comparison non-vacuous are required at 1.2 and 4.
 TEST(Simulate, ScreeningOfHIsExact) {
-  for (double eps : {0.8, 4.0}) {
+  for (double eps : {0.8, 1.2, 4.0}) {
     Config c = config(default_params(), Scheme::xu, eps, 5e-4, 3000);
     Config e = c;
     e.screen_H = false;
@@ -123,7 +125,9 @@ TEST(Simulate, ScreeningOfHIsExact) {
       EXPECT_TRUE(same(a[i], b[i])) << i;
       crossings += a[i].n_H >= 1;
     }
-    EXPECT_GT(crossings, 0);
+    if (eps > 1.0) {
+      EXPECT_GT(crossings, 0) << eps;
+    }
   }
 }
 
