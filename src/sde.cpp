@@ -263,9 +263,7 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
   const double inv_2qa = 1.0 / (2.0 * qa);
   const simd::Pair k_dt = simd::pset(dt), k_eps = simd::pset(eps);
   const simd::Pair k_4qbd = simd::pset(4.0 * qa * p.beta * dt), k_inv_2qa = simd::pset(inv_2qa);
-  const simd::Pair k_2bd = simd::pset(2.0 * p.beta * dt), k_inv_d = simd::pset(1.0 / p.d);
-  const simd::Pair k_alpha = simd::pset(p.alpha), k_beta = simd::pset(p.beta);
-  const simd::Pair k_v = simd::pset(p.tanh2 - p.v0);
+  const simd::Pair k_2bd = simd::pset(2.0 * p.beta * dt);
 
   NormalSource normals(c.seed, first_path);
   Vec X(p.x0), Y(p.y0);
@@ -304,7 +302,6 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
       // A hardware vector at a time in each stage, so that the temporaries stay in registers;
       // the stages keep the packet's vectors independent (the latencies overlap).
       using namespace simd;
-      Vec arg;
 #pragma GCC unroll 16
       for (int k = 0; k < kPairs; ++k) {
         const Pair un = psub(psub(U.p[k], pmul(k_dt, Pp.p[k])), pmul(k_eps, dW.p[k]));
@@ -314,23 +311,13 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
         const Pair neg = plt(b, pset(0.0));  // then the other form of the root avoids cancellation
         if (pbits(neg)) [[unlikely]]
           xn = psel(neg, pdiv(k_2bd, psub(s, b)), xn);
-        arg.p[k] = pmin(pmul(pset(2.0), psub(pmul(xn, k_inv_d), pset(2.0))), pset(40.0));
         Un.p[k] = un;
         Xn.p[k] = xn;
       }
-      // P'(Xn) = alpha (V(Xn/d) - v0) (E:function_V) for the next step, and g, with one
-      // division for 1/Xn and tanh(Xn/d - 2) = 1 - 2/(1 + e), e = exp(2 (Xn/d - 2)) (capped at
-      // exp(40): beyond, the tanh is 1 in double anyway); a few 1e-16 from the templates.
-      const Vec e = exp(arg);
-#pragma GCC unroll 16
-      for (int k = 0; k < kPairs; ++k) {
-        const Pair xn = Xn.p[k];
-        const Pair a = padd(pset(1.0), e.p[k]);
-        const Pair inv = pdiv(pset(1.0), pmul(a, xn));
-        Ppn.p[k] = pmul(k_alpha, padd(psub(pset(1.0), pmul(pset(2.0), pmul(xn, inv))), k_v));
-        g.p[k] = psub(pmul(k_alpha, xn), pmul(k_beta, pmul(a, inv)));
-        Yn.p[k] = psub(Un.p[k], g.p[k]);  // Y = U - alpha X + beta/X
-      }
+      // P'(Xn) for the next step and g = alpha Xn - beta/Xn, from the model templates.
+      Ppn = potential_prime(p, Xn);
+      g = U_of(p, Xn, zero);
+      Yn = Un - g;  // Y = U - alpha X + beta/X
     } else {
       const auto drift = c.scheme == Scheme::naive ? B(p, X, Y) : B_delta(p, X, Y, c.delta);
       Xn = X + dt * drift[0];

@@ -3,8 +3,7 @@
 // and records the stopping times the stochastic claims are about. Separate from the provers:
 // nothing here proves anything; check-stochastic turns counts into confidence intervals.
 //
-// Schemes (each drift is the model template of model.hpp, evaluated on double packets, except
-// xu's P'(X), written out in sde.cpp to share one division with beta/X):
+// Schemes (each drift is the model template of model.hpp, evaluated on double packets):
 //  - xu (default): MATH.md's structural identity U = Y + alpha X - beta/X, with
 //    dU = -P'(X) dt - eps dW and dX/dt = U - alpha X + beta/X. Explicit in U, implicit in X:
 //    (1 + alpha dt) X_{n+1}^2 - (X_n + dt U_{n+1}) X_{n+1} - beta dt = 0 has exactly one
