@@ -62,39 +62,24 @@ std::vector<double> json_list(const json& j, const std::string& key) {
   return out;
 }
 
-// ---------------------------------------------------------------- the flattened barrier phi
-
-// phi_dagger in closed form (MATH.md, "Barrier"): alpha phi - beta/phi = K0 - y.
-double phi_dagger(const Params<double>& p, double y) {
-  const double k0 = p.alpha * x_dagger(p) - p.beta / x_dagger(p) - ybar(p);
-  const double w = k0 - y;
-  const double s = std::sqrt(w * w + 4.0 * p.alpha * p.beta);
-  return w >= 0 ? (w + s) / (2.0 * p.alpha) : 2.0 * p.beta / (s - w);
-}
-
-// rho(t) = g(1 - t)/(g(1 - t) + g(t)), g(s) = exp(-1/s) (s > 0), with rho' and rho''.
-std::array<double, 3> rho3(double t) {
-  if (t <= 0) return {1.0, 0.0, 0.0};
-  if (t >= 1) return {0.0, 0.0, 0.0};
-  const Jet<double> tj = Jet<double>::variable(t, 2);
-  const Jet<double> a = exp(-1.0 / (1.0 - tj));
-  const Jet<double> b = exp(-1.0 / tj);
-  const Jet<double> r = a / (a + b);
-  return {r[0], r[1], 2.0 * r[2]};
-}
-
 }  // namespace
 
+// ---------------------------------------------------------------- the flattened barrier phi
+
+// phi, phi', phi'' in double from the barrier model's templates (barrier_model.hpp), with
+// order-2 jets: phi_dagger on y <= 0, the transition phi_transition(t), t = y/varpi, on
+// (0, varpi), and the constant phi_dagger(varpi) beyond. Where exp(1/(1-t) - 1/t) overflows
+// (t within about 1e-3 of 1) the jets are not finite; the K scan below skips such points,
+// where rho and its derivatives are below 1e-300 anyway.
 BarrierPoint barrier_phi(const Params<double>& p, double y) {
-  const double varpi = varpi_dagger(p);
-  const double pd = phi_dagger(p, y);
-  const double pv = phi_dagger(p, varpi);
-  const double d1 = f(p, pd);                   // E:barrierODE
-  const double d2 = f_prime(p, pd) * f(p, pd);  // phi_dagger'' = f'(phi_dagger) f(phi_dagger)
-  const auto [r, r1, r2] = rho3(y / varpi);
-  // E:barrierdef and E:barrierderivatives.
-  return {r * (pd - pv) + pv, r * d1 + r1 / varpi * (pd - pv),
-          r * d2 + 2.0 / varpi * r1 * d1 + r2 / (varpi * varpi) * (pd - pv)};
+  const BarrierConstants<double> b = barrier_constants(p);
+  if (y >= b.varpi) return {b.phi_varpi, 0.0, 0.0};
+  if (y <= 0) {
+    const Jet<double> j = phi_dagger(p, b.K0, Jet<double>::variable(y, 2));
+    return {j[0], j[1], 2.0 * j[2]};
+  }
+  const Jet<double> j = phi_transition(p, b, Jet<double>::variable(y / b.varpi, 2));
+  return {j[0], j[1] / b.varpi, 2.0 * j[2] / (b.varpi * b.varpi)};
 }
 
 BarrierK barrier_K_estimates(const Params<double>& p) {
@@ -103,7 +88,8 @@ BarrierK barrier_K_estimates(const Params<double>& p) {
   // |phi|, |phi'|, |phi''| at y.
   auto values = [&](double y) {
     const BarrierPoint b = barrier_phi(p, y);
-    return std::array<double, 3>{std::fabs(b.phi), std::fabs(b.dphi), std::fabs(b.d2phi)};
+    auto finite = [](double v) { return std::isfinite(v) ? std::fabs(v) : 0.0; };
+    return std::array<double, 3>{finite(b.phi), finite(b.dphi), finite(b.d2phi)};
   };
   // Grid maxima of the three on [lo, hi], each refined by golden-section search on the grid
   // cells beside its best point (the sup of a smooth function is rarely at a grid point).
@@ -670,9 +656,8 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
   cert.findings.push_back(
       "The K bounds of phi used in the P:longcollision bound: " + k_source +
       ": K_phi_1 <= " + num(K1, 17) + ", K_phi_2 <= " + num(K2, 17) +
-      ". An independent floating-point cross-check (the flattened barrier computed here from "
-      "MATH.md's definitions, closed-form phi_dagger and the smooth step rho; grid maxima "
-      "refined by golden-section search) gives K_phi_0 = " +
+      ". A floating-point cross-check (the barrier model's phi in double, grid maxima refined "
+      "by golden-section search) gives K_phi_0 = " +
       num(K.K0, 12) + ", K_phi_1 = " + num(K.K1, 12) + ", K_phi_2 = " + num(K.K2, 12) +
       ". K_phi_2 is large because varpi_dagger = " + num(varpi_dagger(p), 4) +
       " is small (rho''/varpi^2), which makes the P:longcollision bound vacuous except for "
