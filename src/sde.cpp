@@ -39,8 +39,7 @@ Scheme parse_scheme(const std::string& name) {
 }
 
 double floor_r(const Params<double>& p, double m) {
-  const double s = std::sqrt(m * m + 4.0 * p.alpha * p.beta);
-  return m >= 0 ? 2.0 * p.beta / (m + s) : (s - m) / (2.0 * p.alpha);
+  return level_root(p, -m);
 }
 
 Levels default_levels(const Params<double>& p) {

@@ -24,31 +24,13 @@ struct BarrierConstants {
   P phi_varpi;                         // phi_dagger(varpi_dagger)
 };
 
-namespace barrier_detail {
-inline double mid_of(double x) {
-  return x;
-}
-inline double mid_of(const Interval& x) {
-  return x.mid();
-}
-template <class T>
-double mid_of(const Jet<T>& x) {
-  return mid_of(x[0]);
-}
-}  // namespace barrier_detail
-
-// E:stochasticbarrier, closed form: alpha phi - beta/phi = K0 - y, i.e.
-// phi_dagger(y) = ((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta)) / (2 alpha)
-//              = 2 beta / (sqrt((K0 - y)^2 + 4 alpha beta) - (K0 - y)).
-// The two forms are equal for every y; the one without cancellation is used (the choice
-// never affects soundness). phi_dagger depends on y only through w = K0 - y, so
-// phi_dagger(p, K1, y + ybar) is the same function with the shift done exactly.
+// E:stochasticbarrier, closed form: alpha phi - beta/phi = K0 - y (MATH.md), so phi_dagger is
+// the level root of the structural identity's alpha x - beta/x at w = K0 - y. phi_dagger
+// depends on y only through w, so phi_dagger(p, K1, y + ybar) is the same function with the
+// shift done exactly.
 template <class P, class S>
 S phi_dagger(const Params<P>& p, const P& K0, const S& y) {
-  const S w = K0 - y;
-  const S r = sqrt(sqr(w) + 4.0 * p.alpha * p.beta);
-  if (barrier_detail::mid_of(w) <= 0) return 2.0 * p.beta / (r - w);
-  return (w + r) / (2.0 * p.alpha);
+  return level_root(p, S(K0 - y));
 }
 
 // E:barrierODE and its derivative: phi_dagger' = f(phi_dagger), phi_dagger'' = f'(phi) f(phi),

@@ -5,6 +5,7 @@
 #include <array>
 
 #include "ovm/interval.hpp"
+#include "ovm/jet.hpp"
 #include "ovm/params.hpp"
 
 namespace ovm {
@@ -77,6 +78,29 @@ S f(const Params<P>& p, const S& y) {
 template <class P, class S>
 S f_prime(const Params<P>& p, const S& y) {
   return -2.0 * p.beta * y / sqr(p.alpha * sqr(y) + p.beta);
+}
+
+// A double inside a scalar (for choosing between equal forms of a formula).
+inline double mid_of(double x) {
+  return x;
+}
+inline double mid_of(const Interval& x) {
+  return x.mid();
+}
+template <class T>
+double mid_of(const Jet<T>& x) {
+  return mid_of(x[0]);
+}
+
+// MATH.md, structural identity: the positive root r of alpha r - beta/r = w, i.e.
+// r = (w + sqrt(w^2 + 4 alpha beta)) / (2 alpha) = 2 beta / (sqrt(w^2 + 4 alpha beta) - w).
+// The barrier phi_dagger and the pathwise floor r(m) are such roots. The two forms are equal;
+// the one without cancellation is used (the choice never affects soundness).
+template <class P, class S>
+S level_root(const Params<P>& p, const S& w) {
+  const S r = sqrt(sqr(w) + 4.0 * p.alpha * p.beta);
+  if (mid_of(w) <= 0) return 2.0 * p.beta / (r - w);
+  return (w + r) / (2.0 * p.alpha);
 }
 
 // E:hcircdef: h0 = H(x0, y0).
