@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "mpfr_ref.hpp"
 #include "ovm/interval.hpp"
 #include "random_args.hpp"
 
@@ -28,17 +29,8 @@ using ovm::Interval;
 constexpr int kPairs = 100000;
 constexpr mpfr_prec_t kPrec = 256;
 
-class Mp {
- public:
-  Mp() { mpfr_init2(v_, kPrec); }
-  ~Mp() { mpfr_clear(v_); }
-  Mp(const Mp&) = delete;
-  Mp& operator=(const Mp&) = delete;
-  mpfr_ptr get() { return v_; }
-
- private:
-  mpfr_t v_;
-};
+static_assert(kPrec == ref::kPrec);
+using Mp = ref::Big;  // a 256-bit MPFR number
 
 enum class Op { add, sub, mul, div, min, max, neg, sqr, abs };
 const char* name(Op op) {
