@@ -247,10 +247,16 @@ class PotentialBound {
   double ub_[kCells + 1];
 };
 
+// H on a packet, out of line: the exact evaluation is the kernel's rare branch, and inlining
+// its exp and log copies would crowd the hot path.
+[[gnu::noinline]] Vec H_of(const Params<double>& p, const Vec& x, const Vec& y) {
+  return H(p, x, y);
+}
+
 // One packet of kLanes paths, first_path .. first_path + kLanes - 1; `trace` (optional) gets the
 // grid values of every lane.
-void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t first_path,
-                PathResult* out, Trajectory* trace) {
+[[gnu::flatten]] void run_packet(const Config& c, const PotentialBound& pbound,
+                                 std::uint64_t first_path, PathResult* out, Trajectory* trace) {
   const Params<double> p = c.p;  // a local copy: loop-invariant for the optimiser
   const Levels lv = c.levels;
   const double dt = c.dt;
@@ -267,7 +273,7 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
   NormalSource normals(c.seed, first_path);
   Vec X(p.x0), Y(p.y0);
   Vec U = U_of(p, X, Y);
-  Vec Hc = H(p, X, Y);             // H at the last grid point: exact, or an upper bound < h_exceed
+  Vec Hc = H_of(p, X, Y);          // H at the last grid point: exact, or an upper bound < h_exceed
   Vec Pp = potential_prime(p, X);  // xu: P'(X), from the previous step
   bool hc_exact = true;
   Vec xmin = X, M = -U, slack(kInf);
@@ -350,8 +356,8 @@ void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t fir
       exact = (need & open_H & alive) != 0;
     }
     if (exact) {
-      if (!hc_exact) Hc = H(p, X, Y);
-      Hn = H(p, Xn, Yn);
+      if (!hc_exact) Hc = H_of(p, X, Y);
+      Hn = H_of(p, Xn, Yn);
       unsigned hit = bits(c_H < Hn) & open_H & alive;
       if (c.bridge && (open_H & alive & ~hit)) {
         unsigned cand =
