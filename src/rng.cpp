@@ -35,8 +35,7 @@ __attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __
 
 __attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2,
                                             std::uint32_t c3, std::uint32_t key0,
-                                            std::uint32_t key1, int count,
-                                            std::uint32_t* const w[4]) {
+                                            std::uint32_t key1, int count, std::uint64_t* out) {
   const __m256i m0 = _mm256_set1_epi32(static_cast<int>(0xD2511F53u));
   const __m256i m1 = _mm256_set1_epi32(static_cast<int>(0xCD9E8D57u));
   int i = 0;
@@ -58,10 +57,18 @@ __attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, 
       x2 = _mm256_xor_si256(_mm256_xor_si256(hi0, x3), _mm256_set1_epi32(static_cast<int>(k1)));
       x3 = lo0;
     }
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[0] + i), x0);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[1] + i), x1);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[2] + i), x2);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(w[3] + i), x3);
+    // Words (0, 1) and (2, 3) of each block as two 64-bit words, block after block (the
+    // unpacks work within 128-bit halves: blocks 0, 1, 4, 5 and 2, 3, 6, 7).
+    const __m256i e01 = _mm256_unpacklo_epi32(x0, x1), o01 = _mm256_unpacklo_epi32(x2, x3);
+    const __m256i e23 = _mm256_unpackhi_epi32(x0, x1), o23 = _mm256_unpackhi_epi32(x2, x3);
+    const __m256i blk[4] = {_mm256_unpacklo_epi64(e01, o01), _mm256_unpackhi_epi64(e01, o01),
+                            _mm256_unpacklo_epi64(e23, o23), _mm256_unpackhi_epi64(e23, o23)};
+    for (int k = 0; k < 4; ++k) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (i + k)),
+                       _mm256_castsi256_si128(blk[k]));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (i + k + 4)),
+                       _mm256_extracti128_si256(blk[k], 1));
+    }
   }
   return i;
 }
@@ -74,8 +81,7 @@ bool has_avx2() {
 
 }  // namespace
 
-void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count,
-                          std::uint32_t* const w[4]) const {
+void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out) const {
   int i = 0;
 #ifdef OVM_RNG_SSE2
   // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on four counters at once;
@@ -88,7 +94,7 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count,
 #ifdef OVM_RNG_AVX2
     if (has_avx2()) {
       i = philox8(static_cast<std::uint32_t>(first), c1, static_cast<std::uint32_t>(path_),
-                  static_cast<std::uint32_t>(path_ >> 32), key_[0], key_[1], count, w);
+                  static_cast<std::uint32_t>(path_ >> 32), key_[0], key_[1], count, out);
     }
 #endif
     for (; i + 4 <= count; i += 4) {
@@ -108,16 +114,20 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count,
         x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), _mm_set1_epi32(static_cast<int>(k1)));
         x3 = lo0;
       }
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(w[0] + i), x0);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(w[1] + i), x1);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(w[2] + i), x2);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(w[3] + i), x3);
+      const __m128i e01 = _mm_unpacklo_epi32(x0, x1), o01 = _mm_unpacklo_epi32(x2, x3);
+      const __m128i e23 = _mm_unpackhi_epi32(x0, x1), o23 = _mm_unpackhi_epi32(x2, x3);
+      __m128i* const o = reinterpret_cast<__m128i*>(out + 2 * i);
+      _mm_storeu_si128(o, _mm_unpacklo_epi64(e01, o01));
+      _mm_storeu_si128(o + 1, _mm_unpackhi_epi64(e01, o01));
+      _mm_storeu_si128(o + 2, _mm_unpacklo_epi64(e23, o23));
+      _mm_storeu_si128(o + 3, _mm_unpackhi_epi64(e23, o23));
     }
   }
 #endif
   for (; i < count; ++i) {
     const std::array<std::uint32_t, 4> b = block(tag, first + static_cast<std::uint64_t>(i));
-    for (int j = 0; j < 4; ++j) w[j][i] = b[j];
+    out[2 * i] = (static_cast<std::uint64_t>(b[1]) << 32) | b[0];
+    out[2 * i + 1] = (static_cast<std::uint64_t>(b[3]) << 32) | b[2];
   }
 }
 

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "ovm/model.hpp"
+#include "ovm/normals.hpp"
 #include "ovm/rng.hpp"
 #include "ovm/scenario.hpp"
 #include "ovm/simd.hpp"
@@ -59,106 +60,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kBuffer = 64;  // normals per lane per refill (32 Philox blocks)
 
-// The ziggurat of Marsaglia and Tsang (2000) for the standard normal, with 128 layers of equal
-// area v under f(x) = exp(-x^2/2): layer 0 is the rectangle [0, x_0) x [0, f(r)) with
-// x_0 = v / f(r) and x_1 = r (its part beyond r stands for the tail x > r), layer i >= 1 the
-// rectangle [0, x_i) x [f(x_i), f(x_{i+1})), x_128 = 0. A uniform point of a uniformly chosen
-// layer is below f (accept) or is rejected; the law is exact (up to the rounding of the table),
-// the method's speed coming from accepting x < x_{i+1} at once (about 97% of draws).
-class Ziggurat {
- public:
-  static constexpr int kLayers = 128;
-  Ziggurat() {
-    // r solves "the layers close at the top": x_128 = 0, i.e. f(x_127) + v / x_127 = 1, with
-    // v = r f(r) + int_r^inf f; bisection in long double (the recursion loses digits).
-    long double lo = 3.0L, hi = 4.0L;
-    for (int it = 0; it < 200; ++it) {
-      const long double r = (lo + hi) / 2;
-      (closes_early(r) ? lo : hi) = r;
-    }
-    const long double r = (lo + hi) / 2, v = area(r);
-    long double x = r;
-    x_[0] = static_cast<double>(v / f(r));
-    x_[1] = static_cast<double>(r);
-    for (int i = 1; i < kLayers - 1; ++i) {
-      x = std::sqrt(-2.0L * std::log(f(x) + v / x));
-      x_[i + 1] = static_cast<double>(x);
-    }
-    x_[kLayers] = 0.0;
-    for (int i = 0; i <= kLayers; ++i) f_[i] = std::exp(-0.5 * x_[i] * x_[i]);
-    f_[0] = 0.0;  // layer 0 starts at y = 0
-    r_ = x_[1];
-  }
-  // The standard normal z_j of a path from the 64 random bits w of its normal stream: bits 0-6
-  // the layer, bit 7 the sign, bits 12-63 the uniform; a draw that is not accepted at once goes
-  // on with the blocks j 2^20 + k, k = 0, 1, ..., of the stream normal_tail.
-  double sample(std::uint64_t w, const PhiloxStream& s, std::uint64_t j) const {
-    const std::uint64_t i = w & 0x7f;
-    const double x = unit(w) * x_[i];
-    if (x < x_[i + 1]) [[likely]]
-      return with_sign(x, w);
-    return rejected(static_cast<int>(i), x, w, s, j);
-  }
-  static const Ziggurat& instance() {
-    static const Ziggurat z;
-    return z;
-  }
-
- private:
-  [[gnu::noinline]] double rejected(int i, double x, std::uint64_t w, const PhiloxStream& s,
-                                    std::uint64_t j) const {
-    const auto more = [&s, j](std::uint64_t k) {
-      return s.block(StreamTag::normal_tail, (j << 20) + k);
-    };
-    for (std::uint64_t k = 0;;) {
-      if (i == 0) {  // the tail beyond r (Marsaglia 1964): r + t, t = -log(u1)/r, until accepted
-        for (;; ++k) {
-          const std::array<std::uint32_t, 4> b = more(k);
-          const double t = -std::log(unit(join(b[0], b[1]))) / r_;
-          if (-2.0 * std::log(unit(join(b[2], b[3]))) > t * t) return with_sign(r_ + t, w);
-        }
-      }
-      const std::array<std::uint32_t, 4> b = more(k++);
-      if (f_[i] + unit(join(b[0], b[1])) * (f_[i + 1] - f_[i]) < std::exp(-0.5 * x * x)) {
-        return with_sign(x, w);  // the wedge of layer i, below f
-      }
-      // Rejected: a new draw from the words 0, 1 of the next block.
-      const std::array<std::uint32_t, 4> c = more(k++);
-      w = join(c[0], c[1]);
-      i = static_cast<int>(w & 0x7f);
-      x = unit(w) * x_[i];
-      if (x < x_[i + 1]) return with_sign(x, w);
-    }
-  }
-  // x >= 0 with the sign of bit 7 of w.
-  static double with_sign(double x, std::uint64_t w) {
-    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) | (w & 0x80) << 56);
-  }
-  static std::uint64_t join(std::uint32_t lo, std::uint32_t hi) {
-    return (static_cast<std::uint64_t>(hi) << 32) | lo;
-  }
-  // (k + 1/2) 2^-52 for the top 52 bits k of w, as PhiloxStream::to_open_unit.
-  static double unit(std::uint64_t w) { return (static_cast<double>(w >> 12) + 0.5) * 0x1p-52; }
-  static long double f(long double x) { return std::exp(-x * x / 2); }
-  static long double area(long double r) {
-    return r * f(r) +
-           std::sqrt(std::numbers::pi_v<long double> / 2) * std::erfc(r / std::sqrt(2.0L));
-  }
-  // Whether the layers built from r reach f = 1 before the 128th closes (then v is too large,
-  // and r must grow).
-  static bool closes_early(long double r) {
-    const long double v = area(r);
-    long double x = r;
-    for (int i = 1; i < kLayers - 1; ++i) {
-      const long double y = f(x) + v / x;
-      if (y >= 1) return true;
-      x = std::sqrt(-2.0L * std::log(y));
-    }
-    return f(x) + v / x > 1;
-  }
-  double x_[kLayers + 1], f_[kLayers + 1], r_;
-};
-
 // The standard normals z_j of kLanes paths, j = 0, 1, ...: z_{2q} from words 0, 1 and z_{2q+1}
 // from words 2, 3 of block q of the path's normal stream, by the ziggurat (the rare draws it
 // does not accept at once continue on the stream normal_tail, at blocks j 2^20 + k).
@@ -177,18 +78,13 @@ class NormalSource {
  private:
   void refill(std::int64_t base) {
     base_ = base;
-    constexpr int kBlocks = kBuffer / 2;
-    alignas(16) std::uint32_t w0[kBlocks], w1[kBlocks], w2[kBlocks], w3[kBlocks];
-    std::uint32_t* const w[4] = {w0, w1, w2, w3};
+    alignas(32) std::uint64_t words[kBuffer];
+    alignas(32) double z[kBuffer];
     for (int l = 0; l < kLanes; ++l) {
       const PhiloxStream& s = streams_[l];
-      s.blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBlocks, w);
-      for (int q = 0; q < kBlocks; ++q) {
-        const std::uint64_t j = static_cast<std::uint64_t>(base + 2 * q);
-        buf_[2 * q][l] = zig_.sample((static_cast<std::uint64_t>(w1[q]) << 32) | w0[q], s, j);
-        buf_[2 * q + 1][l] =
-            zig_.sample((static_cast<std::uint64_t>(w3[q]) << 32) | w2[q], s, j + 1);
-      }
+      s.blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBuffer / 2, words);
+      zig_.sample_all(words, kBuffer, z, s, static_cast<std::uint64_t>(base));
+      for (int j = 0; j < kBuffer; ++j) buf_[j][l] = z[j];
     }
   }
   const Ziggurat& zig_;
@@ -368,7 +264,7 @@ class PotentialBound {
                              (lv.h_exceed - Hn.lane(l)) / sqr(Y.lane(l));
           const auto u =
               normals.stream(l).uniforms(StreamTag::bridge, static_cast<std::uint64_t>(n / 2));
-          if (u[n % 2] < std::exp(-arg)) hit |= 1u << l;
+          if (u[n % 2] < simd::exp_lanes(-arg)) hit |= 1u << l;
         }
       }
       record(hit, open_H, t, n_H);

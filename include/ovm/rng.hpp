@@ -32,9 +32,10 @@ class PhiloxStream {
     return {r[0], r[1], r[2], r[3]};
   }
 
-  // The words of blocks first .. first + count - 1 (word j of block first + i in w[j][i]), the
-  // same as block(); several blocks at a time with SSE2 or AVX2 where available.
-  void blocks(StreamTag tag, std::uint64_t first, int count, std::uint32_t* const w[4]) const;
+  // Blocks first .. first + count - 1, the same as block(), as 64-bit words: block first + i
+  // gives out[2i] = w1 w0 and out[2i + 1] = w3 w2 (high word first); several blocks at a time
+  // with SSE2 or AVX2 where available.
+  void blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out) const;
 
   // Two uniforms in the open interval (0, 1), 52 random bits each, from one block.
   std::array<double, 2> uniforms(StreamTag tag, std::uint64_t block_index) const {

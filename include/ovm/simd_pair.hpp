@@ -118,6 +118,9 @@ inline Pair pset(double a) {
 inline Pair pload(const double* p) {
   return _mm256_loadu_pd(p);
 }
+inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
+  return _mm256_castsi256_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+}
 inline void pstore(double* p, Pair a) {
   _mm256_storeu_pd(p, a);
 }
@@ -209,6 +212,9 @@ inline Pair pset(double a) {
 }
 inline Pair pload(const double* p) {
   return _mm_loadu_pd(p);
+}
+inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
+  return _mm_castsi128_pd(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
 }
 inline void pstore(double* p, Pair a) {
   _mm_storeu_pd(p, a);
@@ -306,6 +312,9 @@ inline Pair pset(double a) {
 }
 inline Pair pload(const double* p) {
   return {{p[0], p[1]}};
+}
+inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
+  return {{std::bit_cast<double>(p[0]), std::bit_cast<double>(p[1])}};
 }
 inline void pstore(double* p, Pair a) {
   p[0] = a.v[0], p[1] = a.v[1];

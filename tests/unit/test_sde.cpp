@@ -67,16 +67,13 @@ TEST(Philox, KnownAnswerAndVectorisedBlocks) {
   EXPECT_EQ(ovm::PhiloxStream(0, 0).block(ovm::StreamTag::normal, 0), kat);
   const ovm::PhiloxStream s(0x1234567890abcdefull, 0xfedcba0987654321ull);
   for (std::uint64_t first : {0ull, 5ull, 0xfffffffdull, 0x123456789ull}) {
-    for (int count : {4, 6, 32}) {
-      std::vector<std::uint32_t> w0(count), w1(count), w2(count), w3(count);
-      std::uint32_t* const w[4] = {w0.data(), w1.data(), w2.data(), w3.data()};
-      s.blocks(ovm::StreamTag::bridge, first, count, w);
+    for (int count : {4, 6, 8, 13, 32}) {
+      std::vector<std::uint64_t> w(2 * static_cast<std::size_t>(count));
+      s.blocks(ovm::StreamTag::bridge, first, count, w.data());
       for (int i = 0; i < count; ++i) {
         const auto b = s.block(ovm::StreamTag::bridge, first + static_cast<std::uint64_t>(i));
-        EXPECT_EQ(w0[i], b[0]);
-        EXPECT_EQ(w1[i], b[1]);
-        EXPECT_EQ(w2[i], b[2]);
-        EXPECT_EQ(w3[i], b[3]);
+        EXPECT_EQ(w[2 * i], (std::uint64_t{b[1]} << 32) | b[0]);
+        EXPECT_EQ(w[2 * i + 1], (std::uint64_t{b[3]} << 32) | b[2]);
       }
     }
   }
