@@ -28,9 +28,8 @@ inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
 __attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __m256i& hi) {
   const __m256i even = _mm256_mul_epu32(a, m);
   const __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
-  const __m256i low32 = _mm256_set1_epi64x(0xffffffffLL);
-  hi = _mm256_or_si256(_mm256_srli_epi64(even, 32), _mm256_andnot_si256(low32, odd));
-  return _mm256_or_si256(_mm256_and_si256(even, low32), _mm256_slli_epi64(odd, 32));
+  hi = _mm256_blend_epi32(_mm256_srli_epi64(even, 32), odd, 0xaa);  // odd lanes from odd
+  return _mm256_mullo_epi32(a, m);
 }
 
 __attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2,
