@@ -27,9 +27,6 @@ bool closes_early(long double r) {
   }
   return f(x) + v / x > 1;
 }
-std::uint64_t join(std::uint32_t lo, std::uint32_t hi) {
-  return (static_cast<std::uint64_t>(hi) << 32) | lo;
-}
 
 }  // namespace
 
@@ -69,19 +66,21 @@ double Ziggurat::rejected(int i, double x, std::uint64_t w, const PhiloxStream& 
     if (i == 0) {  // the tail beyond r (Marsaglia 1964): r + t, t = -log(u1)/r, until accepted
       for (;; ++k) {
         const std::array<std::uint32_t, 4> b = more(k);
-        const double t = -simd::log_lanes(unit(join(b[0], b[1]))) / r_;
-        if (-2.0 * simd::log_lanes(unit(join(b[2], b[3]))) > t * t) return with_sign(r_ + t, w);
+        const double t = -simd::log_lanes(PhiloxStream::to_open_unit(b[0], b[1])) / r_;
+        if (-2.0 * simd::log_lanes(PhiloxStream::to_open_unit(b[2], b[3])) > t * t)
+          return with_sign(r_ + t, w);
       }
     }
     const std::array<std::uint32_t, 4> b = more(k++);
-    if (f_[i] + unit(join(b[0], b[1])) * (f_[i + 1] - f_[i]) < simd::exp_lanes(-0.5 * x * x)) {
+    if (f_[i] + PhiloxStream::to_open_unit(b[0], b[1]) * (f_[i + 1] - f_[i]) <
+        simd::exp_lanes(-0.5 * x * x)) {
       return with_sign(x, w);  // the wedge of layer i, below f
     }
     // Rejected: a new draw from the words 0, 1 of the next block.
     const std::array<std::uint32_t, 4> c = more(k++);
-    w = join(c[0], c[1]);
+    w = PhiloxStream::join(c[0], c[1]);
     i = static_cast<int>(w & 0xff);
-    x = unit(w) * x_[i];
+    x = PhiloxStream::to_open_unit(w) * x_[i];
     if (x < x_[i + 1]) return with_sign(x, w);
   }
 }

@@ -125,8 +125,8 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::ui
 #endif
   for (; i < count; ++i) {
     const std::array<std::uint32_t, 4> b = block(tag, first + static_cast<std::uint64_t>(i));
-    out[2 * i] = (static_cast<std::uint64_t>(b[1]) << 32) | b[0];
-    out[2 * i + 1] = (static_cast<std::uint64_t>(b[3]) << 32) | b[2];
+    out[2 * i] = join(b[0], b[1]);
+    out[2 * i + 1] = join(b[2], b[3]);
   }
 }
 

@@ -28,7 +28,7 @@ class Ziggurat {
   // goes on with the blocks j 2^20 + k, k = 0, 1, ..., of s's stream normal_tail.
   double sample(std::uint64_t w, const PhiloxStream& s, std::uint64_t j) const {
     const std::uint64_t i = w & 0xff;
-    const double x = unit(w) * x_[i];
+    const double x = PhiloxStream::to_open_unit(w) * x_[i];
     if (x < x_[i + 1]) [[likely]]
       return with_sign(x, w);
     return rejected(static_cast<int>(i), x, w, s, j);
@@ -41,7 +41,7 @@ class Ziggurat {
     for (int j = 0; j < n; j += kPairLanes) {
       const Pair w = pload_bits(words + j);
       const Pair i = pi_and(w, 0xff);
-      // unit(w): 1 + k 2^-52 (k the top 52 bits of w) minus 1 plus 2^-53, all exact.
+      // to_open_unit(w): 1 + k 2^-52 (k the top 52 bits of w) minus 1 plus 2^-53, all exact.
       const Pair u = padd(psub(pi_or(pi_srl<12>(w), kOneBits), pset(1.0)), pset(0x1p-53));
       const Pair x = pmul(u, pgather(x_, i));
       const int accepted = pbits(plt(x, pgather(x_ + 1, i)));
@@ -60,8 +60,6 @@ class Ziggurat {
   static double with_sign(double x, std::uint64_t w) {
     return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) | (w & 0x100) << 55);
   }
-  // (k + 1/2) 2^-52 for the top 52 bits k of w, as PhiloxStream::to_open_unit.
-  static double unit(std::uint64_t w) { return (static_cast<double>(w >> 12) + 0.5) * 0x1p-52; }
 
   double x_[kLayers + 1], f_[kLayers + 1], r_;
 };

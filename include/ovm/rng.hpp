@@ -43,10 +43,16 @@ class PhiloxStream {
     return {to_open_unit(w[0], w[1]), to_open_unit(w[2], w[3])};
   }
 
-  // (k + 1/2) 2^-52 for the top 52 bits k of (hi, lo): exact, never 0, never 1.
+  // The 64-bit word with high half hi and low half lo.
+  static std::uint64_t join(std::uint32_t lo, std::uint32_t hi) {
+    return (static_cast<std::uint64_t>(hi) << 32) | lo;
+  }
+  // (k + 1/2) 2^-52 for the top 52 bits k of w: exact, never 0, never 1.
+  static double to_open_unit(std::uint64_t w) {
+    return (static_cast<double>(w >> 12) + 0.5) * 0x1p-52;
+  }
   static double to_open_unit(std::uint32_t lo, std::uint32_t hi) {
-    const std::uint64_t k = ((static_cast<std::uint64_t>(hi) << 32) | lo) >> 12;
-    return (static_cast<double>(k) + 0.5) * 0x1p-52;
+    return to_open_unit(join(lo, hi));
   }
 
  private:

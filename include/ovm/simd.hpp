@@ -124,67 +124,6 @@ inline Vec min(const Vec& a, const Vec& b) {
 inline Vec max(const Vec& a, const Vec& b) {
   return map(a, b, OVM_SIMD_LIFT(pmax));
 }
-// The lane operations on whole packets, so that simd_math.hpp's functions run on a packet
-// an operation at a time: its kPairs independent chains overlap.
-#define OVM_SIMD_PACKET1(name)          \
-  inline Vec name(const Vec& a) {       \
-    return map(a, OVM_SIMD_LIFT(name)); \
-  }
-#define OVM_SIMD_PACKET2(name)                  \
-  inline Vec name(const Vec& a, const Vec& b) { \
-    return map(a, b, OVM_SIMD_LIFT(name));      \
-  }
-OVM_SIMD_PACKET2(padd)
-OVM_SIMD_PACKET2(psub)
-OVM_SIMD_PACKET2(pmul)
-OVM_SIMD_PACKET2(pdiv)
-OVM_SIMD_PACKET2(pmin)
-OVM_SIMD_PACKET2(pmax)
-OVM_SIMD_PACKET2(plt)
-OVM_SIMD_PACKET2(ple)
-OVM_SIMD_PACKET2(pi_sub)
-OVM_SIMD_PACKET2(pi_add)
-OVM_SIMD_PACKET2(pnle)
-OVM_SIMD_PACKET1(pabs)
-#undef OVM_SIMD_PACKET1
-#undef OVM_SIMD_PACKET2
-inline Vec pi_add(const Vec& a, std::int64_t c) {
-  return map(a, [c](Pair x) { return pi_add(x, c); });
-}
-inline Vec pi_and(const Vec& a, std::int64_t c) {
-  return map(a, [c](Pair x) { return pi_and(x, c); });
-}
-inline Vec pi_or(const Vec& a, std::int64_t c) {
-  return map(a, [c](Pair x) { return pi_or(x, c); });
-}
-template <int N>
-Vec pi_srl(const Vec& a) {
-  return map(a, [](Pair x) { return pi_srl<N>(x); });
-}
-template <int N>
-Vec pi_sll(const Vec& a) {
-  return map(a, [](Pair x) { return pi_sll<N>(x); });
-}
-inline Vec pgather(const double* table, const Vec& index) {
-  return map(index, [table](Pair x) { return pgather(table, x); });
-}
-inline bool pany(const Vec& m) {
-  Pair a = m.p[0];
-#pragma GCC unroll 16
-  for (int i = 1; i < kPairs; ++i) a = por(a, m.p[i]);
-  return pany(a);
-}
-inline Vec psel(const Vec& m, const Vec& a, const Vec& b) {
-  Vec r;
-#pragma GCC unroll 16
-  for (int i = 0; i < kPairs; ++i) r.p[i] = psel(m.p[i], a.p[i], b.p[i]);
-  return r;
-}
-template <>
-inline Vec lanes<Vec>(double c) {
-  return Vec(c);
-}
-
 inline Vec exp(const Vec& a) {
   return map(a, [](Pair x) { return exp_lanes(x); });
 }
@@ -223,7 +162,10 @@ inline Vec andnot(const Vec& a, const Vec& b) {
   return map(a, b, OVM_SIMD_LIFT(pandnot));
 }  // ~a & b
 inline Vec select(const Vec& m, const Vec& a, const Vec& b) {
-  return psel(m, a, b);
+  Vec r;
+#pragma GCC unroll 16
+  for (int i = 0; i < kPairs; ++i) r.p[i] = psel(m.p[i], a.p[i], b.p[i]);
+  return r;
 }
 // Bit i set when lane i of the mask is set.
 inline unsigned bits(const Vec& m) {

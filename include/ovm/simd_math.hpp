@@ -25,6 +25,12 @@ inline Pair lanes<Pair>(double c) {
   return pset(c);
 }
 
+// Whether any lane of the mask m is set.
+template <class L>
+bool pany(L m) {
+  return pbits(m) != 0;
+}
+
 // Bit patterns of the exponent operations.
 inline constexpr double kMagic = 0x1.8p52;  // adding it rounds to an integer, kept in the low bits
 inline constexpr std::int64_t kMagicBits = 0x4338000000000000;     // 1.5 2^52

@@ -71,9 +71,6 @@ inline double pandnot(double a, double b) {
 inline int pbits(double m) {
   return static_cast<int>(bits_of(m) >> 63);
 }
-inline bool pany(double m) {
-  return pbits(m) != 0;
-}
 inline double psqrt(double a) {
   return std::sqrt(a);
 }
@@ -184,9 +181,6 @@ inline Pair pi_add(Pair a, Pair b) {
 inline Pair pi_sub(Pair a, Pair b) {
   return _mm256_castsi256_pd(_mm256_sub_epi64(pi_bits(a), pi_bits(b)));
 }
-inline bool pany(Pair m) {
-  return pbits(m) != 0;
-}
 inline Pair pi_and(Pair a, std::int64_t c) {
   return _mm256_castsi256_pd(_mm256_and_si256(pi_bits(a), _mm256_set1_epi64x(c)));
 }
@@ -280,9 +274,6 @@ inline Pair pi_add(Pair a, Pair b) {
 inline Pair pi_sub(Pair a, Pair b) {
   return _mm_castsi128_pd(_mm_sub_epi64(pi_bits(a), pi_bits(b)));
 }
-inline bool pany(Pair m) {
-  return pbits(m) != 0;
-}
 inline Pair pi_and(Pair a, std::int64_t c) {
   return _mm_castsi128_pd(_mm_and_si128(pi_bits(a), _mm_set1_epi64x(c)));
 }
@@ -354,9 +345,6 @@ inline int pbits(Pair m) {
 }
 inline Pair pi_add(Pair a, std::int64_t c) {
   return {{pi_add(a.v[0], c), pi_add(a.v[1], c)}};
-}
-inline bool pany(Pair m) {
-  return pbits(m) != 0;
 }
 inline Pair pi_and(Pair a, std::int64_t c) {
   return {{pi_and(a.v[0], c), pi_and(a.v[1], c)}};
