@@ -54,6 +54,16 @@ foreach(src ${OVM_PROOFS})
   list(APPEND OVM_PROOF_TARGETS ${name})
 endforeach()
 
+# MPI is optional: certify-atlas --mpi shares its pieces over ranks where MPI is found.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_sources(certify-atlas PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/atlas_mpi.cpp)
+  target_link_libraries(certify-atlas PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(certify-atlas PRIVATE OVM_HAVE_MPI)
+else()
+  message(STATUS "MPI not found: certify-atlas is built without --mpi")
+endif()
+
 if(OVM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,164 @@
+// certify-atlas: every rigorous claim of the constants, barrier and region certificates over
+// a whole parameter box, by adaptive bisection; resumable; threads and (where built) MPI.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "ovm/atlas.hpp"
+#include "ovm/cli.hpp"
+#include "ovm/selftest.hpp"
+#ifdef OVM_HAVE_MPI
+#include "ovm/atlas_mpi.hpp"
+#endif
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+}
+
+bool has_flag(int argc, char** argv, const char* a, const char* b = nullptr) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], a) == 0 || (b != nullptr && std::strcmp(argv[i], b) == 0)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // --box FILE is the name for --scenario FILE.
+  std::vector<char*> args(argv, argv + argc);
+  std::string scenario_flag = "--scenario";
+  for (char*& a : args) {
+    if (std::strcmp(a, "--box") == 0) a = scenario_flag.data();
+  }
+  argc = static_cast<int>(args.size());
+  argv = args.data();
+  const bool use_mpi = has_flag(argc, argv, "--mpi");
+  std::unique_ptr<ovm::atlas::Remote> remote;
+#ifdef OVM_HAVE_MPI
+  if (use_mpi) {
+    ovm::atlas::mpi::init(&argc, &argv);
+    if (ovm::atlas::mpi::rank() > 0) {
+      ovm::check_rounding();
+      ovm::atlas::mpi::worker_loop();
+      ovm::atlas::mpi::finish();
+      return 0;
+    }
+    remote = ovm::atlas::mpi::remote();
+  }
+#else
+  if (use_mpi) {
+    std::cerr << "certify-atlas: --mpi: this build has no MPI (install libopenmpi-dev and "
+                 "openmpi-bin, then configure again)\n";
+    return ovm::kExitBadInput;
+  }
+#endif
+  if (!use_mpi) {
+    const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE");
+    if (ranks != nullptr && std::atoi(ranks) > 1) {
+      std::cerr << "certify-atlas: started as one of " << ranks
+                << " MPI ranks without --mpi: pass --mpi so that they share one atlas\n";
+      return ovm::kExitBadInput;
+    }
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  ovm::atlas::Options o;
+  o.threads = 1;
+  std::string checkpoint;
+  bool mpi_flag = false;
+  ovm::ProofProgram program;
+  program.name = "certify-atlas";
+  program.description =
+      "Prove every rigorous claim of the constants, barrier and region certificates for every "
+      "parameter of a box (--box FILE, a scenario whose parameters are boxes): the box is split "
+      "in halves, breadth first, until each piece proves every claim, refutes one, or reaches "
+      "--max-depth; a claim holds on the box when every piece proved it. The pieces and "
+      "verdicts do not depend on --threads or on the number of MPI ranks (--mpi, under "
+      "mpirun). Resumable: finished pieces are kept in --checkpoint (default OUT.checkpoint), "
+      "so a stopped run (Ctrl-C, kill) continues where it stopped. Writes OUT/atlas.json "
+      "(every piece with its exact bounds and verdicts), OUT/atlas.md and the maps "
+      "OUT/atlas-P-Q.png. Check a saved atlas with check-atlas. Exit 0: every claim proved on "
+      "the whole box; 1: some claim refuted or not proved everywhere; 2: bad input; 130: "
+      "interrupted (the checkpoint is kept).";
+  program.add_options = [&](CLI::App& app) {
+    app.add_option("--max-depth", o.max_depth, "pieces at this depth are not split (default 16)");
+    app.add_option("--max-pieces", o.max_pieces,
+                   "evaluate at most this many pieces, the first in breadth-first order "
+                   "(default 1000000)");
+    app.add_option("--time-limit", o.time_limit,
+                   "stop after this many seconds, leaving pending pieces (0: none)");
+    app.add_option("--region-boxes", o.region_boxes,
+                   "branch-and-bound boxes of E:digammaclaim per piece (default 1000)");
+    app.add_option("--threads", o.threads, "threads in this process (default 1)");
+    app.add_option("--samples", o.samples,
+                   "parameter points sampled for the overestimation table (default 5)");
+    app.add_flag("--reduce-d", o.reduce_d,
+                 "prove the box's image under the scaling (alpha, beta, d, x0) -> (alpha d, "
+                 "beta/d, 1, x0/d), which implies every claim on the box (README)");
+    app.add_option("--checkpoint", checkpoint, "the checkpoint file (default OUT.checkpoint)");
+    app.add_flag("--mpi", mpi_flag, "share the pieces with the other MPI ranks (run by mpirun)");
+  };
+  program.validate = [&](const ovm::Scenario&) {
+    if (o.max_depth < 0 || o.max_depth > 60) {
+      throw ovm::BadInput("--max-depth must be in [0, 60], got " + std::to_string(o.max_depth));
+    }
+    if (o.max_pieces < 1) throw ovm::BadInput("--max-pieces must be at least 1");
+    if (!(o.time_limit >= 0)) throw ovm::BadInput("--time-limit must be >= 0");
+    if (o.region_boxes < 1 || o.region_boxes > 100000000) {
+      throw ovm::BadInput("--region-boxes must be in [1, 1e8], got " +
+                          std::to_string(o.region_boxes));
+    }
+    if (o.threads < 1 || o.threads > 1024) {
+      throw ovm::BadInput("--threads must be in [1, 1024], got " + std::to_string(o.threads));
+    }
+    if (o.samples < 0 || o.samples > 10000) {
+      throw ovm::BadInput("--samples must be in [0, 10000], got " + std::to_string(o.samples));
+    }
+  };
+  std::string out_dir;
+  for (int i = 1; i + 1 < argc; ++i) {
+    if (std::strcmp(argv[i], "--out") == 0) out_dir = argv[i + 1];
+  }
+  const bool quiet = has_flag(argc, argv, "-q", "--quiet");
+  program.run = [&](const ovm::Scenario& s) {
+    ovm::atlas::RunControl control;
+    std::string dir = out_dir;
+    while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
+    control.checkpoint = checkpoint.empty() ? dir + ".checkpoint" : checkpoint;
+    control.quiet = quiet;
+    control.stop = &g_stop;
+    control.remote = remote.get();
+    const ovm::atlas::Atlas a = ovm::atlas::run_atlas(s, o, control);
+    if (g_stop.load()) {
+      std::cerr << "certify-atlas: interrupted; finished pieces are in "
+                << control.checkpoint.string() << ": run the same command to continue\n";
+#ifdef OVM_HAVE_MPI
+      if (use_mpi) ovm::atlas::mpi::finish();
+#endif
+      std::_Exit(130);
+    }
+    bool pending = false;
+    for (const auto& [p, n] : a.nodes) pending = pending || !n.result;
+    if (!pending && !a.stopped) std::filesystem::remove(control.checkpoint);
+    return ovm::atlas::atlas_certificate(a);
+  };
+  program.write = ovm::atlas::write_atlas;
+  const int rc = ovm::proof_main(argc, argv, program);
+#ifdef OVM_HAVE_MPI
+  if (use_mpi) ovm::atlas::mpi::finish();
+#endif
+  return rc;
+}
