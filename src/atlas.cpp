@@ -530,7 +530,9 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
   }
   if (!a.stopped) {
     std::vector<Task> tasks;
-    const std::vector<Box> pts = sample_points(a.root, o.samples);
+    bool point = true;
+    for (const Interval& x : a.root) point = point && x.is_point();
+    const std::vector<Box> pts = sample_points(a.root, point ? 0 : o.samples);
     for (std::size_t k = 0; k < pts.size(); ++k) {
       tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
     }

@@ -20,12 +20,19 @@ foreach(kind unit slow)
   endforeach()
 endforeach()
 
+if(MPIEXEC_EXECUTABLE AND MPI_CXX_FOUND)
+  target_compile_definitions(test_atlas PRIVATE OVM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+
 # Every proof executable also runs on the default scenario (label "proof"). Extra arguments
 # for one executable: set OVM_PROOF_ARGS_<name> below.
 set(OVM_PROOF_ARGS_check-stochastic --paths 2000)
+set(OVM_PROOF_ARGS_check-atlas --atlas ${CMAKE_BINARY_DIR}/test-reports/certify-atlas/atlas.json)
 foreach(proof ${OVM_PROOF_TARGETS})
   add_test(NAME proof.${proof}.default
     COMMAND ${proof} --scenario ${CMAKE_SOURCE_DIR}/scenarios/default.json
             --out ${CMAKE_BINARY_DIR}/test-reports/${proof} --quiet ${OVM_PROOF_ARGS_${proof}})
   set_tests_properties(proof.${proof}.default PROPERTIES LABELS proof)
 endforeach()
+set_tests_properties(proof.certify-atlas.default PROPERTIES FIXTURES_SETUP atlas_default)
+set_tests_properties(proof.check-atlas.default PROPERTIES FIXTURES_REQUIRED atlas_default)

@@ -1,0 +1,267 @@
+// The atlas: exact piece bounds, the split rule, the d-scaling symmetry (against the model in
+// double, independently of the provers), and end to end: certify-atlas on a narrow box,
+// check-atlas accepting it and rejecting each kind of tampering, resumption from a
+// checkpoint, independence of the thread and MPI rank counts, and refusal to prove.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "ovm/atlas.hpp"
+#include "ovm/barrier_model.hpp"
+#include "ovm/model.hpp"
+#include "run_command.hpp"
+
+namespace fs = std::filesystem;
+using namespace ovm;
+using testing_support::run;
+
+namespace {
+
+TEST(Atlas, ExactDecimalIsTheDouble) {
+  for (double x : {0.1, 1.0 / 3.0, -2.5, 1e-300, 5e-324, 1.7976931348623157e308, 0.0}) {
+    const Interval e = Interval::from_decimal(atlas::exact_decimal(x));
+    EXPECT_EQ(e.lo(), x) << atlas::exact_decimal(x);
+    EXPECT_EQ(e.hi(), x);
+  }
+  // A piece's scenario encloses exactly the piece.
+  atlas::Box b = atlas::box_of(default_scenario().enclosure());
+  b[0] = Interval(0.1, 0.7);
+  const atlas::Box back = atlas::box_of(atlas::scenario_of(b, "t").enclosure());
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(back[k].lo(), b[k].lo());
+    EXPECT_EQ(back[k].hi(), b[k].hi());
+  }
+  EXPECT_EQ(atlas::box_from_json(atlas::box_json(b))[0].hi(), 0.7);
+}
+
+TEST(Atlas, SplitsTheWidestSideRelativeToTheRoot) {
+  atlas::Box root = atlas::box_of(default_scenario().enclosure());
+  root[0] = Interval(0.5, 2.0);  // width 1.5
+  root[4] = Interval(1.0, 1.5);  // width 0.5
+  double at = 0;
+  EXPECT_EQ(atlas::split_choice(root, root, &at), 0);
+  EXPECT_EQ(at, 1.25);
+  atlas::Box b = root;
+  b[0] = Interval(0.5, 0.875);  // a quarter of alpha, all of x0: x0 is relatively wider
+  EXPECT_EQ(atlas::split_choice(root, b, &at), 4);
+  const auto [l, r] = atlas::split_box(b, 4, at);
+  EXPECT_EQ(l[4].hi(), r[4].lo());
+  EXPECT_EQ(l[4].lo(), 1.0);
+  EXPECT_EQ(r[4].hi(), 1.5);
+  const atlas::Box point = atlas::box_of(default_scenario().enclosure());
+  EXPECT_EQ(atlas::split_choice(point, point, &at), -1);
+}
+
+// The symmetry behind --reduce-d, checked on the model in double at random-ish points: the
+// constants transform as claimed and digamma is invariant, so each claim of the image is the
+// claim of the original.
+TEST(Atlas, DScalingMapsTheModelToItself) {
+  for (double d : {0.5, 0.8, 1.7, 2.0}) {
+    for (double y0 : {-2.0, -0.3}) {
+      const Params<double> p = make_params(1.3, 0.7, d, 1.1, 0.9, y0);
+      const Params<double> q = make_params(1.3 * d, 0.7 / d, 1.0, 1.1, 0.9 / d, y0);
+      EXPECT_NEAR(x_inf(q), x_inf(p) / d, 1e-12);
+      EXPECT_NEAR(h0(q), h0(p), 1e-12);
+      EXPECT_NEAR(ybar(q), ybar(p), 1e-12);
+      EXPECT_NEAR(phi_lower(q), phi_lower(p) / d, 1e-12);
+      EXPECT_NEAR(varpi_dagger(q), varpi_dagger(p), 1e-12);
+      EXPECT_NEAR(fprime_bound_paper(q), fprime_bound_paper(p), 1e-12);
+      const BarrierConstants<double> bp = barrier_constants(p), bq = barrier_constants(q);
+      for (double y : {-1.0, 0.3 * bp.varpi, 0.8 * bp.varpi, 1.5}) {
+        EXPECT_NEAR(phi(q, bq, y), phi(p, bp, y) / d, 1e-9);
+        for (double s : {0.6, 0.9}) {
+          const double x = bp.phi_lower / 2 + s * (phi(p, bp, y) - bp.phi_lower / 2);
+          EXPECT_NEAR(digamma(q, bq, x / d, y), digamma(p, bp, x, y),
+                      1e-9 * (1 + std::fabs(digamma(p, bp, x, y))));
+        }
+      }
+    }
+  }
+  // The reduced box contains the image of every corner.
+  atlas::Box b = atlas::box_of(default_scenario().enclosure());
+  b[0] = Interval(0.5, 2.0);
+  b[1] = Interval(0.5, 2.0);
+  b[2] = Interval(0.5, 2.0);
+  b[4] = Interval(0.5, 2.0);
+  const atlas::Box r = atlas::reduce_d(b);
+  EXPECT_TRUE(r[2].is_point() && r[2].lo() == 1.0);
+  for (double a : {0.5, 2.0}) {
+    for (double d : {0.5, 2.0}) {
+      EXPECT_TRUE(r[0].contains(a * d));
+      EXPECT_TRUE(r[1].contains(a / d));
+      EXPECT_TRUE(r[4].contains(a / d));
+    }
+  }
+}
+
+class AtlasCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("ovm-atlas-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    // beta in [0.96, 1.04]: the region claim needs one split (a three-node tree).
+    scenario_ = (dir_ / "box.json").string();
+    std::ofstream(scenario_) << R"({"name": "narrow", "alpha": "1", "beta": ["0.96", "1.04"],
+      "d": "1", "v0": "1", "x0": "1", "y0": "-1"})";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::string exe(const std::string& name) {
+    return (fs::path(OVM_BINARY_DIR) / name).string();
+  }
+  std::string certify(const std::string& out, const std::string& extra = "") const {
+    return exe("certify-atlas") + " --box " + scenario_ + " --out " + (dir_ / out).string() +
+           " --max-depth 4 --region-boxes 300 --samples 1 -q " + extra;
+  }
+  int check(const nlohmann::json& atlas, const std::string& scenario = "") const {
+    const fs::path f = dir_ / "atlas-under-test.json";
+    std::ofstream(f) << atlas.dump();
+    return run(exe("check-atlas") + " --scenario " + (scenario.empty() ? scenario_ : scenario) +
+               " --atlas " + f.string() + " --out " + (dir_ / "check").string() + " -q")
+        .status;
+  }
+  nlohmann::json read(const std::string& file) const {
+    std::ifstream in(dir_ / file);
+    return nlohmann::json::parse(in);
+  }
+  std::string witness(const std::string& claim) const {
+    const nlohmann::json report = read("check/check-atlas.json");
+    for (const auto& c : report["claims"]) {
+      if (c["id"] == claim) return c["verdict"].get<std::string>() + ": " + c["witness"].dump();
+    }
+    return "(absent)";
+  }
+  // The tree without the times.
+  static nlohmann::json tree(nlohmann::json a) {
+    nlohmann::json t = a["atlas"];
+    for (auto& n : t["nodes"]) {
+      if (!n["result"].is_null()) n["result"].erase("seconds");
+    }
+    for (auto& s : t["samples"]) s["result"].erase("seconds");
+    return t;
+  }
+  fs::path dir_;
+  std::string scenario_;
+};
+
+TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
+  const auto r = run(certify("a"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json a = read("a/atlas.json");
+  ASSERT_GE(a["atlas"]["nodes"].size(), 3u);  // the root was split
+  EXPECT_EQ(a["verdict"], "proved");
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "atlas.md"));
+  EXPECT_FALSE(fs::exists(dir_ / "a.checkpoint"));  // removed once nothing is pending
+
+  ASSERT_EQ(check(a), 0);
+  EXPECT_EQ(witness("atlas:cover").rfind("proved", 0), 0u);
+  EXPECT_EQ(witness("atlas:pieces").rfind("proved", 0), 0u);
+
+  // A piece removed: a gap.
+  nlohmann::json t = a;
+  t["atlas"]["nodes"].erase(t["atlas"]["nodes"].size() - 1);
+  EXPECT_EQ(check(t), 1);
+  EXPECT_NE(witness("atlas:cover").find("missing"), std::string::npos) << witness("atlas:cover");
+
+  // A leaf's bound changed (its box no longer its half of the parent).
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == "1") n["box"][1][0] = "0x1.02p+0";
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:cover").rfind("refuted", 0), 0u);
+
+  // The lower half's upper bound lowered: a gap between the halves.
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == "0") n["box"][1][1] = "0x1.fep-1";
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:cover").rfind("refuted", 0), 0u);
+
+  // A piece's enclosure of a constant changed.
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == "0")
+      n["result"]["parts"]["region"]["constants"]["digamma_max"]["hi_hex"] = "-0x1p-6";
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_NE(witness("atlas:pieces").find("piece '0'"), std::string::npos);
+
+  // A recorded whole-box verdict that the pieces do not give.
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == "1") n["result"]["parts"]["region"]["claims"][0]["verdict"] = "inconclusive";
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:pieces").rfind("refuted", 0), 0u);
+
+  // An atlas of a smaller box does not prove a wider one.
+  const std::string wider = (dir_ / "wider.json").string();
+  std::ofstream(wider) << R"({"name": "wider", "alpha": "1", "beta": ["0.9", "1.04"],
+    "d": "1", "v0": "1", "x0": "1", "y0": "-1"})";
+  EXPECT_EQ(check(a, wider), 1);
+  EXPECT_NE(witness("atlas:cover").find("beta"), std::string::npos);
+}
+
+TEST_F(AtlasCli, ResumesFromTheCheckpointAndDoesNotDependOnThreadsOrRanks) {
+  // Stopped after one piece (deterministically: the first in breadth-first order).
+  auto r = run(certify("b", "--max-pieces 1"));
+  ASSERT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(fs::exists(dir_ / "b.checkpoint"));
+  EXPECT_EQ(read("b/atlas.json")["verdict"], "inconclusive");
+  const nlohmann::json root = read("b/atlas.json")["atlas"]["nodes"][0]["result"];
+  // Continued without the limit: the finished root is taken from the checkpoint (its time
+  // too), not evaluated again.
+  r = run(certify("b", "--threads 2"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json resumed = read("b/atlas.json");
+  EXPECT_EQ(resumed["atlas"]["nodes"][0]["result"], root);
+  r = run(certify("c"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json fresh = read("c/atlas.json");
+  EXPECT_EQ(tree(resumed), tree(fresh));
+  // A checkpoint of another box is refused (exit 2), not silently mixed in.
+  std::ofstream(dir_ / "b.checkpoint") << R"({"key": {"root": []}, "results": {}})";
+  EXPECT_EQ(run(certify("b")).status, 2);
+#ifdef OVM_MPIEXEC
+  r = run(std::string(OVM_MPIEXEC) +
+          " --allow-run-as-root --oversubscribe --mca btl self,vader "
+          "-np 2 " +
+          certify("m", "--mpi"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(tree(read("m/atlas.json")), tree(fresh));
+#endif
+}
+
+TEST_F(AtlasCli, RefusesToProveWhatItCannot) {
+  // Too wide for one piece and no splitting allowed: nothing is proved of E:digammaclaim.
+  const std::string wide = (dir_ / "wide.json").string();
+  std::ofstream(wide) << R"({"name": "wide", "alpha": ["0.5", "2"], "beta": "1", "d": "1",
+    "v0": "1", "x0": "1", "y0": "-1"})";
+  const auto r = run(exe("certify-atlas") + " --box " + wide + " --out " + (dir_ / "w").string() +
+                     " --max-depth 0 --region-boxes 300 --samples 0 -q");
+  ASSERT_EQ(r.status, 1) << r.output;
+  const nlohmann::json w = read("w/atlas.json");
+  for (const auto& c : w["claims"]) {
+    if (c["id"] == "E:digammaclaim") {
+      EXPECT_EQ(c["verdict"], "inconclusive");
+      EXPECT_EQ(c["details"]["fraction_proved"], 0.0);
+      EXPECT_FALSE(c["witness"]["box"].is_null());  // the undecided piece with its bounds
+    }
+  }
+  EXPECT_EQ(run(exe("certify-atlas") + " --box " + wide + " --out " + (dir_ / "x").string() +
+                " --max-depth -1")
+                .status,
+            2);
+  EXPECT_FALSE(fs::exists(dir_ / "x" / "atlas.json"));
+}
+
+}  // namespace
