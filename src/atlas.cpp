@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -441,13 +442,18 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
     }
   }
   std::map<std::string, nlohmann::json> results = saved;
+  // Rewritten whole (atomically) at most once a second, and at most 5% of the time when the
+  // file grows large; always at the end of a depth and at a stop.
   auto last_write = Clock::now();
+  double write_cost = 0;
   auto write_checkpoint = [&](bool force) {
     if (control.checkpoint.empty()) return;
-    if (!force && since(last_write) < 1.0) return;
+    if (!force && since(last_write) < std::max(1.0, 20 * write_cost)) return;
+    const auto t = Clock::now();
     nlohmann::json j = {
         {"schema", "ovmcert/atlas-checkpoint/1"}, {"key", checkpoint_key(a)}, {"results", results}};
     write_file_atomic(control.checkpoint, j.dump());
+    write_cost = since(t);
     last_write = Clock::now();
   };
   const bool tty = ::isatty(2) != 0;
@@ -498,6 +504,24 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
     write_checkpoint(true);
   };
 
+  // The sampled points first, so that the overestimation table has them however the run
+  // ends.
+  {
+    std::vector<Task> tasks;
+    bool point = true;
+    for (const Interval& x : a.root) point = point && x.is_point();
+    const std::vector<Box> pts = sample_points(a.root, point ? 0 : o.samples);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
+    }
+    long done_total = 0;
+    a.samples.resize(pts.size());
+    evaluate_all(tasks, 0, &done_total, [&](const std::string& p, nlohmann::json r) {
+      const std::size_t k = std::stoul(p.substr(7));
+      a.samples[k] = {{"point", box_json(pts[k])}, {"result", std::move(r)}};
+    });
+    for (const auto& smp : a.samples) a.stopped = a.stopped || smp.is_null();
+  }
   long evaluations = 0;
   std::vector<std::string> level = {""};
   for (std::size_t depth = 0; !level.empty() && !a.stopped; ++depth) {
@@ -527,22 +551,6 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
     }
     if (stop()) a.stopped = true;
     level = a.stopped ? std::vector<std::string>{} : next;
-  }
-  if (!a.stopped) {
-    std::vector<Task> tasks;
-    bool point = true;
-    for (const Interval& x : a.root) point = point && x.is_point();
-    const std::vector<Box> pts = sample_points(a.root, point ? 0 : o.samples);
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
-    }
-    long done_total = 0;
-    a.samples.resize(pts.size());
-    evaluate_all(tasks, 0, &done_total, [&](const std::string& p, nlohmann::json r) {
-      const std::size_t k = std::stoul(p.substr(7));
-      a.samples[k] = {{"point", box_json(pts[k])}, {"result", std::move(r)}};
-    });
-    for (const auto& smp : a.samples) a.stopped = a.stopped || smp.is_null();
   }
   progress(evaluations, 0, 0, true);
   if (!control.quiet && tty) std::cerr << "\n";

@@ -135,8 +135,9 @@ Certificate atlas_certificate(const Atlas& a) {
              : "")
      << "A claim is proved on the box only when every piece proved it (on itself or on an "
         "ancestor piece, which contains it).\n\n"
-     << "| claim | part | over the box | volume proved | pieces proved / refuted / open |\n"
-     << "|---|---|---|---|---|\n";
+     << "| claim | part | over the box | volume proved | pieces proved / refuted / open | "
+        "largest piece proving it |\n"
+     << "|---|---|---|---|---|---|\n";
   for (const ClaimKey& k : keys) {
     double vol = 0;
     long np = 0, nr = 0, no = 0;
@@ -162,6 +163,17 @@ Certificate atlas_certificate(const Atlas& a) {
         }
       }
     }
+    // The largest node (relative volume) on which the claim was proved without splitting.
+    double largest = 0;
+    for (const auto& n : nodes) {
+      const nlohmann::json& r = n["result"];
+      if (r.is_null() || !r["parts"].contains(k.part)) continue;
+      for (const auto& x : r["parts"][k.part]["claims"]) {
+        if (x["id"] == k.id && x["verdict"] == "proved") {
+          largest = std::max(largest, relative_volume(a.root, box_from_json(n["box"])));
+        }
+      }
+    }
     Claim cl;
     cl.id = k.id;
     cl.statement = "holds for every parameter of the box (" + std::to_string(leaves.size()) +
@@ -172,11 +184,9 @@ Certificate atlas_certificate(const Atlas& a) {
                 "(certify-atlas); a claim proved on a piece holds on its sub-pieces";
     cl.verdict = nr > 0 ? Verdict::refuted : no > 0 ? Verdict::inconclusive : Verdict::proved;
     cl.margin = margin;
-    cl.details = {{"part", k.part},
-                  {"fraction_proved", vol},
-                  {"pieces_proved", np},
-                  {"pieces_refuted", nr},
-                  {"pieces_open", no}};
+    cl.details = {{"part", k.part},      {"fraction_proved", vol},
+                  {"pieces_proved", np}, {"pieces_refuted", nr},
+                  {"pieces_open", no},   {"largest_piece_proving", largest}};
     if (refuted_at) {
       nlohmann::json w;
       for (const auto& x : by_path[*refuted_at]["result"]["parts"][k.part]["claims"]) {
@@ -187,15 +197,20 @@ Certificate atlas_certificate(const Atlas& a) {
       cl.witness = {{"undecided_piece", *open_at}, {"box", by_path[*open_at]["box"]}};
     }
     md << "| " << k.id << " | " << k.part << " | **" << to_string(cl.verdict) << "** | "
-       << fmt_short(vol) << " | " << np << " / " << nr << " / " << no << " |\n";
+       << fmt_short(vol) << " | " << np << " / " << nr << " / " << no << " | " << fmt_short(largest)
+       << " |\n";
     c.claims.push_back(cl);
   }
   // Constants: the hull over the leaves, against the root's enclosure and the sampled hull.
   std::vector<std::string> names;
   for (const std::string& part : part_names()) {
-    const nlohmann::json& r = by_path[""]["result"];
-    if (r.is_null() || !r["parts"].contains(part)) continue;
-    for (const auto& [name, v] : r["parts"][part]["constants"].items()) names.push_back(name);
+    for (const auto& n : nodes) {
+      const nlohmann::json& r = n["result"];
+      if (r.is_null() || !r["parts"].contains(part)) continue;
+      for (const auto& [name, v] : r["parts"][part]["constants"].items()) {
+        if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+      }
+    }
   }
   md << "\n## Ranges of the constants over the box, and their overestimation\n\n"
      << "*hull over pieces*: the hull of every piece's enclosure (valid for every parameter of "
@@ -209,13 +224,18 @@ Certificate atlas_certificate(const Atlas& a) {
   nlohmann::json over = nlohmann::json::object();
   for (const std::string& name : names) {
     std::optional<Interval> hull;
+    std::size_t known = 0;
     for (const std::string& leaf : leaves) {
       const auto v = constant_at(by_path, leaf, name);
       if (v) hull = hull ? Interval::hull(*hull, *v) : *v;
+      known += v ? 1 : 0;
     }
+    // A range over the box only when every piece has an enclosure.
+    const bool complete = known == leaves.size();
     const std::optional<Interval> whole = constant_at(by_path, "", name);
     std::optional<Interval> sampled;
     for (const auto& smp : a.samples) {
+      if (smp.is_null()) continue;
       for (const auto& [part, pr] : smp["result"]["parts"].items()) {
         if (!pr["constants"].contains(name)) continue;
         const Interval v = interval_of(pr["constants"][name]);
@@ -223,15 +243,22 @@ Certificate atlas_certificate(const Atlas& a) {
       }
     }
     if (!hull) continue;
-    c.constants.push_back({name, *hull, "range over the box: hull of the pieces' enclosures"});
+    if (complete) {
+      c.constants.push_back({name, *hull, "range over the box: hull of the pieces' enclosures"});
+    }
     auto ratio = [&](const std::optional<Interval>& x) {
       if (!x || !sampled || !(sampled->width() > 0)) return std::string("-");
       return fmt_short(x->width() / sampled->width());
     };
-    md << "| " << name << " | " << fmt_interval(*hull) << " | "
-       << (whole ? fmt_interval(*whole) : "-") << " | " << (sampled ? fmt_interval(*sampled) : "-")
-       << " | " << ratio(hull) << " | " << ratio(whole) << " |\n";
+    md << "| " << name << " | " << fmt_interval(*hull)
+       << (complete ? std::string()
+                    : " (on " + std::to_string(known) + " of " + std::to_string(leaves.size()) +
+                          " pieces only: not a range over the box)")
+       << " | " << (whole ? fmt_interval(*whole) : "-") << " | "
+       << (sampled ? fmt_interval(*sampled) : "-") << " | " << ratio(hull) << " | " << ratio(whole)
+       << " |\n";
     over[name] = {{"hull_over_pieces", interval_json(*hull)},
+                  {"pieces_with_enclosure", known},
                   {"whole_box", whole ? interval_json(*whole) : nlohmann::json()},
                   {"sampled", sampled ? interval_json(*sampled) : nlohmann::json()}};
   }
