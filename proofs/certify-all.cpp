@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "ovm/cli.hpp"
+#include "ovm/progress.hpp"
 #include "ovm/registry.hpp"
 
 int main(int argc, char** argv) {
@@ -11,12 +12,20 @@ int main(int argc, char** argv) {
   program.name = "certify-all";
   program.description =
       "Run every certification of ovmcert on a scenario and assemble the report: each proof's "
-      "OUT/<proof>.json and .md, then OUT/report.md, OUT/report.json and OUT/constants.tex. "
-      "Exit 0: every claim proved (or, for empirical checks, consistent); 1: otherwise; "
-      "2: bad input.";
+      "OUT/<proof>.json and .md, then OUT/report.md, OUT/report.json and OUT/constants.tex.";
+  std::string tex_prefix = "ovm";
+  program.add_options = [&](CLI::App& app) {
+    app.add_option("--tex-prefix", tex_prefix,
+                   "first letters of every macro in constants.tex (default ovm), so that the "
+                   "constants of two scenarios can be \\input into one paper");
+  };
+  program.validate = [&](const ovm::Scenario& s) {
+    ovm::validate_tex_prefix(tex_prefix);
+    for (const ovm::RegisteredProof& p : ovm::registered_proofs()) p.validate(s);
+  };
   program.run = [&](const ovm::Scenario& s) {
     for (const ovm::RegisteredProof& p : ovm::registered_proofs()) {
-      std::cerr << "certify-all: running " << p.name << " ..." << std::endl;
+      ovm::progress_note("certify-all: running " + p.name + " ...");
       const auto start = std::chrono::steady_clock::now();
       parts.push_back(p.run(s));
       parts.back().seconds =
@@ -28,7 +37,7 @@ int main(int argc, char** argv) {
     const auto& proofs = ovm::registered_proofs();
     for (std::size_t i = 0; i < parts.size(); ++i) proofs[i].write(parts[i], out);
     ovm::write_certificate(report, out);
-    ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(report));
+    ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(parts, tex_prefix));
   };
   return ovm::proof_main(argc, argv, program);
 }

@@ -12,8 +12,7 @@ int main(int argc, char** argv) {
       "its closed form, the claims L:stochasticbarrier, E:philowerbound, E:lowerbarrier, "
       "E:barrierbounds, L:phiprops, E:phibarder, E:phibds, and the constants phi_dagger_min, "
       "K_phi_dagger_0/1/2, K_phi_0/1/2. Writes OUT/barrier.json, OUT/barrier.md and the figure "
-      "(OUT/barrier.png when gnuplot is installed). Exit 0: all proved; 1: some claim refuted or "
-      "inconclusive; 2: bad input.";
+      "(OUT/barrier.png when gnuplot is installed).";
   ovm::ode::Options options;
   program.add_options = [&](CLI::App& app) {
     app.add_option("--order", options.order,

@@ -10,7 +10,7 @@ int main(int argc, char** argv) {
       "varpi_dagger, delta_bar, f_sup, fprime_bound_paper, fprime_sup) for a scenario or a "
       "parameter box, with the claims E:equil, R:Pstructure, E:xbar, P:explicitformula, "
       "E:levelsetscompact, E:fbound, E:fprimebound, and any --claim. Writes OUT/constants.json and "
-      "OUT/constants.md. Exit 0: all proved; 1: some claim refuted or inconclusive; 2: bad input.";
+      "OUT/constants.md.";
   std::vector<std::string> claims;
   std::vector<ovm::BoundClaim> parsed;
   program.add_options = [&](CLI::App& app) {

@@ -8,8 +8,7 @@ int main(int argc, char** argv) {
   program.description =
       "Prove E:digammaclaim: digamma(x, y) <= 0 on the danger region {phi_lower/2 <= x <= "
       "phi(y), |y| <= ybar}, and enclose digamma_max = sup digamma there, by branch and bound "
-      "on interval enclosures. Writes OUT/region.json and OUT/region.md. Exit 0: proved; 1: "
-      "refuted or inconclusive; 2: bad input.";
+      "on interval enclosures. Writes OUT/region.json and OUT/region.md.";
   int max_parameter_boxes = 64;
   program.add_options = [&](CLI::App& app) {
     app.add_option("--max-parameter-boxes", max_parameter_boxes,

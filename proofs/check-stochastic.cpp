@@ -1,4 +1,5 @@
 // check-stochastic: T:Hbounded, P:longcollision, T:main and P:consistency on simulated paths.
+#include <charconv>
 #include <sstream>
 
 #include "ovm/cli.hpp"
@@ -28,13 +29,24 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
   return out;
 }
 
+// A seed is an integer in [0, 2^64), written in decimal; nothing is wrapped or truncated.
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end) {
+    throw ovm::BadInput("--seed " + text + ": expected an integer in [0, 2^64)");
+  }
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string eps, L, scheme;
   long long paths = 0, threads = 2;
   double dt = 0, r = 0;
-  unsigned long long seed = 0;
+  std::string seed;
   CLI::App* app = nullptr;
   ovm::StochasticOptions options;
 
@@ -46,8 +58,7 @@ int main(int argc, char** argv) {
       "intervals beside the explicit bounds, the default (X, U) scheme beside naive "
       "Euler-Maruyama, P:consistency, and the pathwise floor of MATH.md's structural identity. "
       "Writes OUT/stochastic.json, OUT/stochastic.md and OUT/stochastic.png (with gnuplot). The "
-      "scenario may carry \"eps\", \"L\" (lists) and \"paths\". Exit 0: all consistent; 1: some "
-      "claim refuted; 2: bad input.";
+      "scenario may carry \"eps\", \"L\" (lists) and \"paths\".";
   program.add_options = [&](CLI::App& a) {
     app = &a;
     a.add_option("--eps", eps, "noise strengths, comma-separated (default 5,2,1,0.5)");
@@ -70,7 +81,7 @@ int main(int argc, char** argv) {
     }
     if (app->count("--dt")) options.dt = dt;
     if (app->count("--scheme")) options.scheme = ovm::sde::parse_scheme(scheme);
-    if (app->count("--seed")) options.seed = seed;
+    if (app->count("--seed")) options.seed = parse_seed(seed);
     if (app->count("--r")) options.r = r;
     if (app->count("--threads")) {
       if (threads < 1 || threads > 256) throw ovm::BadInput("--threads: expected 1 .. 256");

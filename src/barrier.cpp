@@ -1,12 +1,12 @@
 #include "ovm/barrier.hpp"
 
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <queue>
 #include <sstream>
 
+#include "ovm/figure.hpp"
 #include "ovm/model.hpp"
 #include "ovm/prover.hpp"
 
@@ -534,18 +534,13 @@ void write_barrier(const Certificate& c, const std::filesystem::path& dir) {
       "form'\n"
       "unset multiplot\n";
   write_file_atomic(dir / "barrier.gp", script);
-  std::string quoted = "'";
-  for (char ch : dir.string()) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  quoted += "'";
-  const std::string cmd = "command -v gnuplot > /dev/null 2>&1 && cd " + quoted +
-                          " && gnuplot barrier.gp > /dev/null 2>&1";
-  const bool made = std::system(cmd.c_str()) == 0 && std::filesystem::exists(dir / "barrier.png");
+  const FigureOutcome fig = run_gnuplot(dir, "barrier.gp", "barrier.png");
   out.markdown_extra +=
       "## Figure\n\n" +
-      std::string(
-          made ? "![phi_dagger, phi, the lower bounds and the enclosure widths](barrier.png)\n\n"
-               : "gnuplot is not installed: run `gnuplot barrier.gp` in this folder to make "
-                 "barrier.png.\n\n") +
+      (fig.drawn
+           ? std::string(
+                 "![phi_dagger, phi, the lower bounds and the enclosure widths](barrier.png)\n\n")
+           : "Not drawn: " + fig.note + "\n\n") +
       "Data: `barrier-curves.dat`, `barrier-widths.dat`; script: `barrier.gp`.\n\n";
   write_certificate(out, dir);
 }

@@ -3,16 +3,20 @@
 #include <mpfr.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/version.hpp>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <sstream>
 #include <system_error>
 
 #include "ovm/build_info.hpp"
+#include "ovm/output.hpp"
 
 namespace ovm {
 
@@ -123,7 +127,117 @@ std::pair<std::string, long> truncated_digits(double x, int digits) {
   return r;
 }
 
+// Whether |x| is exactly the decimal of its first `digits` significant digits.
+bool exact_in_digits(double x, int digits) {
+  const auto [m, e] = truncated_digits(x, digits);
+  mpfr_t v;
+  mpfr_init2(v, 4096);  // a decimal of 17 digits and a double's range need far fewer bits
+  const std::string text = "0." + m + "e" + std::to_string(e);
+  const bool parsed_exactly = mpfr_set_str(v, text.c_str(), 10, MPFR_RNDN) == 0;
+  const bool equal = mpfr_cmp_d(v, std::fabs(x)) == 0;
+  mpfr_clear(v);
+  return parsed_exactly && equal;
+}
+
+// x rounded in direction `rnd` to `digits` significant decimal digits, as "d.ddde-N".
+std::string decimal_directed_string(double x, int digits, mpfr_rnd_t rnd) {
+  if (x == 0) return "0";
+  mpfr_t v;
+  mpfr_init2(v, 53);
+  mpfr_set_d(v, x, MPFR_RNDN);
+  mpfr_exp_t e = 0;
+  char* raw = mpfr_get_str(nullptr, &e, 10, digits, v, rnd);
+  std::string m(raw);
+  mpfr_free_str(raw);
+  mpfr_clear(v);
+  const bool negative = m.front() == '-';
+  if (negative) m.erase(0, 1);
+  while (m.size() > 1 && m.back() == '0') m.pop_back();
+  std::string out;
+  const long point = static_cast<long>(e);  // digits before the decimal point
+  if (point >= -4 && point <= 7) {
+    // Positional: 0.00123, 12.5, 1985.
+    if (point <= 0) {
+      out = "0." + std::string(static_cast<std::size_t>(-point), '0') + m;
+    } else {
+      while (static_cast<long>(m.size()) < point) m += "0";
+      out = m.substr(0, static_cast<std::size_t>(point));
+      if (static_cast<long>(m.size()) > point) out += "." + m.substr(point);
+    }
+  } else {
+    out =
+        m.substr(0, 1) + (m.size() > 1 ? "." + m.substr(1) : "") + "e" + std::to_string(point - 1);
+  }
+  return (negative ? "-" : "") + out;
+}
+
 }  // namespace
+
+ShortBounds short_bounds(const Interval& x, int digits) {
+  ShortBounds b;
+  b.lo = decimal_directed_string(x.lo(), digits, MPFR_RNDD);
+  b.hi = decimal_directed_string(x.hi(), digits, MPFR_RNDU);
+  // mid +- rad: mid is the decimal midpoint to `digits` digits; rad the larger distance to an
+  // endpoint, computed exactly and rounded up to two digits, so [mid - rad, mid + rad]
+  // contains [lo, hi].
+  mpfr_t lo, hi, mid, mid_up, d1, d2;
+  for (mpfr_ptr v : {lo, hi, mid, mid_up, d1, d2}) mpfr_init2(v, 4096);
+  mpfr_set_d(lo, x.lo(), MPFR_RNDN);
+  mpfr_set_d(hi, x.hi(), MPFR_RNDN);
+  mpfr_add(mid, lo, hi, MPFR_RNDN);  // exact at 4096 bits
+  mpfr_div_2ui(mid, mid, 1, MPFR_RNDN);
+  // Two digits more than the enclosure's certain ones, so that rad is about its half-width.
+  const double m = mpfr_get_d(mid, MPFR_RNDN);
+  const double rel = m == 0 ? 1.0 : x.width() / std::fabs(m);
+  const int mid_digits =
+      rel <= 0 ? 17 : std::clamp(static_cast<int>(std::ceil(-std::log10(rel))) + 2, 1, 17);
+  b.mid = decimal_directed_string(m, mid_digits, MPFR_RNDN);
+  // The decimal mid need not be a binary number: bracket it.
+  mpfr_set_str(mid, b.mid.c_str(), 10, MPFR_RNDD);
+  mpfr_set_str(mid_up, b.mid.c_str(), 10, MPFR_RNDU);
+  mpfr_sub(d1, hi, mid, MPFR_RNDU);
+  mpfr_sub(d2, mid_up, lo, MPFR_RNDU);
+  mpfr_max(d1, d1, d2, MPFR_RNDU);
+  b.rad = mpfr_zero_p(d1) ? "0" : decimal_directed_string(mpfr_get_d(d1, MPFR_RNDU), 2, MPFR_RNDU);
+  for (mpfr_ptr v : {lo, hi, mid, mid_up, d1, d2}) mpfr_clear(v);
+  return b;
+}
+
+std::string latex_number(const std::string& decimal) {
+  const std::size_t e = decimal.find('e');
+  if (e == std::string::npos) return decimal;
+  return decimal.substr(0, e) + "\\times 10^{" + decimal.substr(e + 1) + "}";
+}
+
+std::string latex_escape(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    switch (ch) {
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      case '{':
+      case '}':
+      case '%':
+      case '$':
+      case '&':
+      case '#':
+      case '_':
+        out += '\\';
+        out += ch;
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      default:
+        out += static_cast<unsigned char>(ch) < 0x20 ? ' ' : ch;
+    }
+  }
+  return out;
+}
 
 std::string certain_digits_latex(const Interval& x) {
   const std::string fallback = fmt_interval(x);
@@ -139,7 +253,8 @@ std::string certain_digits_latex(const Interval& x) {
   std::size_t n = 0;
   while (n < a.size() && a[n] == b[n]) ++n;
   if (n == 0) return fallback;
-  const bool exact = n == a.size() && x.lo() == x.hi();
+  // A point interval is exact only when its double is exactly these digits (0.1 is not).
+  const bool exact = n == a.size() && x.lo() == x.hi() && exact_in_digits(x.lo(), kDigits);
   std::string mantissa = a.substr(0, n);
   std::string out;
   if (ea > 0 && ea <= 21) {
@@ -263,16 +378,20 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
       path.string() + ".tmp." + std::to_string(static_cast<long>(::getpid()));
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    if (!out) throw IoError("cannot write " + tmp.string() + ": " + std::strerror(errno));
     out << content;
     out.flush();
+    out.close();
     if (!out) {
+      const int err = errno;
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
+      throw IoError("cannot write " + path.string() + ": " + std::strerror(err));
     }
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw IoError("cannot write " + path.string() + ": " + ec.message());
 }
 
 void write_certificate(const Certificate& c, const std::filesystem::path& dir) {

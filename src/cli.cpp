@@ -1,35 +1,15 @@
 #include "ovm/cli.hpp"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 
+#include "ovm/build_info.hpp"
+#include "ovm/figure.hpp"
+#include "ovm/output.hpp"
+#include "ovm/progress.hpp"
 #include "ovm/selftest.hpp"
 
 namespace ovm {
-
-bool ensure_writable_dir(const std::filesystem::path& dir) {
-  std::error_code ec;
-  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
-    throw BadInput("--out " + dir.string() + " exists and is not a directory");
-  }
-  const bool created = std::filesystem::create_directories(dir, ec);
-  if (ec) throw BadInput("--out " + dir.string() + " cannot be created: " + ec.message());
-  const std::filesystem::path probe =
-      dir / (".ovm-write-probe." + std::to_string(static_cast<long>(::getpid())));
-  {
-    std::ofstream out(probe);
-    if (!out) {
-      if (created) std::filesystem::remove(dir, ec);
-      throw BadInput("--out " + dir.string() + " is not writable");
-    }
-  }
-  std::filesystem::remove(probe, ec);
-  return created;
-}
 
 void print_summary(const Certificate& c, std::ostream& out) {
   out << c.proof << " (" << c.scenario.name << "): " << to_string(c.verdict()) << "\n";
@@ -41,6 +21,16 @@ void print_summary(const Certificate& c, std::ostream& out) {
   }
 }
 
+std::string version_string() {
+  return std::string("ovmcert ") + build_info::version + " (git " + build_info::git + ")";
+}
+
+std::string exit_status_help() {
+  return "Exit status: 0 every claim proved (for empirical checks: consistent); 1 some claim "
+         "refuted or inconclusive; 2 bad input or usage (nothing is written); 3 an internal or "
+         "I/O failure (the old output stays as it was); 130 interrupted.";
+}
+
 int proof_main(int argc, char** argv, const ProofProgram& program) {
   CLI::App app(program.description, program.name);
   std::string scenario_path;
@@ -48,44 +38,62 @@ int proof_main(int argc, char** argv, const ProofProgram& program) {
   bool quiet = false;
   app.add_option("--scenario", scenario_path, "scenario JSON file (see scenarios/default.json)")
       ->required();
-  app.add_option("--out", out_dir, "output directory for the certificate")->required();
-  app.add_flag("--quiet,-q", quiet, "print nothing but errors");
+  app.add_option("--out", out_dir,
+                 "output folder, replaced as a whole when the run succeeds (a new or empty "
+                 "folder, or an earlier ovmcert output)")
+      ->required();
+  app.add_flag("--quiet,-q", quiet, "print nothing but errors (no summary, no progress)");
+  app.set_version_flag("--version", version_string());
+  app.footer(exit_status_help());
   if (program.add_options) program.add_options(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     std::cout << app.help();
     return kExitProved;
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what() << "\n";
+    return kExitProved;
   } catch (const CLI::ParseError& e) {
     std::cerr << program.name << ": " << e.what() << "\n(run " << program.name
               << " --help for usage)\n";
     return kExitBadInput;
   }
+  set_quiet(quiet);
   try {
     check_rounding();
     const Scenario scenario = load_scenario(scenario_path);
     if (program.validate) program.validate(scenario);
-    ensure_writable_dir(out_dir);
+    OutputFolder output(out_dir);
     const auto start = std::chrono::steady_clock::now();
     Certificate cert = program.run(scenario);
     cert.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (program.write) {
-      program.write(cert, out_dir);
+      program.write(cert, output.staging());
     } else {
-      write_certificate(cert, out_dir);
+      write_certificate(cert, output.staging());
     }
+    output.commit();
     if (!quiet) {
       print_summary(cert, std::cout);
-      std::cout << "certificate: "
-                << (std::filesystem::path(out_dir) / (cert.proof + ".md")).string() << "\n";
+      std::cout << "certificate: " << (output.target() / (cert.proof + ".md")).string() << "\n";
     }
     return passes(cert.verdict()) ? kExitProved : kExitNotProved;
   } catch (const BadInput& e) {
     std::cerr << program.name << ": " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const Interrupted& e) {
+    std::cerr << program.name << ": " << e.what() << "; the old output in " << out_dir
+              << " is unchanged\n";
+    return kExitInterrupted;
+  } catch (const IoError& e) {
+    std::cerr << program.name << ": I/O error: " << e.what() << "; the old output in " << out_dir
+              << " is unchanged\n";
+    return kExitInternal;
   } catch (const std::exception& e) {
-    std::cerr << program.name << ": internal error: " << e.what() << "\n";
-    return kExitNotProved;
+    std::cerr << program.name << ": internal error: " << e.what() << "; the old output in "
+              << out_dir << " is unchanged\n";
+    return kExitInternal;
   }
 }
 

@@ -4,10 +4,10 @@
 // results.
 #include <mpfr.h>
 
-#include <cctype>
 #include <cmath>
 #include <string>
 
+#include "ovm/decimal.hpp"
 #include "ovm/interval.hpp"
 
 namespace ovm {
@@ -83,26 +83,6 @@ double log_cosh_directed(double a, mpfr_rnd_t rnd) {
   return r < 0 ? 0.0 : r;  // log cosh >= 0
 }
 
-bool is_decimal(std::string_view s) {
-  std::size_t i = 0;
-  if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
-  std::size_t digits = 0;
-  while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
-  if (i < s.size() && s[i] == '.') {
-    ++i;
-    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
-  }
-  if (digits == 0) return false;
-  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
-    ++i;
-    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
-    std::size_t exp_digits = 0;
-    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++exp_digits;
-    if (exp_digits == 0) return false;
-  }
-  return i == s.size();
-}
-
 double decimal_directed(const std::string& s, mpfr_rnd_t rnd) {
   thread_local Mp v(53);
   mpfr_strtofr(v.get(), s.c_str(), nullptr, 10, rnd);
@@ -113,7 +93,7 @@ double decimal_directed(const std::string& s, mpfr_rnd_t rnd) {
 
 Interval Interval::from_decimal(std::string_view text) {
   const std::string s(text);
-  if (!is_decimal(s)) throw std::invalid_argument("not a decimal number: \"" + s + "\"");
+  if (!parse_decimal(s)) throw std::invalid_argument("not a decimal number: \"" + s + "\"");
   const Interval r(decimal_directed(s, MPFR_RNDD), decimal_directed(s, MPFR_RNDU));
   if (std::isinf(r.lo()) || std::isinf(r.hi())) {
     throw std::invalid_argument("decimal out of the double range: \"" + s + "\"");

@@ -2,13 +2,13 @@
 
 #include <cmath>
 #include <deque>
-#include <iostream>
 #include <optional>
 #include <vector>
 
 #include "ovm/barrier_model.hpp"
 #include "ovm/jet.hpp"
 #include "ovm/model.hpp"
+#include "ovm/progress.hpp"
 #include "ovm/prover.hpp"
 
 namespace ovm {
@@ -65,8 +65,9 @@ RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_paramet
     ++r.parameter_boxes;
     r.boxes += m.boxes;
     if (r.parameter_boxes > 1) {
-      std::cerr << "certify-region: parameter box " << r.parameter_boxes << " (" << stack.size()
-                << " queued): sup digamma in " << fmt_interval(m.value) << std::endl;
+      progress_note("certify-region: parameter box " + std::to_string(r.parameter_boxes) + " (" +
+                    std::to_string(stack.size()) + " queued): sup digamma in " +
+                    fmt_interval(m.value));
     }
     Params<Interval> left, right;
     const bool undecided = m.value.hi() > 0 && m.value.lo() <= 0;

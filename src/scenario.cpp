@@ -1,9 +1,10 @@
 #include "ovm/scenario.hpp"
 
-#include <mpfr.h>
-
+#include <algorithm>
 #include <fstream>
-#include <sstream>
+#include <set>
+
+#include "ovm/decimal.hpp"
 
 namespace ovm {
 
@@ -20,8 +21,15 @@ constexpr Range kRanges[] = {
     {"x0", "(0, inf)"},    {"y0", "(-inf, inf), finite"},
 };
 
+// Long inputs are shown by their ends, so that a message stays readable.
+std::string abbreviate(const std::string& text) {
+  if (text.size() <= 48) return text;
+  return text.substr(0, 24) + "..." + text.substr(text.size() - 12) + " (" +
+         std::to_string(text.size()) + " characters)";
+}
+
 std::string describe(const nlohmann::json& v) {
-  return v.dump();
+  return abbreviate(v.dump());
 }
 
 ParamText read_param(const nlohmann::json& j, const Range& r, const std::string& src) {
@@ -54,14 +62,16 @@ ParamText read_param(const nlohmann::json& j, const Range& r, const std::string&
     p.lo = decimal(v[0]);
     p.hi = decimal(v[1]);
     if (compare_decimal(p.lo, p.hi) > 0) {
-      throw BadInput(src + ": key \"" + key + "\": box has lo > hi (" + p.lo + " > " + p.hi + ")");
+      throw BadInput(src + ": key \"" + key + "\": box has lo > hi (" + abbreviate(p.lo) + " > " +
+                     abbreviate(p.hi) + ")");
     }
     if (compare_decimal(p.lo, p.hi) == 0) p.hi = p.lo;
   } else {
     p.lo = p.hi = decimal(v);
   }
   const Interval e = p.enclosure();
-  const std::string shown = p.is_box() ? "[" + p.lo + ", " + p.hi + "]" : p.lo;
+  const std::string shown =
+      p.is_box() ? "[" + abbreviate(p.lo) + ", " + abbreviate(p.hi) + "]" : abbreviate(p.lo);
   auto out_of_range = [&] {
     throw BadInput(src + ": key \"" + key + "\" = " + shown + " is out of range; allowed " +
                    r.allowed);
@@ -70,7 +80,12 @@ ParamText read_param(const nlohmann::json& j, const Range& r, const std::string&
     const Interval top = 1.0 + tanh(Interval(2.0));
     if (!(e.lo() > 0) || !(e.hi() < top.lo())) out_of_range();
   } else if (key != "y0") {
-    if (!(e.lo() > 0)) out_of_range();
+    if (parse_decimal(p.lo)->sign <= 0) out_of_range();
+    if (!(e.lo() > 0)) {
+      throw BadInput(src + ": key \"" + key + "\" = " + shown +
+                     " is positive but below the smallest positive double (4.9e-324), so it "
+                     "cannot be enclosed away from 0");
+    }
   }
   return p;
 }
@@ -84,6 +99,12 @@ Interval ParamText::enclosure() const {
 nlohmann::json ParamText::to_json() const {
   if (is_box()) return nlohmann::json::array({lo, hi});
   return lo;
+}
+
+const std::vector<std::string>& scenario_keys() {
+  static const std::vector<std::string> keys = {"name", "alpha", "beta", "d", "v0",
+                                                "x0",   "y0",    "eps",  "L", "paths"};
+  return keys;
 }
 
 const std::vector<std::string>& param_names() {
@@ -108,6 +129,14 @@ nlohmann::json Scenario::to_json() const {
 
 Scenario parse_scenario(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw BadInput(source + ": the scenario must be a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    const auto& known = scenario_keys();
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw BadInput(source + ": unknown key \"" + key + "\" (known keys: " + list + ")");
+    }
+  }
   Scenario s;
   s.raw = j;
   if (j.contains("name")) {
@@ -122,15 +151,42 @@ Scenario parse_scenario(const nlohmann::json& j, const std::string& source) {
 }
 
 Scenario load_scenario(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw BadInput("scenario file " + path.string() + " is a directory");
+  }
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw BadInput("cannot read scenario file " + path.string());
-  std::stringstream buf;
-  buf << in.rdbuf();
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxScenarioBytes) {
+    throw BadInput("scenario file " + path.string() + " is larger than " +
+                   std::to_string(kMaxScenarioBytes / 1024) + " KiB; a scenario is a few lines");
+  }
+  // Duplicate keys would silently keep the last value: refuse them, naming the key.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const auto callback = [&](int /*depth*/, nlohmann::json::parse_event_t event,
+                            nlohmann::json& parsed) {
+    using E = nlohmann::json::parse_event_t;
+    if (event == E::object_start) keys.emplace_back();
+    if (event == E::object_end && !keys.empty()) keys.pop_back();
+    if (event == E::key && !keys.empty() && duplicate.empty()) {
+      const std::string k = parsed.get<std::string>();
+      if (!keys.back().insert(k).second) duplicate = k;
+    }
+    return true;
+  };
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(buf.str());
+    j = nlohmann::json::parse(text, callback);
   } catch (const nlohmann::json::parse_error& e) {
     throw BadInput("scenario file " + path.string() + " is not valid JSON: " + e.what());
+  }
+  if (!duplicate.empty()) {
+    throw BadInput("scenario file " + path.string() + ": key \"" + duplicate +
+                   "\" appears more than once");
   }
   return parse_scenario(j, path.string());
 }
@@ -147,16 +203,10 @@ Scenario default_scenario() {
 }
 
 int compare_decimal(const std::string& a, const std::string& b) {
-  // 4096 bits separate any two distinct decimals of the lengths a scenario uses.
-  mpfr_t x, y;
-  mpfr_init2(x, 4096);
-  mpfr_init2(y, 4096);
-  mpfr_set_str(x, a.c_str(), 10, MPFR_RNDN);
-  mpfr_set_str(y, b.c_str(), 10, MPFR_RNDN);
-  const int c = mpfr_cmp(x, y);
-  mpfr_clear(x);
-  mpfr_clear(y);
-  return c;
+  const auto x = parse_decimal(a);
+  const auto y = parse_decimal(b);
+  if (!x || !y) throw std::invalid_argument("compare_decimal: not decimals: " + a + ", " + b);
+  return compare(*x, *y);
 }
 
 }  // namespace ovm

@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <mutex>
 #include <optional>
@@ -18,8 +17,10 @@
 #include <thread>
 
 #include "ovm/barrier.hpp"
+#include "ovm/figure.hpp"
 #include "ovm/jet.hpp"
 #include "ovm/model.hpp"
+#include "ovm/progress.hpp"
 #include "ovm/stats.hpp"
 
 namespace ovm {
@@ -144,8 +145,11 @@ StochasticOptions stochastic_options(const Scenario& s) {
 
 void validate_stochastic_options(const StochasticOptions& o) {
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
-  if (o.eps.empty() || !std::all_of(o.eps.begin(), o.eps.end(), positive)) {
-    throw BadInput("--eps: expected a comma-separated list of numbers > 0");
+  // eps^2, eps^2 L and the bounds built from them must stay finite and nonzero in double
+  // arithmetic: far wider than any noise strength the model is meant for.
+  const auto admissible_eps = [&](double e) { return positive(e) && e >= 1e-100 && e <= 1e3; };
+  if (o.eps.empty() || !std::all_of(o.eps.begin(), o.eps.end(), admissible_eps)) {
+    throw BadInput("--eps: expected a comma-separated list of numbers in [1e-100, 1e3]");
   }
   if (o.L.empty() || !std::all_of(o.L.begin(), o.L.end(), positive)) {
     throw BadInput("--L: expected a comma-separated list of numbers > 0");
@@ -160,6 +164,16 @@ void validate_stochastic_options(const StochasticOptions& o) {
     if (k > 1e8) throw BadInput("--L " + num(L) + ": more than 1e8 steps of --dt");
   }
   if (o.paths < 1 || o.paths > 100000000) throw BadInput("--paths: expected 1 .. 1e8");
+  const double need = static_cast<double>(o.paths) * sizeof(sde::PathResult);
+  const double have = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
+                      static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+  if (have > 0 && need > have / 2) {
+    throw BadInput("--paths " + std::to_string(o.paths) +
+                   ": the results of one (eps, L) cell "
+                   "would need " +
+                   num(need / 1e9) + " GB, more than half of this machine's " + num(have / 1e9) +
+                   " GB");
+  }
   if (o.threads < 1 || o.threads > 256) throw BadInput("--threads: expected 1 .. 256");
   if (!std::isfinite(o.r) || o.r < 0) throw BadInput("--r: expected a number >= 0");
 }
@@ -180,7 +194,7 @@ class ProgressLine {
     }
     cv_.notify_all();
     thread_.join();
-    if (printed_) std::cerr << "\n";
+    progress_done();
   }
   // A simulation of paths of `steps` steps each starts; `done` counts its finished paths.
   void begin(std::atomic<std::uint64_t>* done, std::int64_t steps) {
@@ -209,17 +223,18 @@ class ProgressLine {
       const double steps = base_ + (done_ ? static_cast<double>(done_->load()) * steps_ : 0.0);
       const double rate = steps / secs;
       const double left = rate > 0 ? (total_ - steps) / rate : 0.0;
-      std::fprintf(
-          stderr, "\rcheck-stochastic: %.3g of %.3g path-steps, %.3g path-steps/s, ~%.0f s left   ",
-          steps, total_, rate, std::max(0.0, left));
-      printed_ = true;
+      char line[160];
+      std::snprintf(line, sizeof line,
+                    "check-stochastic: %.3g of %.3g path-steps, %.3g path-steps/s, ~%.0f s left",
+                    steps, total_, rate, std::max(0.0, left));
+      progress_redraw(line);
     }
   }
   bool on_;
   double total_;
   double base_ = 0, steps_ = 0;
   std::atomic<std::uint64_t>* done_ = nullptr;
-  bool stop_ = false, printed_ = false;
+  bool stop_ = false;
   std::mutex m_;
   std::condition_variable cv_;
   std::thread thread_;
@@ -806,15 +821,10 @@ Certificate check_stochastic_default(const Scenario& s) {
 namespace {
 
 // The figure: estimates with intervals (and upper bounds where no event was seen) against the
-// bounds, over eps^2 L on log axes. Returns whether stochastic.png was written.
-bool draw_figure(const Certificate& c, const std::filesystem::path& dir) {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) return false;
-  const std::string tag = ".stochastic-plot." + std::to_string(static_cast<long>(::getpid()));
-  const std::filesystem::path data = dir / (tag + ".dat");
-  const std::filesystem::path script = dir / (tag + ".gp");
-  const std::filesystem::path png = dir / (tag + ".png");
+// bounds, over eps^2 L on log axes: stochastic.dat and stochastic.gp, then gnuplot.
+FigureOutcome draw_figure(const Certificate& c, const std::filesystem::path& dir) {
   {
-    std::ofstream d(data);
+    std::ostringstream d;
     for (const char* claim : {"T:Hbounded", "P:longcollision"}) {
       for (int block = 0; block < 3; ++block) {
         d << "# " << claim << " block " << block << "\n";
@@ -839,38 +849,33 @@ bool draw_figure(const Certificate& c, const std::filesystem::path& dir) {
         d << "\n\n";
       }
     }
+    write_file_atomic(dir / "stochastic.dat", d.str());
   }
   {
-    std::ofstream g(script);
+    std::ostringstream g;
     g << "set terminal pngcairo size 900,650\n"
-      << "set output '" << png.string() << "'\n"
+      << "set output 'stochastic.png'\n"
       << "set logscale xy\nset format y '10^{%L}'\nset format x '10^{%L}'\n"
       << "set xlabel 'eps^2 L'\nset ylabel 'probability'\nset key left top inside font ',9'\n"
       << "set title 'check-stochastic: estimates with 95% intervals against the bounds'\n"
-      << "plot '" << data.string()
-      << "' index 0 with yerrorbars pt 7 lc 1 title 'T:Hbounded estimate',"
+      << "plot 'stochastic.dat' index 0 with yerrorbars pt 7 lc 1 title 'T:Hbounded estimate',"
       << " '' index 1 with points pt 11 lc 1 title 'T:Hbounded upper CI (no event)',"
       << " '' index 2 with points pt 2 lc 1 title 'T:Hbounded bound 4 eps^2 ybar^2 L',"
       << " '' index 3 with yerrorbars pt 7 lc 2 title 'P:longcollision estimate',"
       << " '' index 4 with points pt 11 lc 2 title 'P:longcollision upper CI (no event)',"
       << " '' index 5 with points pt 2 lc 2 title 'P:longcollision bound',"
       << " 1 with lines dt 2 lc 0 title 'probability 1'\n";
+    write_file_atomic(dir / "stochastic.gp", g.str());
   }
-  const std::string cmd = "gnuplot '" + script.string() + "' > /dev/null 2>&1";
-  const bool ok = std::system(cmd.c_str()) == 0 && std::filesystem::exists(png);
-  std::error_code ec;
-  if (ok) std::filesystem::rename(png, dir / "stochastic.png", ec);
-  std::filesystem::remove(data, ec);
-  std::filesystem::remove(script, ec);
-  std::filesystem::remove(png, ec);
-  return ok;
+  return run_gnuplot(dir, "stochastic.gp", "stochastic.png");
 }
 
 }  // namespace
 
 void write_stochastic(const Certificate& c, const std::filesystem::path& dir) {
   Certificate out = c;
-  if (draw_figure(c, dir)) {
+  const FigureOutcome fig = draw_figure(c, dir);
+  if (fig.drawn) {
     out.extra["figure"] = "stochastic.png";
     out.markdown_extra =
         "## Figure\n\n![estimates with 95% intervals against the bounds, log "
@@ -878,7 +883,7 @@ void write_stochastic(const Certificate& c, const std::filesystem::path& dir) {
         out.markdown_extra;
   } else {
     out.extra["figure"] = nullptr;
-    out.markdown_extra = "## Figure\n\nNot drawn: gnuplot was not found.\n\n" + out.markdown_extra;
+    out.markdown_extra = "## Figure\n\nNot drawn: " + fig.note + "\n\n" + out.markdown_extra;
   }
   write_certificate(out, dir);
 }

@@ -69,6 +69,17 @@ nlohmann::json provenance();
 // The digits of an enclosure that are certain, e.g. "1.985145031234\ldots"; or a LaTeX
 // interval "[lo, hi]" when not even the leading digit is shared.
 std::string certain_digits_latex(const Interval& x);
+// Short outward-rounded decimal bounds of an enclosure (lo rounded down, hi up, to `digits`
+// significant digits) and a decimal mid +- rad whose interval contains the enclosure.
+struct ShortBounds {
+  std::string lo, hi, mid, rad;
+};
+ShortBounds short_bounds(const Interval& x, int digits = 6);
+// "2.1e-16" -> "2.1\times 10^{-16}" (math mode); plain decimals unchanged.
+std::string latex_number(const std::string& decimal);
+// Text safe inside LaTeX (and inside a LaTeX comment): special characters escaped, control
+// characters (a newline would end a comment) replaced by spaces.
+std::string latex_escape(const std::string& text);
 // "ybar" -> "ovmYbar", "K_phi_dagger_0" -> "ovmKPhiDaggerZero".
 std::string latex_macro_name(const std::string& constant);
 

@@ -1,5 +1,6 @@
-// The common command line of every certification executable: --scenario, --out, --help;
-// bad input gets one clear message and exit status 2 before any file is written.
+// The common command line of every certification executable: --scenario, --out, --quiet,
+// --help, --version; bad input gets one clear message and exit status 2 before any file is
+// written; the output folder is replaced as one unit (output.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -16,6 +17,8 @@ namespace ovm {
 inline constexpr int kExitProved = 0;
 inline constexpr int kExitNotProved = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInternal = 3;  // an internal or I/O failure
+inline constexpr int kExitInterrupted = 130;
 
 struct ProofProgram {
   std::string name;         // the executable, e.g. "certify-constants"
@@ -30,9 +33,10 @@ struct ProofProgram {
 
 int proof_main(int argc, char** argv, const ProofProgram& program);
 
-// Creates `dir` if needed and checks that a file can be written there; throws BadInput.
-// Returns whether it created the directory.
-bool ensure_writable_dir(const std::filesystem::path& dir);
+// "ovmcert 0.1.0 (git abc123)": what --version prints.
+std::string version_string();
+// The exit statuses, for --help.
+std::string exit_status_help();
 
 // A short table of the constants and claim verdicts.
 void print_summary(const Certificate& c, std::ostream& out);

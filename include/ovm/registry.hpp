@@ -15,8 +15,11 @@ struct RegisteredProof {
   std::string name;        // the certificate's proof name: "constants", "barrier", ...
   std::string executable;  // the stand-alone executable: "certify-constants", ...
   std::function<Certificate(const Scenario&)> run;
+  // Checks the part's options that the scenario carries (throws BadInput); the driver calls
+  // every part's before it runs any, so that bad input never leaves half a report.
+  std::function<void(const Scenario&)> validate;
   // Writes the certificate and whatever goes with it (figures, data).
-  std::function<void(const Certificate&, const std::filesystem::path&)> write = write_certificate;
+  std::function<void(const Certificate&, const std::filesystem::path&)> write;
 };
 
 const std::vector<RegisteredProof>& registered_proofs();
@@ -24,7 +27,11 @@ const std::vector<RegisteredProof>& registered_proofs();
 // Merges the certificates into the report (proof "report"): all constants, all claims.
 Certificate assemble_report(const Scenario& s, const std::vector<Certificate>& parts);
 
-// constants.tex: one \newcommand per constant with the digits that are certain.
-std::string constants_tex(const Certificate& report);
+// constants.tex: per constant, macros PREFIX<Name> (the certain digits), ...Lo and ...Hi
+// (6 digits, rounded outward), ...PM (mid \pm rad containing the enclosure) and ...Verdict
+// (the verdict of the part's certificate). `prefix` is letters only (see valid_tex_prefix).
+std::string constants_tex(const std::vector<Certificate>& parts, const std::string& prefix);
+// Throws BadInput unless `prefix` is a nonempty string of ASCII letters (a LaTeX macro name).
+void validate_tex_prefix(const std::string& prefix);
 
 }  // namespace ovm

@@ -36,6 +36,12 @@ struct Scenario {
   nlohmann::json to_json() const;  // name and the six parameters as written
 };
 
+// Every key a scenario file may have; any other key is bad input (a typo such as "pahts"
+// must not be ignored).
+const std::vector<std::string>& scenario_keys();
+// Scenario files larger than this are refused before they are parsed.
+inline constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+
 // The parameter names, in the order of the paper, and their allowed ranges in words.
 const std::vector<std::string>& param_names();
 

@@ -113,8 +113,13 @@ TEST(Report, MergesEveryPartAndItsVerdict) {
   EXPECT_EQ(r.claims.size(), 2u);
   EXPECT_EQ(r.verdict(), ovm::Verdict::inconclusive);
   EXPECT_EQ(r.claims[1].details["proof"], "two");
-  const std::string tex = ovm::constants_tex(r);
+  a.scenario = b.scenario = ovm::default_scenario();
+  const std::string tex = ovm::constants_tex({a, b}, "ovm");
   EXPECT_NE(tex.find("\\newcommand{\\ovmYbar}{1.5}"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\newcommand{\\ovmYbarVerdict}{proved}"), std::string::npos) << tex;
+  const std::string other = ovm::constants_tex({a, b}, "ovmClose");
+  EXPECT_NE(other.find("\\newcommand{\\ovmCloseYbar}{1.5}"), std::string::npos) << other;
+  EXPECT_EQ(other.find("{\\ovmYbar}"), std::string::npos) << other;
 }
 
 }  // namespace
