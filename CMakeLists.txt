@@ -23,6 +23,8 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MPFR REQUIRED IMPORTED_TARGET mpfr)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 string(TOUPPER "${CMAKE_BUILD_TYPE}" OVM_BT)
 string(JOIN " " OVM_FLAGS_STR ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${OVM_BT}} ${OVM_IEEE_FLAGS})
@@ -39,7 +41,11 @@ add_custom_target(ovm_build_info
 file(GLOB OVM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(ovm STATIC ${OVM_SOURCES})
 add_dependencies(ovm ovm_build_info)
-target_include_directories(ovm PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(ovm PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(ovm PUBLIC cxx_std_20)
 target_compile_options(ovm PUBLIC ${OVM_IEEE_FLAGS} PRIVATE ${OVM_WARNINGS})
 target_link_libraries(ovm PUBLIC Boost::boost Eigen3::Eigen nlohmann_json::nlohmann_json
   CLI11::CLI11 PkgConfig::MPFR Threads::Threads)
@@ -53,6 +59,27 @@ foreach(src ${OVM_PROOFS})
   target_link_libraries(${name} PRIVATE ovm)
   list(APPEND OVM_PROOF_TARGETS ${name})
 endforeach()
+
+# cmake --install: the library, its headers, the executables, a CMake package
+# (find_package(ovmcert) gives ovmcert::ovm with the include paths and the soundness flags)
+# and a pkg-config file.
+install(TARGETS ovm EXPORT ovmcertTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS ${OVM_PROOF_TARGETS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/ovm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${OVM_BUILD_INFO} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ovm)
+set(OVM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ovmcert)
+install(EXPORT ovmcertTargets NAMESPACE ovmcert:: DESTINATION ${OVM_CMAKE_DIR})
+configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/ovmcertConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/ovmcertConfig.cmake INSTALL_DESTINATION ${OVM_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ovmcertConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ovmcertConfig.cmake ${CMAKE_BINARY_DIR}/ovmcertConfigVersion.cmake
+  DESTINATION ${OVM_CMAKE_DIR})
+string(JOIN " " OVM_PC_CFLAGS ${OVM_IEEE_FLAGS})
+# Relocatable: the prefix is found from the .pc file's own folder.
+file(RELATIVE_PATH OVM_PC_TO_PREFIX /p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /p)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/ovmcert.pc.in ${CMAKE_BINARY_DIR}/ovmcert.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/ovmcert.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 if(OVM_BUILD_TESTS)
   enable_testing()

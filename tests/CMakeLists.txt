@@ -29,3 +29,9 @@ foreach(proof ${OVM_PROOF_TARGETS})
             --out ${CMAKE_BINARY_DIR}/test-reports/${proof} --quiet ${OVM_PROOF_ARGS_${proof}})
   set_tests_properties(proof.${proof}.default PROPERTIES LABELS proof)
 endforeach()
+
+# The installed package and the examples built against it (label "package").
+add_test(NAME package.examples
+  COMMAND ${CMAKE_COMMAND} -DBIN=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+set_tests_properties(package.examples PROPERTIES LABELS package TIMEOUT 600)
