@@ -12,6 +12,7 @@
 
 #include "ovm/atlas.hpp"
 #include "ovm/cli.hpp"
+#include "ovm/figure.hpp"
 #include "ovm/selftest.hpp"
 #ifdef OVM_HAVE_MPI
 #include "ovm/atlas_mpi.hpp"
@@ -24,11 +25,9 @@ extern "C" void on_signal(int) {
   g_stop.store(true);
 }
 
-bool has_flag(int argc, char** argv, const char* a, const char* b = nullptr) {
+bool has_flag(int argc, char** argv, const char* flag) {
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], a) == 0 || (b != nullptr && std::strcmp(argv[i], b) == 0)) {
-      return true;
-    }
+    if (std::strcmp(argv[i], flag) == 0) return true;
   }
   return false;
 }
@@ -132,23 +131,17 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--out") == 0) out_dir = argv[i + 1];
   }
-  const bool quiet = has_flag(argc, argv, "-q", "--quiet");
   program.run = [&](const ovm::Scenario& s) {
     ovm::atlas::RunControl control;
     std::string dir = out_dir;
     while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
     control.checkpoint = checkpoint.empty() ? dir + ".checkpoint" : checkpoint;
-    control.quiet = quiet;
     control.stop = &g_stop;
     control.remote = remote.get();
     const ovm::atlas::Atlas a = ovm::atlas::run_atlas(s, o, control);
     if (g_stop.load()) {
-      std::cerr << "certify-atlas: interrupted; finished pieces are in "
-                << control.checkpoint.string() << ": run the same command to continue\n";
-#ifdef OVM_HAVE_MPI
-      if (use_mpi) ovm::atlas::mpi::finish();
-#endif
-      std::_Exit(130);
+      throw ovm::Interrupted("interrupted; the finished pieces are kept in " +
+                             control.checkpoint.string() + ": run the same command to continue");
     }
     bool pending = false;
     for (const auto& [p, n] : a.nodes) pending = pending || !n.result;

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <deque>
 #include <fstream>
-#include <iostream>
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
@@ -19,6 +18,7 @@
 #include "ovm/barrier.hpp"
 #include "ovm/build_info.hpp"
 #include "ovm/constants.hpp"
+#include "ovm/progress.hpp"
 #include "ovm/prover.hpp"
 #include "ovm/region.hpp"
 
@@ -436,10 +436,8 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
     for (auto it = j["results"].begin(); it != j["results"].end(); ++it) {
       saved[it.key()] = it.value();
     }
-    if (!control.quiet) {
-      std::cerr << "certify-atlas: resuming from " << control.checkpoint.string() << " ("
-                << saved.size() << " finished evaluations)\n";
-    }
+    progress_note("certify-atlas: resuming from " + control.checkpoint.string() + " (" +
+                  std::to_string(saved.size()) + " finished evaluations)");
   }
   std::map<std::string, nlohmann::json> results = saved;
   // Rewritten whole (atomically) at most once a second, and at most 5% of the time when the
@@ -463,13 +461,12 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
       std::max(1, o.threads) + (control.remote != nullptr ? control.remote->workers() : 0);
   auto last_progress = Clock::now();
   auto progress = [&](long done_total, std::size_t left, std::size_t depth, bool force) {
-    if (control.quiet || (!force && since(last_progress) < (tty ? 0.5 : 10.0))) return;
+    if (ovm::quiet() || (!force && since(last_progress) < (tty ? 0.5 : 10.0))) return;
     last_progress = Clock::now();
     const double per = evaluated_now > 0 ? eval_seconds / evaluated_now : 0;
-    std::cerr << "certify-atlas: " << done_total << " pieces done, " << left << " pending at depth "
-              << depth << ", ETA of this depth "
-              << fmt_eta(per * static_cast<double>(left) / workers) << (tty ? "   \r" : "\n")
-              << std::flush;
+    progress_redraw("certify-atlas: " + std::to_string(done_total) + " pieces done, " +
+                    std::to_string(left) + " pending at depth " + std::to_string(depth) +
+                    ", ETA of this depth " + fmt_eta(per * static_cast<double>(left) / workers));
   };
   auto stop = [&] {
     return (control.stop != nullptr && control.stop->load()) ||
@@ -553,7 +550,7 @@ Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) 
     level = a.stopped ? std::vector<std::string>{} : next;
   }
   progress(evaluations, 0, 0, true);
-  if (!control.quiet && tty) std::cerr << "\n";
+  progress_done();
   a.seconds = since(start);
   return a;
 }

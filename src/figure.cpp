@@ -57,8 +57,8 @@ FigureOutcome run_gnuplot(const std::filesystem::path& dir, const std::string& s
   const int spawned = posix_spawn(&pid, arg0.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
-    return {false, "gnuplot could not be started (" + std::string(std::strerror(spawned)) + ")." +
-                       rerun};
+    return {false,
+            "gnuplot could not be started (" + std::string(std::strerror(spawned)) + ")." + rerun};
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
@@ -67,8 +67,8 @@ FigureOutcome run_gnuplot(const std::filesystem::path& dir, const std::string& s
   if (WIFSIGNALED(status)) {
     std::filesystem::remove(dir / png, ec);
     if (WTERMSIG(status) == SIGINT) throw Interrupted("interrupted while gnuplot was drawing");
-    return {false, "gnuplot was killed by signal " + std::to_string(WTERMSIG(status)) + "." +
-                       rerun};
+    return {false,
+            "gnuplot was killed by signal " + std::to_string(WTERMSIG(status)) + "." + rerun};
   }
   if (WEXITSTATUS(status) != 0) {
     std::filesystem::remove(dir / png, ec);

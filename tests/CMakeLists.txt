@@ -36,3 +36,9 @@ foreach(proof ${OVM_PROOF_TARGETS})
 endforeach()
 set_tests_properties(proof.certify-atlas.default PROPERTIES FIXTURES_SETUP atlas_default)
 set_tests_properties(proof.check-atlas.default PROPERTIES FIXTURES_REQUIRED atlas_default)
+
+# The installed package and the examples built against it (label "package").
+add_test(NAME package.examples
+  COMMAND ${CMAKE_COMMAND} -DBIN=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+set_tests_properties(package.examples PROPERTIES LABELS package TIMEOUT 600)

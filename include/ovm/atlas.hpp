@@ -98,8 +98,7 @@ std::pair<Box, Box> split_box(const Box& b, int k, double m);
 int split_choice(const Box& root, const Box& b, double* at);
 
 struct RunControl {
-  std::filesystem::path checkpoint;  // empty: none
-  bool quiet = false;
+  std::filesystem::path checkpoint;         // empty: none
   const std::atomic<bool>* stop = nullptr;  // set by a signal handler
   Remote* remote = nullptr;
 };
