@@ -4,6 +4,7 @@
 
 #include "ovm/barrier.hpp"
 #include "ovm/constants.hpp"
+#include "ovm/flow.hpp"
 #include "ovm/region.hpp"
 #include "ovm/stochastic.hpp"
 
@@ -15,6 +16,7 @@ const std::vector<RegisteredProof>& registered_proofs() {
       {"barrier", "certify-barrier", [](const Scenario& s) { return certify_barrier(s); },
        write_barrier},
       {"region", "certify-region", [](const Scenario& s) { return certify_region(s); }},
+      {"flow", "certify-flow", [](const Scenario& s) { return certify_flow(s); }, write_flow},
       {"stochastic", "check-stochastic", check_stochastic_default, write_stochastic},
   };
   return proofs;

@@ -581,7 +581,8 @@ struct Result {
   std::string diagnostic;  // empty when ok
   std::vector<Step<N>> steps;
   double t_reached = 0.0;
-  Box<N> end;  // enclosure at t_reached
+  Box<N> end;            // enclosure at t_reached
+  bool stopped = false;  // ok, and the caller's stop test ended the run before t1
   double max_end_width() const {
     double w = 0;
     for (const Interval& x : end) w = std::fmax(w, x.width());
@@ -633,6 +634,11 @@ class Integrator {
 
   // Encloses the solutions from every point of the box x0 at time t0 up to t1 (t1 >= t0).
   Result<N> integrate(const Box<N>& x0, double t0, double t1) const {
+    return integrate(x0, t0, t1, [](const Step<N>&) { return false; });
+  }
+  // The same, ending early (ok and stopped) after the first step for which stop(step) holds.
+  template <class Stop>
+  Result<N> integrate(const Box<N>& x0, double t0, double t1, Stop&& stop) const {
     Result<N> res;
     res.t_reached = t0;
     res.end = x0;
@@ -675,6 +681,10 @@ class Integrator {
       t = res.steps.back().t.hi();
       res.t_reached = t;
       res.end = res.steps.back().end;
+      if (stop(res.steps.back())) {
+        res.stopped = true;
+        break;
+      }
     }
     res.ok = true;
     return res;
