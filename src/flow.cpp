@@ -127,8 +127,41 @@ Interval CaptureSet::y_range_at(const Params<Interval>& p, double w,
   return Interval(-ymax.hi(), ymax.hi());
 }
 
+CaptureSet verify_capture_set(const Params<Interval>& p, double kappa, double xa, double xb,
+                              double level) {
+  CaptureSet s;
+  s.kappa = kappa;
+  s.level = level;
+  s.xa = xa;
+  s.xb = xb;
+  try {
+    const Interval xi = x_inf(p);
+    if (!(kappa > 0 && xa > 0 && xa < xi.lo() && xi.hi() < xb && level > 0)) {
+      s.why = "needs kappa > 0, 0 < xa < x_inf < xb and level > 0";
+      return s;
+    }
+    const double side = std::fmin(lyapunov_W_min_over_y(p, kappa, Interval(xa)).lo(),
+                                  lyapunov_W_min_over_y(p, kappa, Interval(xb)).lo());
+    if (!(side > level)) {
+      s.why = "min_y W on a side of the strip is not above the level (" + fmt_short(side) + ")";
+      return s;
+    }
+    if (!definite_on_strip(p, kappa, xa, xb, xi, s.boxes)) {
+      s.why = "-dW/dt is not proved definite on the strip";
+      return s;
+    }
+    s.proved = true;
+    s.x_range = s.x_range_at(p, level);
+    s.y_range = s.y_range_at(p, level, s.x_range);
+  } catch (const DomainError& e) {
+    s.why = std::string("capture set: ") + e.what();
+  }
+  return s;
+}
+
 CaptureSet capture_set(const Params<Interval>& p) {
   CaptureSet s;
+  long boxes = 0;
   try {
     const Interval xi = x_inf(p);
     const Interval k = potential_second(p, xi);
@@ -142,22 +175,12 @@ CaptureSet capture_set(const Params<Interval>& p) {
         const double w = frac * xi.lo();
         const double xa = (xi - w).lo(), xb = (xi + w).hi();
         if (!(xa > 0)) continue;
-        const Interval ma = lyapunov_W_min_over_y(p, kappa, Interval(xa));
-        const Interval mb = lyapunov_W_min_over_y(p, kappa, Interval(xb));
-        const double level = 0.95 * std::fmin(ma.lo(), mb.lo());
-        if (!(level > 0)) continue;
-        long boxes = 0;
-        const bool ok = definite_on_strip(p, kappa, xa, xb, xi, boxes);
-        s.boxes += boxes;
-        if (!ok) continue;
-        s.proved = true;
-        s.kappa = kappa;
-        s.level = level;
-        s.xa = xa;
-        s.xb = xb;
-        s.x_range = s.x_range_at(p, level);
-        s.y_range = s.y_range_at(p, level, s.x_range);
-        return s;
+        const double level = 0.95 * std::fmin(lyapunov_W_min_over_y(p, kappa, Interval(xa)).lo(),
+                                              lyapunov_W_min_over_y(p, kappa, Interval(xb)).lo());
+        s = verify_capture_set(p, kappa, xa, xb, level);
+        boxes += s.boxes;
+        s.boxes = boxes;
+        if (s.proved) return s;
       }
     }
     s.why = "no strip around x_inf on which -dW/dt is proved definite";

@@ -48,7 +48,11 @@ struct CaptureSet {
   Interval x_range_at(const Params<Interval>& p, double w) const;
   Interval y_range_at(const Params<Interval>& p, double w, const Interval& x_range) const;
 };
+// The widest such set the search finds (strips around x_inf, kappa from the linearisation).
 CaptureSet capture_set(const Params<Interval>& p);
+// The proof for given kappa, strip and level (proved = false, with why, when it fails).
+CaptureSet verify_capture_set(const Params<Interval>& p, double kappa, double xa, double xb,
+                              double level);
 
 // One piece of the box of initial data (p.x0, p.y0), enclosed from t = 0 until capture.
 struct FlowPiece {
