@@ -18,11 +18,11 @@ int main(int argc, char** argv) {
       "portrait (OUT/flow.png when gnuplot is installed). Exit 0: all proved; 1: some claim "
       "refuted or inconclusive; 2: bad input.";
   ovm::FlowOptions options;
-  std::string coords = "auto";
+  std::string coords = "xy";
   program.add_options = [&](CLI::App& app) {
     app.add_option("--coordinates", coords,
-                   "state of the integrator: xy, xU (x and U = y + alpha x - beta/x) or auto "
-                   "(xU for near-collision starts)");
+                   "state of the integrator: xy (default) or xU (x and U = y + alpha x - "
+                   "beta/x)");
     app.add_option("--t-max", options.t_max,
                    "give up (inconclusive) when not captured by this time (default 5000)");
     app.add_option("--max-pieces", options.max_pieces,
@@ -37,10 +37,8 @@ int main(int argc, char** argv) {
       options.coordinates = ovm::FlowCoordinates::xy;
     } else if (coords == "xU") {
       options.coordinates = ovm::FlowCoordinates::xU;
-    } else if (coords == "auto") {
-      options.coordinates = ovm::FlowCoordinates::automatic;
     } else {
-      throw ovm::BadInput("--coordinates must be xy, xU or auto, got " + coords);
+      throw ovm::BadInput("--coordinates must be xy or xU, got " + coords);
     }
     if (!(options.t_max > 0 && options.t_max <= 1e6)) {
       throw ovm::BadInput("--t-max must be in (0, 1e6]");

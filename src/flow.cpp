@@ -197,13 +197,6 @@ ode::Box<2> FlowPiece::xy(const ode::Box<2>& u) const {
 
 namespace {
 
-FlowCoordinates choose_coordinates(const Params<Interval>& p, FlowCoordinates asked) {
-  if (asked != FlowCoordinates::automatic) return asked;
-  // Near collision the damping beta y/x^2 dominates: (x, U) keeps the slow variable U.
-  const Interval stiff = p.beta * abs(p.y0) / sqr(p.x0);
-  return stiff.hi() > 20.0 * (p.alpha.lo() + 1.0) ? FlowCoordinates::xU : FlowCoordinates::xy;
-}
-
 // One piece: from the box `start` at t = 0 until capture (and the sublevel set that does not
 // loosen min_gap), or until the enclosure is too wide (the caller splits the start box: the
 // Lohner set keeps the thin image of a small box, a box restarted from a hull would not), or
@@ -295,7 +288,7 @@ bool split_box(const ode::Box<2>& z, ode::Box<2>& a, ode::Box<2>& b) {
 // `leaves` counts the pieces of all parameter boxes together.
 bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOptions& o,
                   std::vector<FlowPiece>& out, std::string& why, int& leaves) {
-  const FlowCoordinates coords = choose_coordinates(p, o.coordinates);
+  const FlowCoordinates coords = o.coordinates;
   std::vector<ode::Box<2>> work{{p.x0, p.y0}};
   while (!work.empty()) {
     const ode::Box<2> z = work.back();
@@ -410,6 +403,37 @@ TaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start
 }
 
 }  // namespace
+
+EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const FlowOptions& o) {
+  EntryVelocity r;
+  const ode::Integrator<2> integ = make_integrator(pc.p, pc.coordinates, o);
+  for (std::size_t j = 0; j < pc.steps.size(); ++j) {
+    const ode::Step<2>& st = pc.steps[j];
+    const ode::Box<2> over = pc.xy(st.enclosure);
+    if (over[0].lo() > level.hi() || over[0].hi() < level.lo() || over[1].lo() >= 0) continue;
+    const TaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
+    // Bisection in time: keep the parts where x can equal the level with y < 0.
+    std::vector<std::pair<Interval, int>> stack{{Interval(0.0, f.h), 0}};
+    while (!stack.empty()) {
+      const auto [S, depth] = stack.back();
+      stack.pop_back();
+      ode::Box<2> z = pc.xy(f.at(S));
+      z[0] = intersect(z[0], over[0]);
+      z[1] = intersect(z[1], over[1]);
+      if (z[0].lo() > level.hi() || z[0].hi() < level.lo() || z[1].lo() >= 0) continue;
+      const double m = S.mid();
+      if (depth >= 40 || !(m > S.lo() && m < S.hi())) {
+        const Interval y(z[1].lo(), std::fmin(z[1].hi(), 0.0));
+        r.y = r.entered ? Interval::hull(r.y, y) : y;
+        r.entered = true;
+        continue;
+      }
+      stack.push_back({Interval(S.lo(), m), depth + 1});
+      stack.push_back({Interval(m, S.hi()), depth + 1});
+    }
+  }
+  return r;
+}
 
 MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
   MinGap g;

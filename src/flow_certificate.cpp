@@ -380,8 +380,9 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     Claim cl;
     cl.id = "L:collision_avoid";
     cl.method =
-        "the entries into x < x_-/2: the hull of y < 0 over every step enclosure whose x-range "
-        "meets x_-/2 encloses the most negative entry velocity y_check; the paper's bound "
+        "the entries into x < x_-/2: bisection in time (depth 40) of the Taylor form of every step "
+        "that can cross x = x_-/2 with y < 0 encloses the entry velocities, hence the most "
+        "negative one, y_check; the paper's bound "
         "((x_-/2)^-1 + (-y_check)/beta)^-1 compared with the "
         "certified min_gap";
     if (!have_gap) {
@@ -395,21 +396,16 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     bool first = true;
     for (const FlowPiece& pc : e.pieces) {
       const Interval half = x_minus(pc.p) / 2.0;
-      double ylo = kInf, yhi = -kInf, lower = pc.final_x_range.lo();
-      for (const auto& st : pc.steps) {
-        const ode::Box<2> z = pc.xy(st.enclosure);
-        lower = std::fmin(lower, z[0].lo());
-        if (z[0].lo() > half.hi() || z[0].hi() < half.lo() || z[1].lo() >= 0) continue;
-        ylo = std::fmin(ylo, z[1].lo());
-        yhi = std::fmax(yhi, std::fmin(z[1].hi(), 0.0));
-      }
+      double lower = pc.final_x_range.lo();
+      for (const auto& st : pc.steps) lower = std::fmin(lower, pc.xy(st.enclosure)[0].lo());
+      const EntryVelocity v = entry_velocity(pc, half, o);
       if (e.pieces.size() == 1) lower = gap.value.lo();
-      if (ylo == kInf) {
+      if (!v.entered) {
         (lower > half.hi() ? vacuous : undecided) += 1;
         continue;
       }
       entered = true;
-      const Interval yc(ylo, yhi);
+      const Interval yc = v.y;
       const Interval bound = reference_curve(pc.p, half, yc, Interval(0.0));
       y_check = first ? yc : Interval::hull(y_check, yc);
       paper_bound = first ? bound : Interval::hull(paper_bound, bound);
@@ -552,6 +548,67 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
           "for this data (they are certified as inequalities all the same).");
     }
   }
+  // A referee's reading of the proofs of T:absorbing and the boundary-region lemmas.
+  const Interval uniform = 1.0 / (1.0 / xm2 + yb / p.beta);
+  {
+    std::ostringstream f;
+    f << "Referee, T:absorbing (gap, closed): Poincare-Bendixson needs the omega-limit set inside "
+         "the state space x > 0, i.e. liminf x_t > 0, but the proof only shows T = inf (the "
+         "orbit's closure is placed in [0, xbar] x [-ybar, ybar], which meets the singular line "
+         "x = 0). Closing argument: by E:compactset |y_t| <= ybar for all t, and the proof of "
+         "L:collision_avoid applies to every excursion into x < x_-/2 (y increases there by "
+         "L:yinc until the orbit enters Upper, where x increases by L:upperdriftright), with "
+         "entry velocity >= -ybar; hence x_t >= ((x_-/2)^-1 + ybar/beta)^-1 = "
+      << fmt_interval(uniform) << " for all t >= 0";
+    if (have_gap) {
+      f << " (certified min_gap " << fmt_interval(gap.value) << ": "
+        << (uniform.hi() <= gap.value.lo() ? "consistent" : "**not separated**") << ")";
+    }
+    f << ".";
+    c.findings.push_back(f.str());
+  }
+  c.findings.push_back(
+      "Referee, T:absorbing (slip): the omega-limit argument says 'H must be periodic along "
+      "periodic orbits, but t -> H(x_t, y_t) is strictly decreasing'; the trajectory is not the "
+      "periodic orbit. Correct form: H(z_t) decreases to a limit H*, so H = H* on the invariant "
+      "omega-limit set, hence dH/dt = 0 there, i.e. y = 0 on an invariant set, which is the "
+      "equilibrium. This also covers the third case of Poincare-Bendixson (equilibria joined "
+      "by homoclinic orbits), which the proof omits.");
+  c.findings.push_back(
+      "Referee, T:absorbing (gap, closed): 'globally asymptotically stable' also needs Lyapunov "
+      "stability, which is not argued. It follows from H: its Hessian at (x_inf, 0) is "
+      "diag(P''(x_inf), 1) with P''(x_inf) = " +
+      fmt_interval(potential_second(p, xi)) +
+      " > 0, so small sublevel sets of H are small invariant neighbourhoods; the certificate "
+      "also proves the linearisation Hurwitz and uses the strict Lyapunov function W.");
+  c.findings.push_back(
+      "Referee, proof of T:absorbing (gap, closed): '(varphi(y_t), y_t) satisfies "
+      "E:OV_deterministic_delta_0' is circular as written (it uses the true y_t). Fix: let "
+      "y~ solve dy~/dt = B_2(varphi(y~), y~) from y_check and x~ = varphi(y~); then dx~/dt = "
+      "varphi'(y~) B_2 = y~ because ff(y, Phi) = y / B_2(Phi, y), so (x~, y~) solves the ODE from "
+      "(x_check, y_check) and equals (x, y) by uniqueness.");
+  c.findings.push_back(
+      "Referee, L:bottombox (slip): E:bottombox is claimed for t in [t_check, T), but x_{t_check} "
+      "= x_-/2 (E:checkt and continuity) is not in (0, x_-/2), so (x, y) at t_check is not in "
+      "Lower; the lemma holds on (t_check, T), which is all that L:yinc and the proof of "
+      "T:absorbing use.");
+  c.findings.push_back(
+      "Referee, L:collision (imprecise, closed): 'by the uniqueness of the backward solution, "
+      "lim (x_t, y_t) = (x*, y*)' is not the right reason; the standard one is that the field is "
+      "bounded by some M on a compact neighbourhood K of (x*, y*) in the state space, so the "
+      "solution through z_{t_n} in K exists for a time >= dist/M independent of n, beyond T.");
+  c.findings.push_back(
+      "Referee, L:collision_avoid (typo and a step): the displayed xi' has V(varphi^2(y)/d) where "
+      "V(varphi(y)/d) is meant (the certificate evaluates the paper's first form and its own "
+      "form over one denominator, and they agree on every box); 'xi' <= 0 where varphi < R, so "
+      "xi is decreasing' needs the usual argument for a positive part (if xi(y1) > 0 take the "
+      "last zero y0 < y1: on (y0, y1] xi' < 0, so xi(y1) < 0, a contradiction). The inequality "
+      "itself is strict: xi' = -varphi^2 (P' + alpha y) / (beta (varphi^2 P' + (alpha varphi^2 + "
+      "beta) y)) < 0.");
+  c.findings.push_back(
+      "Referee, L:upperinvariant, L:upperdriftright, L:yinc: correct as written (the sign of dy/dt "
+      "on y = 0 and on Lower is certified above with margin " +
+      fmt_interval(m_upper) + ").");
   c.findings.push_back(
       "T:absorbing's stability half: the paper invokes Poincare-Bendixson and the strict decrease "
       "of H. That argument is sound but does not give a proof a computer can check; the "

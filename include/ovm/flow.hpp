@@ -16,11 +16,14 @@
 namespace ovm {
 
 // The state the integrator carries: (x, y) of E:B_dynamic, or (x, U) of the structural identity
-// (MATH.md), where dU/dt is bounded; automatic picks (x, U) for near-collision starts.
-enum class FlowCoordinates { automatic, xy, xU };
+// (MATH.md), where dU/dt is bounded. Measured on the near-collision starts (0.1, -10) and
+// (0.01, -3): (x, y) takes fewer steps (1212 and 98836 against 1719 and 112532) and gives a
+// tighter min_gap, since the stiffness (rate beta/x^2 towards the slow manifold) is the same in
+// both; so (x, y) is the default.
+enum class FlowCoordinates { xy, xU };
 
 struct FlowOptions {
-  FlowCoordinates coordinates = FlowCoordinates::automatic;
+  FlowCoordinates coordinates = FlowCoordinates::xy;
   double t_max = 5000;      // give up (inconclusive) when not captured by then
   int max_pieces = 1024;    // pieces of the box of initial data (and parameters)
   long max_steps = 400000;  // per piece
@@ -92,6 +95,15 @@ struct MinGap {
   long boxes = 0;
 };
 MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& options = {});
+
+// Where the piece's trajectory crosses x = level with y < 0 (an entry into x < level): an
+// enclosure of y there, by bisection in time of the Taylor form of every step that can cross.
+struct EntryVelocity {
+  bool entered = false;  // some step can cross (false: x never equals level with y < 0)
+  Interval y;            // contains y at every such crossing
+};
+EntryVelocity entry_velocity(const FlowPiece& piece, const Interval& level,
+                             const FlowOptions& options = {});
 
 Certificate certify_flow(const Scenario& s, const FlowOptions& options = {});
 

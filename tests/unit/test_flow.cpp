@@ -62,21 +62,26 @@ double check_reference(const ovm::FlowPiece& pc, double x0, double y0, double en
 
 struct Start {
   double x0, y0, end_tol;
+  ovm::FlowCoordinates coordinates;
 };
 
 TEST(Flow, ReferenceTrajectoryInsideEnclosuresAndMinGap) {
-  // The default start, one entering the boundary region x < x_-/2, and a near collision
-  // (integrated in (x, U)).
-  for (const Start& s :
-       {Start{1.0, -1.0, 1e-11}, Start{1.0, -3.0, 1e-11}, Start{0.1, -10.0, 1e-9}}) {
+  // The default start, one entering the boundary region x < x_-/2, and a near collision in
+  // both coordinates.
+  for (const Start& s : {Start{1.0, -1.0, 1e-11, ovm::FlowCoordinates::xy},
+                         Start{1.0, -3.0, 1e-11, ovm::FlowCoordinates::xy},
+                         Start{0.1, -10.0, 1e-9, ovm::FlowCoordinates::xy},
+                         Start{0.1, -10.0, 1e-9, ovm::FlowCoordinates::xU}}) {
     const auto p = point(s.x0, s.y0);
-    const ovm::FlowEnclosure e = ovm::enclose_flow(p);
+    ovm::FlowOptions o;
+    o.coordinates = s.coordinates;
+    const ovm::FlowEnclosure e = ovm::enclose_flow(p, o);
     ASSERT_TRUE(e.captured) << e.diagnostic;
     ASSERT_EQ(e.pieces.size(), 1u);
     const ovm::FlowPiece& pc = e.pieces.front();
-    EXPECT_EQ(pc.coordinates, s.x0 < 0.5 ? ovm::FlowCoordinates::xU : ovm::FlowCoordinates::xy);
+    EXPECT_EQ(pc.coordinates, s.coordinates);
     const double ref_min = check_reference(pc, s.x0, s.y0, s.end_tol);
-    const ovm::MinGap g = ovm::certify_min_gap(e);
+    const ovm::MinGap g = ovm::certify_min_gap(e, o);
     // The reference samples the trajectory: its minimum is above the proved lower bound and,
     // sampled near the minimiser, close to the attained upper bound.
     EXPECT_GE(ref_min + s.end_tol, g.value.lo()) << s.x0 << " " << s.y0;

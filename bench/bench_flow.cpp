@@ -1,0 +1,51 @@
+// certify-flow's work on the scenarios of issue 8 (targets on the 2-core machine: default point
+// under 50 ms, each near-collision start under 0.5 s, the first box under 5 s). Counters:
+// `pieces` of the box of initial data, `steps` of the validated integrator, `captured`.
+#include <benchmark/benchmark.h>
+
+#include "ovm/flow.hpp"
+#include "ovm/model.hpp"
+#include "ovm/scenario.hpp"
+
+namespace {
+
+ovm::Scenario scenario(const char* x0_lo, const char* x0_hi, const char* y0_lo, const char* y0_hi) {
+  ovm::Scenario s = ovm::default_scenario();
+  s.x0 = {x0_lo, x0_hi};
+  s.y0 = {y0_lo, y0_hi};
+  return s;
+}
+
+// The whole certificate (enclosure, min_gap, every claim).
+void certify(benchmark::State& state, const ovm::Scenario& s) {
+  ovm::Certificate c;
+  for (auto _ : state) {
+    c = ovm::certify_flow(s);
+    benchmark::DoNotOptimize(c);
+  }
+  const nlohmann::json d = c.claims.front().details;
+  state.counters["pieces"] = d.value("pieces", 0.0);
+  state.counters["steps"] = d.value("steps", 0.0);
+  state.counters["proved"] = c.verdict() == ovm::Verdict::proved ? 1 : 0;
+}
+
+void BM_FlowDefaultPoint(benchmark::State& state) {
+  certify(state, ovm::default_scenario());
+}
+void BM_FlowCloseCall(benchmark::State& state) {
+  certify(state, scenario("0.1", "0.1", "-10", "-10"));
+}
+void BM_FlowNearCollisionFast(benchmark::State& state) {
+  certify(state, scenario("0.01", "0.01", "-3", "-3"));
+}
+void BM_FlowBoxFollowers(benchmark::State& state) {
+  certify(state, scenario("0.5", "1", "-1.5", "-1"));
+}
+
+}  // namespace
+
+BENCHMARK(BM_FlowDefaultPoint)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FlowCloseCall)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FlowNearCollisionFast)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_FlowBoxFollowers)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_MAIN();
