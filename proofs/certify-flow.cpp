@@ -15,8 +15,7 @@ int main(int argc, char** argv) {
       "P:decreasing, L:collision, L:upperinvariant, L:upperdriftright, L:bottombox, L:yinc, "
       "the xi' inequality and L:collision_avoid quantitatively, the structural identity, and "
       "the certified minimum gap min_gap. Writes OUT/flow.json, OUT/flow.md and the phase "
-      "portrait (OUT/flow.png when gnuplot is installed). Exit 0: all proved; 1: some claim "
-      "refuted or inconclusive; 2: bad input.";
+      "portrait (OUT/flow.png when gnuplot is installed).";
   ovm::FlowOptions options;
   std::string coords = "xy";
   program.add_options = [&](CLI::App& app) {

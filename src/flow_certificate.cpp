@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ovm/barrier_model.hpp"
+#include "ovm/figure.hpp"
 #include "ovm/flow.hpp"
 #include "ovm/flow_model.hpp"
 #include "ovm/jet.hpp"
@@ -758,18 +759,11 @@ void write_flow(const Certificate& c, const std::filesystem::path& dir) {
              : "")
      << "\n";
   write_file_atomic(dir / "flow.gp", gp.str());
-  std::string quoted = "'";
-  for (char ch : dir.string()) quoted += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-  quoted += "'";
-  const std::string cmd = "command -v gnuplot > /dev/null 2>&1 && cd " + quoted +
-                          " && gnuplot flow.gp > /dev/null 2>&1";
-  const bool made = std::system(cmd.c_str()) == 0 && std::filesystem::exists(dir / "flow.png");
-  out.markdown_extra +=
-      "## Figure\n\n" +
-      std::string(made ? "![phase portrait](flow.png)\n\n"
-                       : "gnuplot is not installed: run `gnuplot flow.gp` in this folder to make "
-                         "flow.png.\n\n") +
-      "Data: `flow-enclosures.dat`, `flow-curves.dat`; script: `flow.gp`.\n\n";
+  const FigureOutcome fig_outcome = run_gnuplot(dir, "flow.gp", "flow.png");
+  out.markdown_extra += "## Figure\n\n" +
+                        (fig_outcome.drawn ? std::string("![phase portrait](flow.png)\n\n")
+                                           : "Not drawn: " + fig_outcome.note + "\n\n") +
+                        "Data: `flow-enclosures.dat`, `flow-curves.dat`; script: `flow.gp`.\n\n";
   write_certificate(out, dir);
 }
 
