@@ -5,6 +5,7 @@
 
 #include "ovm/barrier.hpp"
 #include "ovm/constants.hpp"
+#include "ovm/flow.hpp"
 #include "ovm/region.hpp"
 #include "ovm/stochastic.hpp"
 
@@ -21,6 +22,8 @@ const std::vector<RegisteredProof>& registered_proofs() {
        no_options, write_barrier},
       {"region", "certify-region", [](const Scenario& s) { return certify_region(s); }, no_options,
        write_certificate},
+      {"flow", "certify-flow", [](const Scenario& s) { return certify_flow(s); }, no_options,
+       write_flow},
       {"stochastic", "check-stochastic", check_stochastic_default,
        [](const Scenario& s) { validate_stochastic_options(stochastic_options(s)); },
        write_stochastic},
