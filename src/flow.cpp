@@ -356,44 +356,34 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
   return e;
 }
 
+ode::Box<2> StepTaylorForm::at(const Interval& s) const {
+  ode::Box<2> v;
+  Interval sp(1.0);
+  for (int k = 0; k <= n; ++k) sp = sp * s;  // s^{n+1}
+  for (int i = 0; i < 2; ++i) {
+    Interval acc = c[n][i];
+    for (int k = n - 1; k >= 0; --k) acc = acc * s + c[k][i];
+    v[i] = acc + r[i] * sp;
+  }
+  return v;
+}
+
+double StepTaylorForm::lower(int i, const Interval& S) const {
+  const double m = S.mid();
+  Interval q = c[n][i], dq = n * c[n][i];
+  for (int k = n - 1; k >= 0; --k) q = q * m + c[k][i];
+  for (int k = n - 1; k >= 1; --k) dq = dq * S + k * c[k][i];
+  Interval sp(1.0);
+  for (int k = 0; k <= n; ++k) sp = sp * S;
+  const double mv = (q + dq * (S - m) + r[i] * sp).lo();
+  return std::fmax(mv, at(S)[i].lo());
+}
+
 namespace {
 
-// The Taylor form of one step: u(t0 + s) in sum_{k<=n} c_k s^k + r s^{n+1} for s in [0, h],
-// c_k over the step's start box and r = c_{n+1} over its a-priori enclosure.
-struct TaylorForm {
-  std::vector<ode::Box<2>> c;
-  ode::Box<2> r;
-  double t0 = 0, h = 0;  // s in [0, h] (h the integrator's own bound)
-  int n = 0;
-  ode::Box<2> at(const Interval& s) const {
-    ode::Box<2> v;
-    Interval sp(1.0);
-    for (int k = 0; k <= n; ++k) sp = sp * s;
-    sp = sp * s;
-    for (int i = 0; i < 2; ++i) {
-      Interval acc = c[n][i];
-      for (int k = n - 1; k >= 0; --k) acc = acc * s + c[k][i];
-      v[i] = acc + r[i] * sp;
-    }
-    return v;
-  }
-  // A lower bound of component i over s in S: the mean-value form of the polynomial part
-  // (valid for every choice of its coefficients in c_k), intersected with the natural form.
-  double lower(int i, const Interval& S) const {
-    const double m = S.mid();
-    Interval q = c[n][i], dq = n * c[n][i];
-    for (int k = n - 1; k >= 0; --k) q = q * m + c[k][i];
-    for (int k = n - 1; k >= 1; --k) dq = dq * S + k * c[k][i];
-    Interval sp(1.0);
-    for (int k = 0; k <= n; ++k) sp = sp * S;
-    const double mv = (q + dq * (S - m) + r[i] * sp).lo();
-    return std::fmax(mv, at(S)[i].lo());
-  }
-};
-
-TaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start,
-                       const ode::Step<2>& st) {
-  TaylorForm f;
+StepTaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start,
+                           const ode::Step<2>& st) {
+  StepTaylorForm f;
   f.n = st.order;
   f.c = integ.taylor(start, f.n);
   f.r = integ.taylor(st.enclosure, f.n + 1)[f.n + 1];
@@ -404,6 +394,11 @@ TaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start
 
 }  // namespace
 
+StepTaylorForm step_taylor_form(const FlowPiece& pc, std::size_t j, const FlowOptions& o) {
+  return taylor_form(make_integrator(pc.p, pc.coordinates, o),
+                     j == 0 ? pc.start : pc.steps[j - 1].end, pc.steps[j]);
+}
+
 EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const FlowOptions& o) {
   EntryVelocity r;
   const ode::Integrator<2> integ = make_integrator(pc.p, pc.coordinates, o);
@@ -411,7 +406,7 @@ EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const F
     const ode::Step<2>& st = pc.steps[j];
     const ode::Box<2> over = pc.xy(st.enclosure);
     if (over[0].lo() > level.hi() || over[0].hi() < level.lo() || over[1].lo() >= 0) continue;
-    const TaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
+    const StepTaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
     // Bisection in time: keep the parts where x can equal the level with y < 0.
     std::vector<std::pair<Interval, int>> stack{{Interval(0.0, f.h), 0}};
     while (!stack.empty()) {
@@ -446,7 +441,7 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
   std::priority_queue<Entry> queue;
   double ub = kInf;
   std::vector<ode::Integrator<2>> integs;
-  std::map<std::pair<int, int>, TaylorForm> forms;
+  std::map<std::pair<int, int>, StepTaylorForm> forms;
   for (int i = 0; i < static_cast<int>(e.pieces.size()); ++i) {
     const FlowPiece& pc = e.pieces[i];
     integs.push_back(make_integrator(pc.p, pc.coordinates, o));
@@ -480,7 +475,7 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
       const ode::Box<2> start = top.step == 0 ? pc.start : pc.steps[top.step - 1].end;
       it = forms.emplace(key, taylor_form(integs[top.piece], start, pc.steps[top.step])).first;
     }
-    const TaylorForm& f = it->second;
+    const StepTaylorForm& f = it->second;
     const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
     const double m = S.mid();
     if (!(m > S.lo() && m < S.hi())) {

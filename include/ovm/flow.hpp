@@ -98,6 +98,23 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& options = {});
 
 // Where the piece's trajectory crosses x = level with y < 0 (an entry into x < level): an
 // enclosure of y there, by bisection in time of the Taylor form of every step that can cross.
+// The Taylor form of one step of a piece: u(t0 + s) in sum_{k<=n} c_k s^k + r s^{n+1} for s in
+// [0, h], with c_k over the step's start box and r = c_{n+1} over its a-priori enclosure (the
+// Lagrange remainder, component by component). min_gap and the entry velocity bisect in time
+// on it.
+struct StepTaylorForm {
+  std::vector<ode::Box<2>> c;
+  ode::Box<2> r;
+  double t0 = 0, h = 0;  // s in [0, h] (h the integrator's own bound)
+  int n = 0;
+  ode::Box<2> at(const Interval& s) const;  // the state (integrator coordinates) at t0 + s
+  // A lower bound of component i over s in S: the mean-value form of the polynomial part
+  // (valid for every choice of its coefficients in c_k), intersected with the natural form.
+  double lower(int i, const Interval& S) const;
+};
+StepTaylorForm step_taylor_form(const FlowPiece& piece, std::size_t step,
+                                const FlowOptions& options = {});
+
 struct EntryVelocity {
   bool entered = false;  // some step can cross (false: x never equals level with y < 0)
   Interval y;            // contains y at every such crossing

@@ -94,6 +94,42 @@ TEST(Flow, ReferenceTrajectoryInsideEnclosuresAndMinGap) {
   }
 }
 
+// Each step's Taylor form (the basis of min_gap and of the entry velocity) contains the
+// reference trajectory. Low order and a loose tolerance make the remainder term large, so a
+// remainder with the wrong power of s cannot hide below the reference's error.
+TEST(Flow, StepTaylorFormsContainTheReference) {
+  ovm::FlowOptions o;
+  o.ode.order = 4;
+  o.ode.tol = 1e-7;
+  const ovm::FlowEnclosure e = ovm::enclose_flow(point(1.0, -1.0), o);
+  ASSERT_TRUE(e.captured) << e.diagnostic;
+  const ovm::FlowPiece& pc = e.pieces.front();
+  const ovm::Params<double> pd = ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
+  const std::size_t steps = std::min<std::size_t>(pc.steps.size(), 40);
+  std::vector<double> times;
+  for (std::size_t j = 0; j < steps; ++j) {
+    const double a = pc.steps[j].t.lo(), b = pc.steps[j].t.hi();
+    for (double f : {0.3, 0.6, 0.9}) times.push_back(a + f * (b - a));
+  }
+  const auto ref = ode::odeint_reference<2>([&](const auto& u) { return ovm::B(pd, u[0], u[1]); },
+                                            {1.0, -1.0}, 0.0, times);
+  double largest_remainder = 0;
+  for (std::size_t j = 0; j < steps; ++j) {
+    const ovm::StepTaylorForm f = ovm::step_taylor_form(pc, j, o);
+    for (int k = 0; k < 3; ++k) {
+      const auto& r = ref[3 * j + k];
+      const Interval s = Interval(r.t) - Interval(f.t0);
+      const ode::Box<2> z = pc.xy(f.at(s));
+      EXPECT_TRUE(z[0].contains(r.x[0]) && z[1].contains(r.x[1]))
+          << "step " << j << " at t = " << r.t << ": (" << r.x[0] << ", " << r.x[1] << ") outside "
+          << ode::format_box<2>(z);
+      EXPECT_LE(f.lower(0, s), r.x[0]) << "step " << j;
+      largest_remainder = std::fmax(largest_remainder, (f.r[0] * s).mag());
+    }
+  }
+  EXPECT_GT(largest_remainder, 1e-9);  // the test is sensitive to the remainder term
+}
+
 TEST(Flow, MinGapAgreesWithADenseReference) {
   const auto p = point(1.0, -1.0);
   const ovm::FlowEnclosure e = ovm::enclose_flow(p);
