@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
     app.add_option("--max-pieces", options.max_pieces,
                    "split the box of initial data (and parameters) into at most this many pieces "
                    "(default 1024)");
+    app.add_option("--max-seconds", options.max_seconds,
+                   "give up (inconclusive) when the enclosure takes longer (default 600)");
     app.add_option("--order", options.ode.order,
                    "Taylor order of the validated integrator (0: from --tol; at most 40)");
     app.add_option("--tol", options.ode.tol, "local error target per step (default 1e-17)");
@@ -44,6 +46,9 @@ int main(int argc, char** argv) {
     }
     if (options.max_pieces < 1 || options.max_pieces > 1000000) {
       throw ovm::BadInput("--max-pieces must be in [1, 1000000]");
+    }
+    if (!(options.max_seconds > 0 && options.max_seconds <= 1e6)) {
+      throw ovm::BadInput("--max-seconds must be in (0, 1e6]");
     }
     if (options.ode.order < 0 || options.ode.order > 40) {
       throw ovm::BadInput("--order must be in [0, 40], got " + std::to_string(options.ode.order));

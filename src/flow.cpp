@@ -201,8 +201,15 @@ namespace {
 // loosen min_gap), or until the enclosure is too wide (the caller splits the start box: the
 // Lohner set keeps the thin image of a small box, a box restarted from a hull would not), or
 // failure.
+using Clock = std::chrono::steady_clock;
+
+bool past(Clock::time_point deadline) {
+  return Clock::now() > deadline;
+}
+
 FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
-                        const ode::Box<2>& start, const FlowOptions& o) {
+                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
+                        bool& out_of_time) {
   FlowPiece piece;
   piece.p = p;
   piece.capture = S;
@@ -218,7 +225,9 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
     const double too_wide = std::fmax(16.0 * start_width, 1e-3 * S.x_range.width());
     bool captured = false, done = false, wide = false;
     double seen = p.x0.hi();  // an upper bound of the gaps seen so far
+    long count = 0;
     const ode::Result<2> r = integ.integrate(start, 0.0, o.t_max, [&](const ode::Step<2>& st) {
+      if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
       const ode::Box<2> z = piece.xy(st.end);
       seen = std::fmin(seen, z[0].hi());
       if (!captured && S.contains(p, z[0], z[1])) {
@@ -257,6 +266,9 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
     }
     if (done) {
       piece.captured = true;
+    } else if (out_of_time) {
+      piece.diagnostic = "the time budget of " + fmt_short(o.max_seconds) +
+                         " s (--max-seconds) was spent at t = " + fmt_short(r.t_reached);
     } else if (wide) {
       piece.diagnostic = "the enclosure grew wider than " + fmt_short(too_wide) +
                          " at t = " + fmt_short(r.t_reached) + " before capture";
@@ -287,7 +299,8 @@ bool split_box(const ode::Box<2>& z, ode::Box<2>& a, ode::Box<2>& b) {
 // The whole flow for one parameter box: the box of initial data split where a piece fails.
 // `leaves` counts the pieces of all parameter boxes together.
 bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOptions& o,
-                  std::vector<FlowPiece>& out, std::string& why, int& leaves) {
+                  std::vector<FlowPiece>& out, std::string& why, int& leaves,
+                  Clock::time_point deadline) {
   const FlowCoordinates coords = o.coordinates;
   std::vector<ode::Box<2>> work{{p.x0, p.y0}};
   while (!work.empty()) {
@@ -298,13 +311,14 @@ bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOpti
     q.y0 = z[1];
     const ode::Box<2> start =
         coords == FlowCoordinates::xU ? ode::Box<2>{q.x0, U_of(q, q.x0, q.y0)} : z;
-    FlowPiece piece = enclose_piece(q, S, coords, start, o);
+    bool out_of_time = false;
+    FlowPiece piece = enclose_piece(q, S, coords, start, o, deadline, out_of_time);
     if (piece.captured) {
       out.push_back(std::move(piece));
       continue;
     }
     ode::Box<2> a, b;
-    if (leaves + 1 > o.max_pieces || !split_box(z, a, b)) {
+    if (out_of_time || leaves + 1 > o.max_pieces || !split_box(z, a, b)) {
       why = piece.diagnostic + (leaves + 1 > o.max_pieces
                                     ? " (more than " + std::to_string(o.max_pieces) + " pieces)"
                                     : "");
@@ -324,7 +338,9 @@ bool model_is_point(const Params<Interval>& q) {
 }  // namespace
 
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(o.max_seconds));
   FlowEnclosure e;
   e.captured = true;
   // Parameter boxes are split (from t = 0) only where a whole run fails.
@@ -337,9 +353,10 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
     std::vector<FlowPiece> pieces;
     std::string why;
     ++leaves;
-    const bool ok = enclose_root(q, S, o, pieces, why, leaves);
+    const bool ok = enclose_root(q, S, o, pieces, why, leaves, deadline);
     Params<Interval> a, b;
-    if (!ok && !model_is_point(q) && leaves + 2 <= o.max_pieces && bisect_widest(q, a, b)) {
+    if (!ok && !model_is_point(q) && leaves + 2 <= o.max_pieces && !past(deadline) &&
+        bisect_widest(q, a, b)) {
       queue.push_back(a);
       queue.push_back(b);
       ++roots;
@@ -352,7 +369,7 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
     for (auto& pc : pieces) e.pieces.push_back(std::move(pc));
   }
   e.roots = roots;
-  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  e.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return e;
 }
 

@@ -24,11 +24,12 @@ enum class FlowCoordinates { xy, xU };
 
 struct FlowOptions {
   FlowCoordinates coordinates = FlowCoordinates::xy;
-  double t_max = 5000;      // give up (inconclusive) when not captured by then
-  int max_pieces = 1024;    // pieces of the box of initial data (and parameters)
-  long max_steps = 400000;  // per piece
-  int box_order = 6;        // the Taylor order for boxes of initial data (ode.order 0)
-  ode::Options ode;         // the integrator's order and tolerance
+  double t_max = 5000;       // give up (inconclusive) when not captured by then
+  int max_pieces = 1024;     // pieces of the box of initial data (and parameters)
+  long max_steps = 400000;   // per piece
+  double max_seconds = 600;  // give up (inconclusive) when the enclosure takes longer
+  int box_order = 6;         // the Taylor order for boxes of initial data (ode.order 0)
+  ode::Options ode;          // the integrator's order and tolerance
 };
 
 // S = {(x, y) : xa <= x <= xb, W(x, y) <= level}, W = H + kappa (x - x_inf) y (flow_model.hpp).

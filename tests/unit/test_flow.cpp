@@ -214,9 +214,9 @@ TEST_F(FlowCli, BadOptionsAndBoxesExitTwoWithNothingWritten) {
                              {"v0", "1"},   {"x0", "1"},    {"y0", "-1"}};
   const std::string good = scenario(ok);
   const fs::path out = dir_ / "out";
-  for (const std::string& args :
-       {std::string("--coordinates polar"), std::string("--t-max -1"),
-        std::string("--max-pieces 0"), std::string("--order 99"), std::string("--tol 0")}) {
+  for (const std::string& args : {std::string("--coordinates polar"), std::string("--t-max -1"),
+                                  std::string("--max-pieces 0"), std::string("--order 99"),
+                                  std::string("--tol 0"), std::string("--max-seconds 0")}) {
     const auto r =
         testing_support::run(exe() + " --scenario " + good + " --out " + out.string() + " " + args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
@@ -245,6 +245,24 @@ TEST_F(FlowCli, WritesTheCertificateAndItsFigureData) {
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(out / "flow.json"));
   EXPECT_EQ(j["verdict"], "proved");
   EXPECT_FALSE(j["extra"].contains("figure"));
+}
+
+}  // namespace
+
+namespace {
+
+// A valid input that cannot be decided in the budget ends inconclusive with its reason.
+TEST(Flow, SpentTimeBudgetIsInconclusiveWithAReason) {
+  ovm::Scenario s = ovm::default_scenario();
+  s.x0 = {"0.01", "0.01"};
+  s.y0 = {"-3", "-3"};
+  ovm::FlowOptions o;
+  o.max_seconds = 0.05;
+  const ovm::Certificate c = ovm::certify_flow(s, o);
+  EXPECT_EQ(c.verdict(), ovm::Verdict::inconclusive);
+  EXPECT_EQ(c.claims.front().verdict, ovm::Verdict::inconclusive);
+  EXPECT_NE(c.claims.front().statement.find("time budget"), std::string::npos)
+      << c.claims.front().statement;
 }
 
 }  // namespace
