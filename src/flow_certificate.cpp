@@ -155,6 +155,10 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     return cl;
   });
   const bool captured = e.captured;
+  // The checks along the enclosure run only when it reached capture (otherwise they cannot be
+  // proved, and a long failed run would make them slow).
+  const std::vector<FlowPiece> none;
+  const std::vector<FlowPiece>& checked = captured ? e.pieces : none;
 
   if (captured) {
     gap = certify_min_gap(e, o);
@@ -179,7 +183,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         "(V' > 0), so x = x_inf";
     long bad_identity = 0, bad_order = 0, not_isolated = 0, steps = 0;
     double sup_dh = -kInf;
-    for (const FlowPiece& pc : e.pieces) {
+    for (const FlowPiece& pc : checked) {
       double running = hz.hi();
       for (const auto& st : pc.steps) {
         ++steps;
@@ -226,7 +230,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         "every step's a-priori enclosure has x > 0 (enforced by the integrator), |y| <= ybar.lo "
         "and P(x) <= (h0 + 1).lo (which gives x <= xbar, P being increasing right of x_inf)";
     long outside = 0;
-    for (const FlowPiece& pc : e.pieces) {
+    for (const FlowPiece& pc : checked) {
       for (const auto& st : pc.steps) {
         try {
           const ode::Box<2> z = pc.xy(st.enclosure);
@@ -457,7 +461,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         "over the step enclosures and the final sublevel set's box";
     long bad = 0;
     double max_minus_u = -kInf;
-    for (const FlowPiece& pc : e.pieces) {
+    for (const FlowPiece& pc : checked) {
       const ode::Box<2> z0 = pc.xy(pc.start);
       const Interval U0 = U_of(p, z0[0], z0[1]);
       Interval integral(0.0);
