@@ -103,6 +103,8 @@ bool CaptureSet::contains(const Params<Interval>& p, const Interval& x, const In
 bool CaptureSet::contains(const Params<Interval>& p, const Interval& x, const Interval& y,
                           double w) const {
   if (!proved || !(w <= level) || !(x.lo() >= xa && x.hi() <= xb)) return false;
+  // S_w lies in the box x_range x y_range: a test without elementary functions first.
+  if (!(x_range.contains(x) && y_range.contains(y))) return false;
   try {
     return lyapunov_W(p, kappa, x, y).hi() <= w;
   } catch (const DomainError&) {
