@@ -20,6 +20,7 @@
 #include "ovm/barrier.hpp"
 #include "ovm/jet.hpp"
 #include "ovm/model.hpp"
+#include "ovm/small_noise.hpp"
 #include "ovm/stats.hpp"
 
 namespace ovm {
@@ -254,7 +255,7 @@ Row make_row(std::string claim, std::string role, std::string start, Scheme sche
         Verdict::consistent,
         json::object()};
   // Refuted only when the whole interval lies above the bound.
-  if (bound && r.ci.lo > *bound) r.verdict = Verdict::refuted;
+  if (bound) r.verdict = bound_verdict(r.ci, *bound);
   return r;
 }
 
@@ -289,6 +290,11 @@ std::string row_md(const Row& r) {
     << to_string(r.verdict) << "** |\n";
   return s.str();
 }
+
+// The claims of the sharper bounds (small_noise.hpp).
+const char* const kHexp = "T:Hbounded/exponential";
+const char* const kDstruct = "P:longcollision/structural";
+const char* const kNear = "T:main/near-collision";
 
 const char* kRowHeader =
     "| eps | L | dt | scheme | paths | events | estimate | 95% CI | bound | verdict |\n"
@@ -374,6 +380,11 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
     if (eps * eps * L > 1.0) return std::nullopt;
     return (4.0 * sqr(Interval(eps)) * sqr(Interval(ybar_hi)) * Interval(L)).hi();
   };
+  // The sharper bounds of small_noise.hpp (derived in the report), at the threshold tau^D
+  // counts (the double phi_lower/2 of the simulation) and the exact phi_lower/2 together.
+  const SmallNoiseConstants snk = small_noise_constants(pe);
+  const Interval r_D =
+      Interval::hull(Interval(sde::default_levels(p).x_danger), phi_lower(pe) / 2.0);
   auto dbound = [&](double eps, double L) {
     return (4.0 / sqr(Interval(phil_lo)) * (Interval(C1) + Interval(C2)) * sqr(Interval(eps)) *
             Interval(L))
@@ -415,9 +426,10 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
     if (o.scheme == Scheme::xu) floor.add(res, true);
     for (double L : L_sorted) {
       const std::int64_t N = sde::steps_for(L, o.dt);
-      std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0;
+      std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
       for (const sde::PathResult& r : res) {
         nH += sde::before(r.n_H, N);
+        nDany += sde::before(r.n_D, N);
         nR += sde::before(r.n_r, N);
         nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
         nC += sde::before(r.n_collision, N);
@@ -433,9 +445,27 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                        "(exact: the structural identity)");
       m.more["paper_bound"] = hb ? json(*hb + db) : json();
       rows.push_back(m);
+      // The sharper bounds beside the paper's, on the same counts.
+      const double hx = exceedance_bound(snk, eps, L);
+      Row hr = make_row(kHexp, "check", start, o.scheme, eps, L, o.dt, o.paths, nH, level, hx,
+                        hx >= 1 ? "(vacuous: >= 1)" : "");
+      hr.more["paper_bound"] = hb ? json(*hb) : json();
+      rows.push_back(hr);
+      const double dx = near_collision_bound(snk, r_D, eps, L, true);
+      Row dr = make_row(kDstruct, "check", start, o.scheme, eps, L, o.dt, o.paths, nD, level, dx,
+                        dx >= 1 ? "(vacuous: >= 1)" : "");
+      dr.more["paper_bound"] = db;
+      rows.push_back(dr);
+      const double nx =
+          std::min(near_collision_bound(snk, r_D, eps, L, false), std::min(1.0, dx + hx));
+      Row nr = make_row(kNear, "check", start, o.scheme, eps, L, o.dt, o.paths, nDany, level, nx,
+                        nx >= 1 ? "(vacuous: >= 1)" : "");
+      nr.more["paper_bound"] = hb ? json(*hb + db) : json();
+      rows.push_back(nr);
       if (o.r > 0) {
-        Row near = make_row("X<r", "info", start, o.scheme, eps, L, o.dt, o.paths, nR, level,
-                            std::nullopt, "(no bound: an estimate only)");
+        const double rb = near_collision_bound(snk, Interval(o.r), eps, L, false);
+        Row near = make_row("X<r", "check", start, o.scheme, eps, L, o.dt, o.paths, nR, level, rb,
+                            rb >= 1 ? "(vacuous: >= 1)" : "(the structural bound (b))");
         near.more["r"] = o.r;
         rows.push_back(near);
       }
@@ -553,6 +583,35 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
     c.verdict = worst(rows, "P:longcollision");
     c.method = method;
     cert.claims.push_back(c);
+  }
+  // The sharper bounds (small_noise.hpp), each checked against the same counts.
+  auto bound_claim = [&](const std::string& id, const std::string& statement) {
+    Claim c;
+    c.id = id;
+    const auto cells = count_rows(id, [](const Row&) { return true; });
+    const auto nonvacuous = count_rows(id, [](const Row& r) { return r.bound && *r.bound < 1; });
+    const auto seen = count_rows(id, [](const Row& r) { return r.events > 0; });
+    c.statement = statement + "; the bound is below 1 in " + std::to_string(nonvacuous) + " of " +
+                  std::to_string(cells) + " cells; events seen in " + std::to_string(seen) +
+                  " cells";
+    c.verdict = worst(rows, id);
+    c.method = method +
+               " The bound: outward-rounded interval arithmetic (hi ends; erfc from MPFR rounded "
+               "up); its derivation is in the report (Small-noise bounds).";
+    cert.claims.push_back(c);
+  };
+  bound_claim(kHexp,
+              "P(tau^H < L) <= exp(-(2 alpha/eps^2)(1 - eps^2 L/2)), sharpened for short L by "
+              "the exponential martingale inequality with <M> <= eps^2 ybar^2 L (derivation (a))");
+  bound_claim(kDstruct,
+              "P(tau^D < L, tau^D <= tau^H) <= P(max_{t<=L} eps W_t + A_H t >= m), m = U0 - "
+              "(alpha r - beta/r), r = phi_lower/2, A_H = P'(xbar) (derivation (b)), in place of "
+              "the paper's (4/phi_lower^2)(C1 + C2) eps^2 L");
+  bound_claim(kNear,
+              "P(min_{t<=L} X_t < phi_lower/2) <= min{(b) with A_+ = alpha (1 + tanh 2 - v0), "
+              "(b) with A_H + (a)}, a non-asymptotic near-collision form of T:main");
+  if (o.r > 0) {
+    bound_claim("X<r", "P(min_{t<=L} X_t < r) <= (b) with A_+ at r = " + num(o.r, 6));
   }
   {
     Claim c;
@@ -681,15 +740,34 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
      << (s.is_box() ? " (box centre)" : "") << ". Each interval is a " << num(level * 100, 3)
      << "% Clopper-Pearson interval; where no event was seen the estimate is an upper "
         "confidence bound only (the event is too rare to see with this many paths).\n\n";
-  for (const char* claim : {"T:Hbounded", "P:longcollision", "T:main", "X<r"}) {
-    if (std::string(claim) == "X<r" && !(o.r > 0)) continue;
-    md << "### " << (std::string(claim) == "X<r" ? "First X < r = " + num(o.r, 6) : claim) << "\n\n"
-       << kRowHeader;
+  for (const char* claim : {"T:Hbounded", "P:longcollision", "T:main"}) {
+    md << "### " << claim << "\n\n" << kRowHeader;
     for (const Row& r : rows) {
       if (r.claim == claim) md << row_md(r);
     }
     md << "\n";
   }
+  md << "### The sharper bounds beside the paper's\n\nThe same counts as above against the "
+        "bounds derived below (Small-noise bounds); refuted only when the interval lies wholly "
+        "above the sharper bound.\n\n";
+  for (const char* claim : {kHexp, kDstruct, kNear, "X<r"}) {
+    if (std::string(claim) == "X<r" && !(o.r > 0)) continue;
+    md << "#### " << (std::string(claim) == "X<r" ? "First X < r = " + num(o.r, 6) : claim)
+       << "\n\n"
+       << "| eps | L | paths | events | estimate | 95% CI | sharper bound | paper's bound | "
+          "verdict |\n|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row& r : rows) {
+      if (r.claim != claim) continue;
+      const json pb = r.more.contains("paper_bound") ? r.more["paper_bound"] : json();
+      md << "| " << num(r.eps) << " | " << num(r.L) << " | " << r.paths << " | " << r.events
+         << " | " << num(static_cast<double>(r.events) / static_cast<double>(r.paths)) << " | ["
+         << num(r.ci.lo, 3) << ", " << num(r.ci.hi, 3) << "] | " << num(*r.bound, 4) << " | "
+         << (pb.is_number() ? num(pb.get<double>(), 4) : std::string("n/a")) << " | **"
+         << to_string(r.verdict) << "** |\n";
+    }
+    md << "\n";
+  }
+  md << small_noise_derivations_md(snk, r_D);
   md << "### T:main from the stress start: default scheme beside naive Euler-Maruyama\n\n"
         "Rows marked baseline test the naive scheme, not the theorem: a collision is impossible "
         "for the SDE, so every collision it reports is false.\n\n"
