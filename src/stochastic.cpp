@@ -650,7 +650,10 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
         " paths left agree_delta+); E:finaleq tau^D ^ tau^H <= "
         "tau^{eps,delta_bar} failed on " +
         std::to_string(floor.finaleq_violations) + " paths; the default scheme stays within " +
-        num(max_dev, 3) + " (|dX| + |dY|) of the B^(delta+) path before tau^{eps,delta+}";
+        num(max_dev, 3) +
+        " (|dX| + |dY|) of the B^(delta+) path before tau^{eps,delta+}. B^(delta+) and "
+        "B^(delta-) coincide on agree_delta+ by construction (c_delta and max(x^2, delta^2) "
+        "are the identity there), so this checks the implementation, not the proposition";
     c.verdict = (mismatch == 0 && order_bad == 0 && floor.finaleq_violations == 0)
                     ? Verdict::consistent
                     : Verdict::refuted;
@@ -822,6 +825,15 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
      << "| C2 = K_phi_1^2 | " << num(C2, 6) << " | |\n"
      << "| 4 (C1 + C2) / phi_lower^2 | " << num(4 * (C1 + C2) / (phil_lo * phil_lo), 6)
      << " | the factor of eps^2 L |\n\n";
+  md << "## What P:consistency checks\n\n"
+        "B^(delta+) and B^(delta-) are equal on agree_delta+ = [2 delta+, inf) x [-1/(2 delta+), "
+        "1/(2 delta+)] by construction: there |y| <= 1/(2 delta+) < 1/delta- so c_delta is the "
+        "identity for both, and x^2 >= 4 delta+^2 > delta^2 so max(x^2, delta^2) = x^2. Two "
+        "Euler-Maruyama paths driven by the same increments are therefore equal bit for bit up "
+        "to the first grid exit. The check is a test of the implementation (the same noise, the "
+        "same template, the exit time recorded), not evidence for P:consistency, which is a "
+        "pathwise uniqueness statement about the SDEs and follows from it by the same "
+        "argument.\n\n";
   md << "## Method\n\n"
         "- Default scheme: the structural identity's coordinates (X, U), U = Y + alpha X - beta/X: "
         "U_{n+1} = U_n - P'(X_n) dt - eps dW_n (explicit), then X_{n+1} the positive root of "

@@ -1,0 +1,118 @@
+// Adaptive multilevel splitting (ams.hpp): its intervals overlap brute-force Monte Carlo on the
+// same scheme where both work, its results do not depend on the thread count, and bad
+// configurations are refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ovm/ams.hpp"
+#include "ovm/model.hpp"
+#include "ovm/scenario.hpp"
+#include "ovm/sde.hpp"
+#include "ovm/stats.hpp"
+
+namespace {
+
+ovm::Params<double> default_point() {
+  return ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
+}
+
+ovm::ams::Config config(ovm::ams::Event e, double eps, double dt, double L) {
+  ovm::ams::Config c;
+  c.p = default_point();
+  c.event = e;
+  c.eps = eps;
+  c.dt = dt;
+  c.steps = ovm::sde::steps_for(L, dt);
+  c.h_exceed = ovm::h0(c.p) + 1.0;
+  c.r = 0.5;
+  c.particles = 50;
+  c.replicas = 24;
+  c.seed = 7;
+  return c;
+}
+
+// Brute force on the packet kernel of sde.hpp with the same step, threshold and bridge.
+ovm::BinomialInterval brute_force(const ovm::ams::Config& a, std::uint64_t paths,
+                                  std::uint64_t* events) {
+  ovm::sde::Config c;
+  c.p = a.p;
+  c.eps = a.eps;
+  c.dt = a.dt;
+  c.steps = a.steps;
+  c.seed = 11;
+  c.levels = ovm::sde::default_levels(a.p);
+  c.levels.x_near = a.r;
+  const std::vector<ovm::sde::PathResult> res = ovm::sde::simulate(c, paths, 2);
+  *events = 0;
+  for (const ovm::sde::PathResult& r : res) {
+    *events += a.event == ovm::ams::Event::exceedance ? r.n_H >= 1 : r.n_r >= 1;
+  }
+  return ovm::clopper_pearson(*events, paths);
+}
+
+void expect_overlap(ovm::ams::Event e, double eps) {
+  const ovm::ams::Config c = config(e, eps, 2e-3, 2.5);
+  const ovm::ams::Estimate a = ovm::ams::estimate(c, 2);
+  std::uint64_t events = 0;
+  const ovm::BinomialInterval b = brute_force(c, 60000, &events);
+  SCOPED_TRACE(ovm::ams::event_name(e) + " eps " + std::to_string(eps));
+  ASSERT_GT(events, 30u);  // brute force sees the event: the comparison means something
+  EXPECT_GT(a.mean, 0.0);
+  EXPECT_LE(a.lo, b.hi) << "AMS [" << a.lo << ", " << a.hi << "], MC [" << b.lo << ", " << b.hi
+                        << "]";
+  EXPECT_LE(b.lo, a.hi) << "AMS [" << a.lo << ", " << a.hi << "], MC [" << b.lo << ", " << b.hi
+                        << "]";
+  // And the AMS interval is informative, not [0, huge].
+  EXPECT_LT(a.rel_halfwidth, 0.75);
+}
+
+TEST(Ams, OverlapsBruteForceForExceedance) {
+  expect_overlap(ovm::ams::Event::exceedance, 0.8);
+  expect_overlap(ovm::ams::Event::exceedance, 0.7);
+}
+
+TEST(Ams, OverlapsBruteForceForNearCollision) {
+  expect_overlap(ovm::ams::Event::near_collision, 0.7);
+  expect_overlap(ovm::ams::Event::near_collision, 0.6);
+}
+
+TEST(Ams, BitIdenticalForOneAndTwoThreads) {
+  ovm::ams::Config c = config(ovm::ams::Event::exceedance, 0.5, 2e-3, 1.0);
+  c.replicas = 6;
+  c.particles = 20;
+  const ovm::ams::Estimate one = ovm::ams::estimate(c, 1), two = ovm::ams::estimate(c, 2);
+  ASSERT_EQ(one.replicas.size(), two.replicas.size());
+  for (std::size_t i = 0; i < one.replicas.size(); ++i) {
+    EXPECT_EQ(one.replicas[i].estimate, two.replicas[i].estimate);
+    EXPECT_EQ(one.replicas[i].iterations, two.replicas[i].iterations);
+    EXPECT_EQ(one.replicas[i].path_steps, two.replicas[i].path_steps);
+  }
+  EXPECT_EQ(one.mean, two.mean);
+  EXPECT_EQ(one.lo, two.lo);
+  EXPECT_EQ(one.hi, two.hi);
+  // A replica is a pure function of (config, index); another seed gives other numbers.
+  EXPECT_EQ(ovm::ams::run_replica(c, 3).estimate, one.replicas[3].estimate);
+  c.seed = 8;
+  EXPECT_NE(ovm::ams::run_replica(c, 3).estimate, one.replicas[3].estimate);
+}
+
+TEST(Ams, RefusesBadConfigurations) {
+  const ovm::ams::Config good = config(ovm::ams::Event::near_collision, 0.5, 1e-3, 1.0);
+  EXPECT_NO_THROW(ovm::ams::validate(good));
+  auto bad = [&](auto change) {
+    ovm::ams::Config c = good;
+    change(c);
+    EXPECT_THROW(ovm::ams::validate(c), ovm::BadInput);
+  };
+  bad([](ovm::ams::Config& c) { c.eps = 0; });
+  bad([](ovm::ams::Config& c) { c.eps = NAN; });
+  bad([](ovm::ams::Config& c) { c.dt = -1; });
+  bad([](ovm::ams::Config& c) { c.particles = 1; });
+  bad([](ovm::ams::Config& c) { c.replicas = 1; });
+  bad([](ovm::ams::Config& c) { c.r = 0; });
+  bad([](ovm::ams::Config& c) { c.r = 1.0; });  // x0 = 1
+  EXPECT_THROW(ovm::ams::parse_event("collision"), ovm::BadInput);
+}
+
+}  // namespace
