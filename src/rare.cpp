@@ -7,6 +7,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "ovm/action.hpp"
 #include "ovm/model.hpp"
 #include "ovm/sde.hpp"
 #include "ovm/small_noise.hpp"
@@ -238,6 +239,57 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
     done.push_back({c, r});
   }
 
+  // The large-deviation rate at the horizon: the minimum action I_L of each event (numerical,
+  // an upper estimate), and the rigorous lower bracket of the rate from the bounds' limits.
+  json jrates = json::array();
+  std::ostringstream rates_md;
+  rates_md << "\n## Large-deviation rate\n\nI_L = inf of (1/2) int (x'' - B_2(x, x'))^2 dt over "
+              "paths from (x0, y0) reaching the event by L (minimum-action method: "
+              "discretised action, 150 nodes, L-BFGS, the hitting time scanned over L/4, L/2, "
+              "3L/4, L; the noise "
+              "acts on y only, so the path is x(t) with y = x'). eps^2 log P -> -I_L as eps -> "
+              "0. The rigorous lower bracket of I_L is the limit of -eps^2 log(bound): 2 alpha "
+              "(1 - 0) for exceedance (derivation (a)), (m - A_+ L)^2/(2 L) for near collision "
+              "when m > A_+ L (derivation (b)). The minimum action is numerical (an upper "
+              "estimate of I_L up to discretisation), not a proof.\n\n"
+              "| event | r | lower bracket (rigorous) | I_L (minimum action) | hitting time | "
+              "eps: eps^2 log P (AMS) |\n|---|---|---|---|---|---|\n";
+  {
+    std::vector<std::pair<ams::Event, std::pair<double, std::string>>> kinds;
+    for (ams::Event e : o.events) {
+      if (e == ams::Event::exceedance) {
+        kinds.push_back({e, {0.0, "-"}});
+      } else {
+        for (const auto& r : rs) kinds.push_back({e, r});
+      }
+    }
+    for (const auto& [e, rr] : kinds) {
+      Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed};
+      const ldp::ActionResult a = ldp::minimum_action(ams_config(p, o, c));
+      double lower = 2.0 * snk.p.alpha.lo();
+      if (e == ams::Event::near_collision) {
+        const Interval rh(r_interval(c.r).hi());
+        const Interval m = snk.U0 - (snk.p.alpha * rh - snk.p.beta / rh);
+        const Interval gap = m - snk.drift_sup * Interval(o.L);
+        lower = gap.lo() > 0 ? (sqr(Interval(gap.lo())) / (2.0 * Interval(o.L))).lo() : 0.0;
+      }
+      std::string obs;
+      for (const auto& [cell, r] : done) {
+        if (cell.event != e || cell.r != c.r || !(r.a.mean > 0)) continue;
+        obs += num(cell.eps) + ": " + num(cell.eps * cell.eps * std::log(r.a.mean), 4) + "; ";
+      }
+      rates_md << "| " << ams::event_name(e) << " | " << rr.second << " | " << num(lower, 5)
+               << " | " << num(a.action, 5) << " | " << num(a.T, 3) << " | " << obs << " |\n";
+      jrates.push_back({{"event", ams::event_name(e)},
+                        {"r", c.r},
+                        {"rate_lower_bracket", lower},
+                        {"minimum_action", a.action},
+                        {"hitting_time", a.T},
+                        {"end_violation", a.violation},
+                        {"path", {{"t", a.t}, {"x", a.x}, {"y", a.y}}}});
+    }
+  }
+
   // The time-step study: the same cells at each step size, independent random numbers each.
   json jstudy = json::array();
   std::vector<std::pair<Cell, Outcome>> study;
@@ -369,6 +421,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [c, r] : study) line(c, r, true);
   }
+  md << rates_md.str();
   md << "\n## Method\n\n"
         "- AMS (Cerou and Guyader 2007; the generalized version of Brehier, Gazeau, Goudenege, "
         "Lelievre and Rousset, Ann. Appl. Probab. 26 (2016), whose Theorem 4.1 gives "
@@ -391,6 +444,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
   cert.markdown_extra = md.str();
   cert.extra["rows"] = jrows;
   cert.extra["dt_study"] = jstudy;
+  cert.extra["rates"] = jrates;
   cert.extra["options"] = {{"eps", o.eps},
                            {"L", o.L},
                            {"dt", o.dt},
