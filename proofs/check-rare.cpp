@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   double L = 0, dt = 0, mc_eps_min = 0;
   long long particles = 0, replicas = 0, threads = 0, mc_paths = -1;
   unsigned long long seed = 0;
+  bool skip_rate = false;
   CLI::App* app = nullptr;
   ovm::RareOptions options;
 
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
     a.add_option("--dt-study", dt_study,
                  "extra step sizes for the time-step study, comma-separated (default none)");
     a.add_option("--dt-study-eps", dt_study_eps, "eps of the time-step study (default 0.8,0.4)");
+    a.add_flag("--skip-rate", skip_rate, "skip the minimum-action rate of each event");
     a.add_option("--seed", seed, "seed of the Philox streams");
     a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
   };
@@ -113,6 +115,7 @@ int main(int argc, char** argv) {
       options.dt_study_eps = parse_list(dt_study_eps, "--dt-study-eps");
     }
     if (app->count("--seed")) options.seed = seed;
+    options.rates = !skip_rate;
     options.progress = app->count("--quiet") == 0;
     ovm::validate_rare_options(options, s);
   };

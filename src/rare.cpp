@@ -263,6 +263,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
         for (const auto& r : rs) kinds.push_back({e, r});
       }
     }
+    if (!o.rates) kinds.clear();
     for (const auto& [e, rr] : kinds) {
       Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed};
       const ldp::ActionResult a = ldp::minimum_action(ams_config(p, o, c));
@@ -421,7 +422,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& [c, r] : study) line(c, r, true);
   }
-  md << rates_md.str();
+  if (o.rates) md << rates_md.str();
   md << "\n## Method\n\n"
         "- AMS (Cerou and Guyader 2007; the generalized version of Brehier, Gazeau, Goudenege, "
         "Lelievre and Rousset, Ann. Appl. Probab. 26 (2016), whose Theorem 4.1 gives "

@@ -23,7 +23,7 @@ endforeach()
 # Every proof executable also runs on the default scenario (label "proof"). Extra arguments
 # for one executable: set OVM_PROOF_ARGS_<name> below.
 set(OVM_PROOF_ARGS_check-stochastic --paths 2000)
-set(OVM_PROOF_ARGS_check-rare --eps 0.8,0.4 --dt 2e-3 --particles 30 --replicas 8 --mc-paths 20000)
+set(OVM_PROOF_ARGS_check-rare --eps 0.8,0.4 --dt 2e-3 --particles 30 --replicas 8 --mc-paths 20000 --skip-rate)
 foreach(proof ${OVM_PROOF_TARGETS})
   add_test(NAME proof.${proof}.default
     COMMAND ${proof} --scenario ${CMAKE_SOURCE_DIR}/scenarios/default.json

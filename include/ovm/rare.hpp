@@ -27,6 +27,7 @@ struct RareOptions {
   double mc_eps_min = 0.6;
   std::vector<double> dt_study;  // extra step sizes for the time-step study (none: skipped)
   std::vector<double> dt_study_eps = {0.8, 0.4};
+  bool rates = true;  // the minimum-action rate of each event (a few seconds each)
   double level = 0.95;
   bool progress = false;
 };

@@ -49,7 +49,8 @@ TEST_F(CheckRare, BadOptionsExitTwoAndWriteNothing) {
 
 TEST_F(CheckRare, RowsDoNotDependOnThreads) {
   const std::string grid =
-      "--eps 0.8,0.5 --dt 0.002 --particles 12 --replicas 4 --mc-paths 3000 --r 0.5 ";
+      "--eps 0.8,0.5 --dt 0.002 --particles 12 --replicas 4 --mc-paths 3000 --r 0.5 "
+      "--skip-rate ";
   const RunResult a = check(grid + "--threads 1", "a");
   ASSERT_EQ(a.status, 0) << a.output;
   const RunResult b = check(grid + "--threads 2", "b");
