@@ -33,7 +33,7 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
 
 int main(int argc, char** argv) {
   std::string eps, r, events, dt_study, dt_study_eps;
-  double L = 0, dt = 0, mc_eps_min = 0;
+  double L = 0, dt = 0, mc_eps_min = 0, time_weight = 0;
   long long particles = 0, replicas = 0, threads = 0, mc_paths = -1;
   unsigned long long seed = 0;
   bool skip_rate = false;
@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
                  "near-collision thresholds, comma-separated (default x0/2 and "
                  "phi_lower/2)");
     a.add_option("--particles", particles, "AMS particles per replica (default 100)");
+    a.add_option("--time-weight", time_weight,
+                 "exceedance: the AMS coordinate is H + this * t (default 0.3)");
     a.add_option("--replicas", replicas, "independent AMS replicas per cell (default 32)");
     a.add_option("--mc-paths", mc_paths,
                  "brute-force paths for the cells with eps >= --mc-eps-min (default 100000; 0: "
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
       options.mc_paths = static_cast<std::uint64_t>(count("--mc-paths", mc_paths, 0, 100000000));
     }
     if (app->count("--mc-eps-min")) options.mc_eps_min = mc_eps_min;
+    if (app->count("--time-weight")) options.time_weight = time_weight;
     if (app->count("--dt-study")) options.dt_study = parse_list(dt_study, "--dt-study");
     if (app->count("--dt-study-eps")) {
       options.dt_study_eps = parse_list(dt_study_eps, "--dt-study-eps");

@@ -59,6 +59,7 @@ ams::Config ams_config(const Params<double>& p, const RareOptions& o, const Cell
   a.particles = o.particles;
   a.replicas = o.replicas;
   a.seed = c.seed;
+  a.time_weight = o.time_weight;
   return a;
 }
 
@@ -114,6 +115,7 @@ json row_json(const Cell& c, const Outcome& r, const RareOptions& o) {
             {"seed", c.seed},
             {"particles", o.particles},
             {"replicas", o.replicas},
+            {"time_weight", o.time_weight},
             {"estimate", r.a.mean},
             {"sd", r.a.sd},
             {"ci", {r.a.lo, r.a.hi}},
@@ -184,6 +186,7 @@ void validate_rare_options(const RareOptions& o, const Scenario& s) {
   a.replicas = o.replicas;
   a.r = 0.5 * a.p.x0;
   a.event = ams::Event::near_collision;
+  a.time_weight = o.time_weight;
   ams::validate(a);
 }
 
@@ -322,8 +325,10 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
       "Adaptive multilevel splitting (generalized AMS, Brehier et al. 2016): " +
       std::to_string(o.particles) + " particles, kill every particle at the minimum level, " +
       std::to_string(o.replicas) + " independent replicas; " + num(o.level * 100, 3) +
-      "% Student t interval over the replica estimates; reaction coordinate H (exceedance) or "
-      "-X (near collision); the (X, U) scheme, dt = " +
+      "% Student t interval over the replica estimates; reaction coordinate H + " +
+      num(o.time_weight) +
+      " t (exceedance) or -(g* - g)|g* - g|/(L - t + dt) with g = -U (near collision); the (X, U) "
+      "scheme, dt = " +
       num(o.dt) + ", L = " + num(o.L) +
       "; Philox streams keyed by (seed, replica, branch). Sampling never proves.";
   {
@@ -434,8 +439,11 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
         "survivor's first grid point with xi above the level, continued with fresh noise. The "
         "run stops when every particle has seen the event (estimate: the weight) or all are "
         "killed at once (estimate 0).\n"
-        "- xi = H for exceedance (tau^H with the Brownian-bridge crossing between grid points, "
-        "as in check-stochastic); xi = -X for X < r.\n"
+        "- xi = H + kappa t for exceedance (kappa = --time-weight; tau^H with the "
+        "Brownian-bridge crossing between grid points, as in check-stochastic); for X < r, "
+        "xi = -(g* - g)|g* - g|/(L - t + dt) with g = -U and g* = beta/r - alpha r (X reaches r "
+        "only when U <= alpha r - beta/r), a Brownian large-deviation stand-in for the "
+        "log-committor. Any xi gives an unbiased estimate; xi only sets the variance.\n"
         "- Confidence: the replicas are independent and identically distributed with mean P, "
         "so the Student t interval over them is asymptotically exact in the number of "
         "replicas; the relative half-width is reported.\n"
@@ -451,6 +459,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
                            {"dt", o.dt},
                            {"particles", o.particles},
                            {"replicas", o.replicas},
+                           {"time_weight", o.time_weight},
                            {"seed", o.seed},
                            {"threads", o.threads},
                            {"mc_paths", o.mc_paths},

@@ -1,5 +1,6 @@
 // Adaptive multilevel splitting (AMS) for the rare events of the small-noise regime (issue 10):
-// P(tau^H < L) with the energy H as reaction coordinate, and P(min_{t<=L} X_t < r) with -X,
+// P(tau^H < L) with the energy H (plus a time weight) as reaction coordinate, and
+// P(min_{t<=L} X_t < r) with a time-aware function of U,
 // on the default (X, U) scheme of sde.hpp (the same step, in scalar form).
 //
 // The algorithm is the generalized AMS of Brehier, Gazeau, Goudenege, Lelievre and Rousset
@@ -40,6 +41,7 @@ struct Config {
   double h_exceed = 0;        // exceedance: H > h_exceed (h0 + 1)
   double r = 0;               // near collision: X < r
   bool bridge = true;         // exceedance: Brownian-bridge crossings between grid points
+  double time_weight = 0.3;   // exceedance: the reaction coordinate is H + time_weight * t
   int particles = 100;
   int replicas = 32;
   std::uint64_t seed = 20240601;

@@ -18,7 +18,8 @@ struct RareOptions {
   double L = 2.5;
   double dt = 5e-4;
   std::vector<ams::Event> events = {ams::Event::exceedance, ams::Event::near_collision};
-  std::vector<double> r;  // near-collision thresholds; empty: {0.5 x0, phi_lower/2}
+  std::vector<double> r;     // near-collision thresholds; empty: {0.5 x0, phi_lower/2}
+  double time_weight = 0.3;  // exceedance: AMS coordinate H + time_weight * t
   int particles = 100;
   int replicas = 32;
   std::uint64_t seed = 20240601;
