@@ -1,5 +1,6 @@
 // check-rare: rare-event probabilities of the small-noise regime by adaptive multilevel
 // splitting, validated against brute force, beside the rigorous small-noise bounds.
+#include <charconv>
 #include <sstream>
 
 #include "ovm/cli.hpp"
@@ -29,13 +30,24 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
   return out;
 }
 
+// A seed is an integer in [0, 2^64), written in decimal; nothing is wrapped or truncated.
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end) {
+    throw ovm::BadInput("--seed " + text + ": expected an integer in [0, 2^64)");
+  }
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string eps, r, events, dt_study, dt_study_eps;
   double L = 0, dt = 0, mc_eps_min = 0, time_weight = 0;
   long long particles = 0, replicas = 0, threads = 0, mc_paths = -1;
-  unsigned long long seed = 0;
+  std::string seed;
   bool skip_rate = false;
   CLI::App* app = nullptr;
   ovm::RareOptions options;
@@ -48,8 +60,8 @@ int main(int argc, char** argv) {
       "the default (X, U) scheme, with Student t intervals over independent replicas, brute-force "
       "Monte Carlo beside them where it sees the event, the rigorous small-noise bounds of "
       "check-stochastic, the cost, and an optional time-step study. Writes OUT/rare.json and "
-      "OUT/rare.md. Exit 0: all consistent; 1: a bound refuted or AMS and brute force disagree; "
-      "2: bad input.";
+      "OUT/rare.md; a refuted bound or an AMS interval that misses brute force's is a "
+      "refutation.";
   program.add_options = [&](CLI::App& a) {
     app = &a;
     a.add_option("--eps", eps, "noise strengths, comma-separated (default 0.8,0.6,0.5,0.4,0.3)");
@@ -117,7 +129,7 @@ int main(int argc, char** argv) {
     if (app->count("--dt-study-eps")) {
       options.dt_study_eps = parse_list(dt_study_eps, "--dt-study-eps");
     }
-    if (app->count("--seed")) options.seed = seed;
+    if (app->count("--seed")) options.seed = parse_seed(seed);
     options.rates = !skip_rate;
     options.progress = app->count("--quiet") == 0;
     ovm::validate_rare_options(options, s);

@@ -4,11 +4,11 @@
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
 #include <sstream>
 
 #include "ovm/action.hpp"
 #include "ovm/model.hpp"
+#include "ovm/progress.hpp"
 #include "ovm/sde.hpp"
 #include "ovm/small_noise.hpp"
 #include "ovm/stats.hpp"
@@ -146,8 +146,9 @@ json row_json(const Cell& c, const Outcome& r, const RareOptions& o) {
 
 void validate_rare_options(const RareOptions& o, const Scenario& s) {
   auto positive = [](double x) { return std::isfinite(x) && x > 0; };
-  if (o.eps.empty() || !std::all_of(o.eps.begin(), o.eps.end(), positive)) {
-    throw BadInput("--eps: expected a comma-separated list of numbers > 0");
+  const auto admissible_eps = [&](double e) { return positive(e) && e >= 1e-100 && e <= 1e3; };
+  if (o.eps.empty() || !std::all_of(o.eps.begin(), o.eps.end(), admissible_eps)) {
+    throw BadInput("--eps: expected a comma-separated list of numbers in [1e-100, 1e3]");
   }
   if (!positive(o.dt) || o.dt > 1) throw BadInput("--dt: expected a number in (0, 1]");
   if (!positive(o.L)) throw BadInput("--L: expected a number > 0");
@@ -168,7 +169,7 @@ void validate_rare_options(const RareOptions& o, const Scenario& s) {
     throw BadInput("--mc-eps-min: expected a number >= 0");
   }
   for (double e : o.dt_study_eps) {
-    if (!positive(e)) throw BadInput("--dt-study-eps: expected numbers > 0");
+    if (!admissible_eps(e)) throw BadInput("--dt-study-eps: expected numbers in [1e-100, 1e3]");
   }
   if (o.events.empty()) throw BadInput("--event: expected exceedance and/or near-collision");
   const double x0 = midpoint(s.enclosure()).x0;
@@ -232,9 +233,9 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
   std::vector<std::pair<Cell, Outcome>> done;
   for (const Cell& c : cells) {
     if (o.progress) {
-      std::cerr << "check-rare: " << ams::event_name(c.event)
-                << (c.event == ams::Event::near_collision ? " r = " + num(c.r) : std::string())
-                << ", eps = " << c.eps << " ...\n";
+      progress_note("check-rare: " + ams::event_name(c.event) +
+                    (c.event == ams::Event::near_collision ? " r = " + num(c.r) : std::string()) +
+                    ", eps = " + num(c.eps) + " ...");
     }
     const bool mc = o.mc_paths > 0 && c.eps >= o.mc_eps_min;
     const Outcome r = run_cell(p, snk, o, c, mc);
@@ -309,8 +310,8 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
             c.r_name = rs.front().second;
           }
           if (o.progress) {
-            std::cerr << "check-rare: dt study " << ams::event_name(e) << " eps = " << eps
-                      << " dt = " << dt << " ...\n";
+            progress_note("check-rare: dt study " + ams::event_name(e) + " eps = " + num(eps) +
+                          " dt = " + num(dt) + " ...");
           }
           const Outcome r = run_cell(p, snk, o, c, o.mc_paths > 0 && eps >= o.mc_eps_min);
           jstudy.push_back(row_json(c, r, o));
