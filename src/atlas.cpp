@@ -141,6 +141,31 @@ const std::vector<std::string>& part_names() {
   return names;
 }
 
+std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann::json& nodes) {
+  static const std::vector<std::pair<std::string, std::string>> fixed = {
+      {"constants", "E:equil"},          {"constants", "R:Pstructure"},
+      {"constants", "E:xbar"},           {"constants", "P:explicitformula"},
+      {"constants", "E:levelsetscompact"}, {"constants", "E:fbound"},
+      {"constants", "E:fprimebound"},    {"barrier", "E:stochasticbarrier"},
+      {"barrier", "L:stochasticbarrier"}, {"barrier", "E:philowerbound"},
+      {"barrier", "E:lowerbarrier"},     {"barrier", "E:barrierbounds"},
+      {"barrier", "L:phiprops"},         {"barrier", "E:phibarder"},
+      {"barrier", "E:phibds"},           {"region", "E:digammaclaim"}};
+  std::vector<std::pair<std::string, std::string>> keys = fixed;
+  for (const std::string& part : part_names()) {
+    for (const auto& n : nodes) {
+      if (!n.contains("result")) continue;
+      const nlohmann::json& r = n.at("result");
+      if (r.is_null() || !r.at("parts").contains(part)) continue;
+      for (const auto& cl : r["parts"][part]["claims"]) {
+        const std::pair<std::string, std::string> k{part, cl.at("id").get<std::string>()};
+        if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+      }
+    }
+  }
+  return keys;
+}
+
 nlohmann::json Options::to_json() const {
   return {{"max_depth", max_depth},
           {"max_pieces", max_pieces},

@@ -199,17 +199,7 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
           std::to_string(jobs.size()) + " evaluations)",
       pieces_why));
   // Per claim: proved only when every leaf proved it, from the source node's verdict.
-  std::vector<std::pair<std::string, std::string>> keys;
-  for (const std::string& part : part_names()) {
-    for (const auto& n : nodes) {
-      const nlohmann::json& r = n.at("result");
-      if (r.is_null() || !r.at("parts").contains(part)) continue;
-      for (const auto& cl : r["parts"][part]["claims"]) {
-        const std::pair<std::string, std::string> k{part, cl.at("id").get<std::string>()};
-        if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
-      }
-    }
-  }
+  const auto keys = atlas_claim_keys(nodes);
   const nlohmann::json& claims = file.at("claims");
   for (const auto& [part, id] : keys) {
     long proved = 0, refuted = 0;

@@ -25,28 +25,6 @@ bool bfs_less(const std::string& a, const std::string& b) {
   return a.size() != b.size() ? a.size() < b.size() : a < b;
 }
 
-struct ClaimKey {
-  std::string part, id;
-};
-
-std::vector<ClaimKey> claim_keys(const nlohmann::json& nodes) {
-  std::vector<ClaimKey> keys;
-  for (const std::string& part : part_names()) {
-    for (auto it = nodes.begin(); it != nodes.end(); ++it) {
-      const nlohmann::json& r = it.value()["result"];
-      if (r.is_null() || !r["parts"].contains(part)) continue;
-      for (const auto& c : r["parts"][part]["claims"]) {
-        const std::string id = c["id"].get<std::string>();
-        const bool seen = std::any_of(keys.begin(), keys.end(), [&](const ClaimKey& k) {
-          return k.part == part && k.id == id;
-        });
-        if (!seen) keys.push_back({part, id});
-      }
-    }
-  }
-  return keys;
-}
-
 // The enclosure of constant `name` on leaf `path`: from the nearest evaluated node (the leaf
 // or an ancestor) that has it.
 std::optional<Interval> constant_at(const nlohmann::json& nodes, std::string path,
@@ -116,7 +94,7 @@ Certificate atlas_certificate(const Atlas& a) {
     by_path[p] = j;
     nodes.push_back(j);
   }
-  const std::vector<ClaimKey> keys = claim_keys(by_path);
+  const auto keys = atlas_claim_keys(by_path);
   // Per claim over the leaves.
   std::ostringstream md;
   md << "## The atlas\n\n"
@@ -138,13 +116,13 @@ Certificate atlas_certificate(const Atlas& a) {
      << "| claim | part | over the box | volume proved | pieces proved / refuted / open | "
         "largest piece proving it |\n"
      << "|---|---|---|---|---|---|\n";
-  for (const ClaimKey& k : keys) {
+  for (const auto& [part, id] : keys) {
     double vol = 0;
     long np = 0, nr = 0, no = 0;
     std::optional<std::string> refuted_at, open_at;
     std::optional<Interval> margin;
     for (const std::string& leaf : leaves) {
-      const auto [v, at] = claim_at(by_path, leaf, k.part, k.id);
+      const auto [v, at] = claim_at(by_path, leaf, part, id);
       const Box& b = a.nodes.at(leaf).box;
       if (v == "proved") {
         ++np;
@@ -156,8 +134,8 @@ Certificate atlas_certificate(const Atlas& a) {
         ++no;
         if (!open_at) open_at = leaf;
       }
-      for (const auto& cl : by_path[at]["result"]["parts"][k.part]["claims"]) {
-        if (cl["id"] == k.id && !cl["margin"].is_null()) {
+      for (const auto& cl : by_path[at]["result"]["parts"][part]["claims"]) {
+        if (cl["id"] == id && !cl["margin"].is_null()) {
           const Interval m = interval_of(cl["margin"]);
           margin = margin ? Interval::hull(*margin, m) : m;
         }
@@ -167,36 +145,36 @@ Certificate atlas_certificate(const Atlas& a) {
     double largest = 0;
     for (const auto& n : nodes) {
       const nlohmann::json& r = n["result"];
-      if (r.is_null() || !r["parts"].contains(k.part)) continue;
-      for (const auto& x : r["parts"][k.part]["claims"]) {
-        if (x["id"] == k.id && x["verdict"] == "proved") {
+      if (r.is_null() || !r["parts"].contains(part)) continue;
+      for (const auto& x : r["parts"][part]["claims"]) {
+        if (x["id"] == id && x["verdict"] == "proved") {
           largest = std::max(largest, relative_volume(a.root, box_from_json(n["box"])));
         }
       }
     }
     Claim cl;
-    cl.id = k.id;
+    cl.id = id;
     cl.statement = "holds for every parameter of the box (" + std::to_string(leaves.size()) +
                    " pieces; proved on " + std::to_string(np) + ", fraction " + fmt_short(vol) +
                    " of the volume)";
-    cl.method = "the " + k.part +
+    cl.method = "the " + part +
                 " certificate's prover on every piece of a binary-split tree of the box "
                 "(certify-atlas); a claim proved on a piece holds on its sub-pieces";
     cl.verdict = nr > 0 ? Verdict::refuted : no > 0 ? Verdict::inconclusive : Verdict::proved;
     cl.margin = margin;
-    cl.details = {{"part", k.part},      {"fraction_proved", vol},
+    cl.details = {{"part", part},      {"fraction_proved", vol},
                   {"pieces_proved", np}, {"pieces_refuted", nr},
                   {"pieces_open", no},   {"largest_piece_proving", largest}};
     if (refuted_at) {
       nlohmann::json w;
-      for (const auto& x : by_path[*refuted_at]["result"]["parts"][k.part]["claims"]) {
-        if (x["id"] == k.id) w = x.value("witness", nlohmann::json());
+      for (const auto& x : by_path[*refuted_at]["result"]["parts"][part]["claims"]) {
+        if (x["id"] == id) w = x.value("witness", nlohmann::json());
       }
       cl.witness = {{"piece", *refuted_at}, {"box", by_path[*refuted_at]["box"]}, {"witness", w}};
     } else if (open_at) {
       cl.witness = {{"undecided_piece", *open_at}, {"box", by_path[*open_at]["box"]}};
     }
-    md << "| " << k.id << " | " << k.part << " | **" << to_string(cl.verdict) << "** | "
+    md << "| " << id << " | " << part << " | **" << to_string(cl.verdict) << "** | "
        << fmt_short(vol) << " | " << np << " / " << nr << " / " << no << " | " << fmt_short(largest)
        << " |\n";
     c.claims.push_back(cl);

@@ -41,6 +41,10 @@ Box reduce_d(const Box& b);
 
 // The parts of the certificate that the atlas proves piecewise, in order.
 const std::vector<std::string>& part_names();  // "constants", "barrier", "region"
+// Every (part, claim id) the atlas decides: each part's fixed list of claims, then any other id
+// a node recorded. Fixed, so that a part that failed on every piece (and so recorded no claim)
+// still has its claims in the summary, inconclusive, instead of silently missing from it.
+std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann::json& nodes);
 
 struct Options {
   int max_depth = 16;         // nodes at this depth are not split
