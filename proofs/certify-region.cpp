@@ -11,7 +11,11 @@ int main(int argc, char** argv) {
       "on interval enclosures. Writes OUT/region.json and OUT/region.md. Exit 0: proved; 1: "
       "refuted or inconclusive; 2: bad input.";
   int max_parameter_boxes = 64;
+  int threads = 0;
   program.add_options = [&](CLI::App& app) {
+    app.add_option("--threads", threads,
+                   "worker threads of the branch and bound (the result does not depend on it; "
+                   "default: every hardware thread)");
     app.add_option("--max-parameter-boxes", max_parameter_boxes,
                    "for a parameter box: bisect it into at most this many pieces where the "
                    "sign is undecided (default 64)");
@@ -21,7 +25,13 @@ int main(int argc, char** argv) {
       throw ovm::BadInput("--max-parameter-boxes must be in [1, 100000], got " +
                           std::to_string(max_parameter_boxes));
     }
+    if (threads < 0 || threads > 1024) {
+      throw ovm::BadInput("--threads must be in [0, 1024] (0: every hardware thread), got " +
+                          std::to_string(threads));
+    }
   };
-  program.run = [&](const ovm::Scenario& s) { return ovm::certify_region(s, max_parameter_boxes); };
+  program.run = [&](const ovm::Scenario& s) {
+    return ovm::certify_region(s, max_parameter_boxes, threads);
+  };
   return ovm::proof_main(argc, argv, program);
 }

@@ -7,6 +7,7 @@
 #include <queue>
 #include <sstream>
 
+#include "ovm/guard.hpp"
 #include "ovm/model.hpp"
 #include "ovm/prover.hpp"
 
@@ -18,6 +19,19 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool finite(const Interval& x) {
   return std::isfinite(x.lo()) && std::isfinite(x.hi());
+}
+
+// a / b for a report (the paper's bound against the certified value), or null / "undefined"
+// where the enclosure of b contains 0 (e.g. a sup whose attained lower end underflows).
+bool divides(const Interval& b) {
+  return b.lo() > 0 || b.hi() < 0;
+}
+nlohmann::json ratio_pair(const Interval& a, const Interval& b) {
+  return divides(b) ? interval_pair(a / b) : nlohmann::json();
+}
+std::string fmt_ratio(const Interval& a, const Interval& b) {
+  return divides(b) ? fmt_interval(a / b)
+                    : std::string("undefined (0 in the denominator's enclosure)");
 }
 
 // sup of phi_dagger'' = f'(phi) f(phi) >= 0 over the values phi in [lo, hi] of phi_dagger;
@@ -174,13 +188,25 @@ SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Inter
 
 Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   const Params<Interval> p = s.enclosure();
-  const BarrierConstants<Interval> b = barrier_constants(p);
+  // The constants over the whole box, or over pieces of it where a formula's domain needs;
+  // [-inf, inf] where even that fails (every claim is then inconclusive).
+  std::string constants_why;
+  const BarrierConstants<Interval> b =
+      enclose_over_pieces(
+          p, [](const Params<Interval>& q) { return barrier_constants(q); },
+          [](const auto& x, const auto& y) { return hull(x, y); }, &constants_why)
+          .value_or(BarrierConstants<Interval>{
+              Interval::whole(), Interval::whole(), Interval::whole(), Interval::whole(),
+              Interval::whole(), Interval::whole(), Interval::whole()});
   Certificate c;
   c.proof = "barrier";
   c.scenario = s;
 
-  BarrierEnclosure e;
-  Claim cross = timed_claim([&] {
+  BarrierEnclosure e;  // not ok unless the claim below encloses phi_dagger
+  e.ok = false;
+  e.diagnostic = "phi_dagger was not enclosed";
+  e.at_ybar = e.closed_at_ybar = Interval(0.0, kInf);
+  Claim cross = guarded_claim("E:stochasticbarrier", [&] {
     e = enclose_phi_dagger(p, b, 4, options);
     Claim cl;
     cl.id = "E:stochasticbarrier";
@@ -213,9 +239,9 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   // phi_dagger(ybar), the minimum on [-ybar, ybar]: both enclosures are valid.
   Interval phi_min = e.closed_at_ybar;
   if (e.ok && e.at_ybar.overlaps(e.closed_at_ybar)) phi_min = intersect(e.at_ybar, phi_min);
-  const Interval phi_at_0 = phi_dagger(p, b.K1, b.ybar);
+  const Interval phi_at_0 = enclosure_or_whole([&] { return phi_dagger(p, b.K1, b.ybar); });
 
-  Claim defined = timed_claim([&] {
+  Claim defined = guarded_claim("L:stochasticbarrier", [&] {
     Claim cl;
     cl.id = "L:stochasticbarrier";
     cl.statement = "phi_dagger is defined on all of R and decreasing";
@@ -240,7 +266,7 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   });
   const bool decreasing = defined.verdict == Verdict::proved;
 
-  Claim lowerbarrier = timed_claim([&] {
+  Claim lowerbarrier = guarded_claim("E:lowerbarrier", [&] {
     Claim cl;
     cl.id = "E:lowerbarrier";
     cl.statement =
@@ -272,7 +298,7 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
     return cl;
   });
 
-  Claim lowerbound = timed_claim([&] {
+  Claim lowerbound = guarded_claim("E:philowerbound", [&] {
     Claim cl;
     cl.id = "E:philowerbound";
     cl.statement = "inf_{abs(y) <= ybar} phi_dagger(y) = phi_dagger(ybar) >= phi_lower";
@@ -300,13 +326,15 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   const Interval K0d = b.x_dagger;
   const Interval K1d = -f(p, b.x_dagger);
   double arg2 = 0;
-  const Interval K2d = sup_second_over_values(p, phi_min.lo(), b.x_dagger.hi(), phi_min.hi(),
-                                              b.x_dagger.lo(), &arg2);
+  const Interval K2d = enclosure_or_whole([&] {
+    return sup_second_over_values(p, phi_min.lo(), b.x_dagger.hi(), phi_min.hi(), b.x_dagger.lo(),
+                                  &arg2);
+  });
   const Interval fpb = fprime_bound_paper(p);
   const Interval K0p = b.x_dagger + 2.0 * b.ybar / p.alpha;
   const Interval K1p = 1.0 / p.alpha;
   const Interval K2p = fpb / p.alpha;
-  Claim bounds = timed_claim([&] {
+  Claim bounds = guarded_claim("E:barrierbounds", [&] {
     Claim cl;
     cl.id = "E:barrierbounds";
     cl.statement =
@@ -330,7 +358,7 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
     cl.margin = K2p - K2d;
     cl.details = {{"K_paper", {interval_pair(K0p), interval_pair(K1p), interval_pair(K2p)}},
                   {"ratio_paper_to_certified",
-                   {interval_pair(K0p / K0d), interval_pair(K1p / K1d), interval_pair(K2p / K2d)}},
+                   {ratio_pair(K0p, K0d), ratio_pair(K1p, K1d), ratio_pair(K2p, K2d)}},
                   {"argmax_phi_second_value", arg2}};
     if (v0 == Verdict::refuted || v1 == Verdict::refuted || v2 == Verdict::refuted) {
       cl.verdict = Verdict::refuted;
@@ -352,8 +380,10 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
     rho_nonincreasing = rho_nonincreasing && r.d1.hi() <= 0;
   }
   const bool flat_inside = b.varpi.hi() <= b.ybar.lo();
-  const Interval inf_phi = flat_inside ? b.phi_varpi : phi_enclosure(p, b, b.ybar).value;
-  Claim phiprops = timed_claim([&] {
+  const Interval inf_phi =
+      flat_inside ? b.phi_varpi
+                  : enclosure_or_whole([&] { return phi_enclosure(p, b, b.ybar).value; });
+  Claim phiprops = guarded_claim("L:phiprops", [&] {
     Claim cl;
     cl.id = "L:phiprops";
     cl.statement = "phi is nonincreasing and inf_{abs(y) <= ybar} phi(y) = phi(ybar) >= phi_lower";
@@ -377,7 +407,7 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
     return cl;
   });
 
-  Claim phibarder = timed_claim([&] {
+  Claim phibarder = guarded_claim("E:phibarder", [&] {
     Claim cl;
     cl.id = "E:phibarder";
     cl.statement = std::string("phi'(y) = -1/(alpha + beta/phi(y)^2) on [-ybar, 0] and ") +
@@ -404,9 +434,9 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
 
   // E:phibds.
   SupResult s1, s2;
-  Interval K1phi, K2phi, K2left;
+  Interval K1phi = Interval::whole(), K2phi = Interval::whole(), K2left;  // unless enclosed
   double argleft = 0;
-  Claim phibds = timed_claim([&] {
+  Claim phibds = guarded_claim("E:phibds", [&] {
     s1 = sup_transition(p, b, 1);
     s2 = sup_transition(p, b, 2);
     K2left = sup_second_over_values(p, phi_at_0.lo(), b.x_dagger.hi(), phi_at_0.hi(),
@@ -439,8 +469,10 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   });
 
   c.claims = {cross, defined, lowerbound, lowerbarrier, bounds, phiprops, phibarder, phibds};
+  if (!constants_why.empty()) {
+    for (Claim& cl : c.claims) cl.details["constants_not_enclosed"] = constants_why;
+  }
 
-  const Interval ratio = phi_min / b.phi_lower;
   c.constants = {
       {"phi_dagger_min", phi_min, "sharp min of phi_dagger on [-ybar, ybar] = phi_dagger(ybar)"},
       {"K_phi_dagger_0", K0d, "sup abs(phi_dagger) on [-ybar, ybar] = x_dagger (E:barrierbounds)"},
@@ -452,14 +484,14 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   };
   c.findings.push_back("Sharpness of E:philowerbound: phi_dagger_min = " + fmt_interval(phi_min) +
                        " against phi_lower = " + fmt_interval(b.phi_lower) + ", ratio " +
-                       fmt_interval(ratio) + ".");
+                       fmt_ratio(phi_min, b.phi_lower) + ".");
   c.findings.push_back(
       "E:lowerbarrier holds with equality at y = -ybar (both sides equal x_dagger); the strict "
       "inequality holds on (-ybar, ybar], which is what the proof of L:stochasticbarrier uses.");
   c.findings.push_back(
       "E:barrierbounds: the paper's bounds x_dagger + 2 ybar/alpha, 1/alpha, "
       "fprime_bound_paper/alpha are " +
-      fmt_interval(K0p / K0d) + ", " + fmt_interval(K1p / K1d) + ", " + fmt_interval(K2p / K2d) +
+      fmt_ratio(K0p, K0d) + ", " + fmt_ratio(K1p, K1d) + ", " + fmt_ratio(K2p, K2d) +
       " times the certified sups.");
   c.findings.push_back("The transition of phi has width varpi_dagger = " + fmt_interval(b.varpi) +
                        ", so phi'' reaches " + fmt_interval(K2phi) +

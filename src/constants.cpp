@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ovm/guard.hpp"
 #include "ovm/model.hpp"
 #include "ovm/quadrature.hpp"
 
@@ -12,6 +13,16 @@ namespace ovm {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// No zero of g on [lo, box.lo] and on [box.hi, inf), for a Krawczyk box `box` (nothing to do
+// on the left when the box reaches below lo).
+template <class G>
+std::pair<ExclusionResult, ExclusionResult> exclude_outside(G&& g, double lo, const Interval& box) {
+  ExclusionResult left;
+  left.proved = true;
+  if (box.lo() > lo) left = excludes_zero(g, Interval(lo, box.lo()));
+  return {left, excludes_zero(g, Interval(box.hi(), kInf))};
+}
 
 // A floating-point root of P(x) = target on (x_inf, inf): P is convex and increasing there,
 // so Newton from the right of the root converges monotonically.
@@ -41,8 +52,7 @@ Claim claim_equil(const Params<Interval>& p, const Interval& xi_closed) {
     c.details = {{"why", k.why}};
     return c;
   }
-  const ExclusionResult left = excludes_zero(g, Interval(0.0, k.box.lo()));
-  const ExclusionResult right = excludes_zero(g, Interval(k.box.hi(), kInf));
+  const auto [left, right] = exclude_outside(g, 0.0, k.box);
   c.statement = "V(x/d) = v0 has exactly one solution x_inf in (0, inf); it lies in " +
                 fmt_interval(k.root) +
                 ", which the closed form d V^-1(v0) = " + fmt_interval(xi_closed) + " meets";
@@ -78,8 +88,7 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
     c.details = {{"why", k.why}};
     return c;
   }
-  const ExclusionResult left = excludes_zero(dP, Interval(0.0, k.box.lo()));
-  const ExclusionResult right = excludes_zero(dP, Interval(k.box.hi(), kInf));
+  const auto [left, right] = exclude_outside(dP, 0.0, k.box);
   const bool neg_left = dP(Interval(k.box.lo())).hi() < 0;
   const bool pos_right = dP(Interval(k.box.hi())).lo() > 0;
   const Interval p_at_min = potential(p, xi);
@@ -140,8 +149,7 @@ XbarResult certify_xbar(const Params<Interval>& p) {
   auto g = [&](const auto& x) { return potential(p, x) - target; };
   r.krawczyk = krawczyk(g, xbar_guess(midpoint(p), target.mid()));
   if (!r.krawczyk.proved) return r;
-  r.left = excludes_zero(g, Interval(x_inf(p).lo(), r.krawczyk.box.lo()));
-  r.right = excludes_zero(g, Interval(r.krawczyk.box.hi(), kInf));
+  std::tie(r.left, r.right) = exclude_outside(g, x_inf(p).lo(), r.krawczyk.box);
   return r;
 }
 
@@ -163,20 +171,34 @@ Certificate certify_constants(const Scenario& s) {
   c.proof = "constants";
   c.scenario = s;
 
-  const Interval xi = x_inf(p);
-  const Interval h = h0(p);
-  const Interval yb = ybar(p);
-  const Interval xd = x_dagger(p);
-  const Interval pl = phi_lower(p);
-  const Interval vp = varpi_dagger(p);
-  const Interval db = delta_bar(p);
-  const Interval fpb = fprime_bound_paper(p);
+  // Each constant over the whole box, or over pieces of it where a formula's domain needs.
+  const auto k_xi = constant_over_pieces("x_inf", "equilibrium gap d V^-1(v0) (E:equil)", p,
+                                         [](const auto& q) { return x_inf(q); });
+  const auto k_h = constant_over_pieces("h0", "initial energy H(x0, y0) (E:hcircdef)", p,
+                                        [](const auto& q) { return h0(q); });
+  const auto k_yb =
+      constant_over_pieces("ybar", "sqrt(2 (h0 + 1))", p, [](const auto& q) { return ybar(q); });
+  const auto k_xd = constant_over_pieces("x_dagger", "min{x0, d V^-1(v0/2)} (E:xdaggerdef)", p,
+                                         [](const auto& q) { return x_dagger(q); });
+  const auto k_pl = constant_over_pieces("phi_lower", "(1/x_dagger + 2 ybar/beta)^-1 (E:uphidef)",
+                                         p, [](const auto& q) { return phi_lower(q); });
+  const auto k_vp =
+      constant_over_pieces("varpi_dagger", "(alpha v0/2)/(alpha + 4 beta/phi_lower^2) (E:varpidef)",
+                           p, [](const auto& q) { return varpi_dagger(q); });
+  const auto k_db =
+      constant_over_pieces("delta_bar", "min{1/(2 ybar), phi_lower/4} (E:bardeltadef)", p,
+                           [](const auto& q) { return delta_bar(q); });
+  const auto k_fpb =
+      constant_over_pieces("fprime_bound_paper", "the paper's bound on |f'| (E:fprimebound)", p,
+                           [](const auto& q) { return fprime_bound_paper(q); });
+  const Interval xi = k_xi.value, h = k_h.value, yb = k_yb.value, xd = k_xd.value;
+  const Interval fpb = k_fpb.value;
 
-  c.claims.push_back(timed_claim([&] { return claim_equil(p, xi); }));
-  c.claims.push_back(timed_claim([&] { return claim_pstructure(p, xi); }));
+  c.claims.push_back(guarded_claim("E:equil", [&] { return claim_equil(p, xi); }));
+  c.claims.push_back(guarded_claim("R:Pstructure", [&] { return claim_pstructure(p, xi); }));
 
   XbarResult xb;
-  c.claims.push_back(timed_claim([&] {
+  c.claims.push_back(guarded_claim("E:xbar", [&] {
     xb = certify_xbar(p);
     Claim cl;
     cl.id = "E:xbar";
@@ -196,7 +218,7 @@ Certificate certify_constants(const Scenario& s) {
   }));
   const Interval xbar = xb.krawczyk.proved ? xb.krawczyk.root : Interval(xi.lo(), kInf);
 
-  c.claims.push_back(timed_claim([&] {
+  c.claims.push_back(guarded_claim("P:explicitformula", [&] {
     std::vector<double> pts;
     const double lo = (xd * 0.25).mid();
     const double hi = xb.krawczyk.proved ? xbar.mid() : 2 * xi.mid();
@@ -204,7 +226,7 @@ Certificate certify_constants(const Scenario& s) {
     return claim_explicit_formula(p, xi, pts);
   }));
 
-  c.claims.push_back(timed_claim([&] {
+  c.claims.push_back(guarded_claim("E:levelsetscompact", [&] {
     Claim cl;
     cl.id = "E:levelsetscompact";
     cl.statement = "{H <= h0} subset {H <= h0 + 1} subset (0, xbar] x [-ybar, ybar]";
@@ -228,7 +250,7 @@ Certificate certify_constants(const Scenario& s) {
   const double y_far = (sqrt(p.beta / p.alpha) * 0x1p26).hi();
   const Interval f_at_far = abs(f(p, Interval(y_far)));
   const Interval f_sup(f_at_far.lo(), f_abs_all.hi());
-  c.claims.push_back(timed_claim([&] {
+  c.claims.push_back(guarded_claim("E:fbound", [&] {
     Claim cl;
     cl.id = "E:fbound";
     cl.statement = "|f(y)| <= 1/alpha for all real y (the paper's bound; it is the sharp sup)";
@@ -245,7 +267,8 @@ Certificate certify_constants(const Scenario& s) {
   }));
 
   MaximumResult fps;
-  c.claims.push_back(timed_claim([&] {
+  fps.value = Interval::whole();  // unless the claim encloses it
+  c.claims.push_back(guarded_claim("E:fprimebound", [&] {
     fps = certify_fprime_sup(p);
     Claim cl;
     cl.id = "E:fprimebound";
@@ -264,36 +287,38 @@ Certificate certify_constants(const Scenario& s) {
   }));
 
   c.constants = {
-      {"x_inf", xi, "equilibrium gap d V^-1(v0) (E:equil)"},
-      {"h0", h, "initial energy H(x0, y0) (E:hcircdef)"},
-      {"ybar", yb, "sqrt(2 (h0 + 1))"},
+      k_xi,
+      k_h,
+      k_yb,
       {"xbar", xbar, "root of P(x) = h0 + 1 on (x_inf, inf), Krawczyk"},
-      {"x_dagger", xd, "min{x0, d V^-1(v0/2)} (E:xdaggerdef)"},
-      {"phi_lower", pl, "(1/x_dagger + 2 ybar/beta)^-1 (E:uphidef)"},
-      {"varpi_dagger", vp, "(alpha v0/2)/(alpha + 4 beta/phi_lower^2) (E:varpidef)"},
-      {"delta_bar", db, "min{1/(2 ybar), phi_lower/4} (E:bardeltadef)"},
+      k_xd,
+      k_pl,
+      k_vp,
+      k_db,
       {"f_sup", f_sup, "sup |f| over R (paper: 1/alpha, E:fbound)"},
-      {"fprime_bound_paper", fpb, "the paper's bound on |f'| (E:fprimebound)"},
+      k_fpb,
       {"fprime_sup", fps.value, "sharp sup |f'| over R, branch and bound"},
   };
 
-  const Interval ratio = fpb / fps.value;
-  c.findings.push_back(
-      "E:fprimebound is valid but loose: the paper's bound is " + fmt_interval(ratio) +
-      " times the sharp sup |f'| = " + fmt_interval(fps.value) +
-      " (attained near y = " + fmt_short(fps.argmax) +
-      "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).");
+  add_finding(c, [&] {
+    return "E:fprimebound is valid but loose: the paper's bound is " +
+           fmt_interval(fpb / fps.value) +
+           " times the sharp sup |f'| = " + fmt_interval(fps.value) +
+           " (attained near y = " + fmt_short(fps.argmax) +
+           "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).";
+  });
   // Erratum in the proof of L:collision_avoid: V(phi^2(y)/d) where V(phi(y)/d) is meant. The
   // two differ wherever phi != 1, e.g. at phi = x_dagger/2.
-  const Interval phi_w = xd / 2.0;
-  c.findings.push_back(
-      "Erratum (proof of L:collision_avoid, the display for xi'(y)): V(phi^2(y)/d) is written "
-      "where the substitution of E:localpara gives V(phi(y)/d); they differ, e.g. at phi = "
-      "x_dagger/2: V(phi/d) "
-      "- v0 = " +
-      fmt_interval(V(p, phi_w / p.d) - p.v0) +
-      " but V(phi^2/d) - v0 = " + fmt_interval(V(p, sqr(phi_w) / p.d) - p.v0) +
-      "; the next inequality of the proof uses V(phi/d) again, so only the display is affected.");
+  add_finding(c, [&] {
+    const Interval phi_w = xd / 2.0;
+    return "Erratum (proof of L:collision_avoid, the display for xi'(y)): V(phi^2(y)/d) is "
+           "written where the substitution of E:localpara gives V(phi(y)/d); they differ, e.g. "
+           "at phi = x_dagger/2: V(phi/d) - v0 = " +
+           fmt_interval(V(p, phi_w / p.d) - p.v0) +
+           " but V(phi^2/d) - v0 = " + fmt_interval(V(p, sqr(phi_w) / p.d) - p.v0) +
+           "; the next inequality of the proof uses V(phi/d) again, so only the display is "
+           "affected.";
+  });
   c.findings.push_back(
       "E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
       "but the sup is not attained.");

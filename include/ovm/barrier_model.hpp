@@ -57,6 +57,19 @@ BarrierConstants<P> barrier_constants(const Params<P>& p) {
   return b;
 }
 
+// Fieldwise hull (the constants over two pieces of a parameter box).
+inline BarrierConstants<Interval> hull(const BarrierConstants<Interval>& a,
+                                       const BarrierConstants<Interval>& b) {
+  auto h = [](const Interval& x, const Interval& y) { return Interval::hull(x, y); };
+  return {h(a.ybar, b.ybar),
+          h(a.x_dagger, b.x_dagger),
+          h(a.phi_lower, b.phi_lower),
+          h(a.varpi, b.varpi),
+          h(a.K1, b.K1),
+          h(a.K0, b.K0),
+          h(a.phi_varpi, b.phi_varpi)};
+}
+
 // The smooth step rho(t) = g(1 - t) / (g(1 - t) + g(t)), g(s) = exp(-1/s) for s > 0 and 0
 // otherwise (MATH.md's default). On 0 < t < 1 it is 1 / (1 + exp(1/(1 - t) - 1/t)).
 template <class S>
@@ -157,10 +170,11 @@ inline Derivs transition_enclosure(const Params<Interval>& p, const BarrierConst
                                    const Interval& T, const Interval& Yt) {
   const Derivs r = rho_enclosure(T);
   const Jet<Interval> j = phi_dagger(p, b.K0, Jet<Interval>::variable(Yt, 2));
-  const Interval dp = intersect(j[1], phi_dagger_prime(p, j[0]));
-  const Interval dpp = intersect(2.0 * j[2], phi_dagger_second(p, j[0]));
-  const Interval slope = -phi_dagger_prime(p, Interval::hull(j[0], b.phi_varpi));
-  const Interval diff_direct = j[0] - b.phi_varpi;
+  const Interval pd = intersect(j[0], phi_dagger(p, b.K0, Yt));  // phi_dagger over Yt
+  const Interval dp = intersect(j[1], phi_dagger_prime(p, pd));
+  const Interval dpp = intersect(2.0 * j[2], phi_dagger_second(p, pd));
+  const Interval slope = -phi_dagger_prime(p, Interval::hull(pd, b.phi_varpi));
+  const Interval diff_direct = pd - b.phi_varpi;
   const Interval q1 = intersect(diff_direct / b.varpi, (1.0 - T) * slope);
   const Interval q2 = intersect(diff_direct / sqr(b.varpi), (1.0 - T) * slope / b.varpi);
   return {r.value * intersect(diff_direct, q1 * b.varpi) + b.phi_varpi, r.value * dp + r.d1 * q1,
@@ -181,9 +195,11 @@ inline Derivs phi_enclosure(const Params<Interval>& p, const BarrierConstants<In
   if (Y.lo() <= 0) {
     const Interval yl(Y.lo(), std::min(Y.hi(), 0.0));
     const Jet<Interval> j = phi_dagger(p, b.K0, Jet<Interval>::variable(yl, 2));
-    // Tighter with phi_dagger' = f(phi_dagger), phi_dagger'' = f'(phi) f(phi) (E:barrierODE).
-    add({j[0], intersect(j[1], phi_dagger_prime(p, j[0])),
-         intersect(2.0 * j[2], phi_dagger_second(p, j[0]))});
+    // Tighter with the value from the ends of yl (phi_dagger decreases), phi_dagger' =
+    // f(phi_dagger) and phi_dagger'' = f'(phi) f(phi) (E:barrierODE).
+    const Interval pd = intersect(j[0], phi_dagger(p, b.K0, yl));
+    add({pd, intersect(j[1], phi_dagger_prime(p, pd)),
+         intersect(2.0 * j[2], phi_dagger_second(p, pd))});
   }
   if (Y.hi() >= b.varpi.lo()) add({b.phi_varpi, Interval(0.0), Interval(0.0)});
   if (Y.hi() >= 0 && Y.lo() <= b.varpi.hi()) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <type_traits>
 
 #include "ovm/interval.hpp"
 #include "ovm/jet.hpp"
@@ -16,10 +17,20 @@ S V(const Params<P>& p, const S& u) {
   return tanh(u - 2.0) + p.tanh2;
 }
 
-// Inverse of V on (0, 1 + tanh 2): V^-1(v) = 2 + atanh(v - tanh 2).
+// Inverse of V on (0, 1 + tanh 2): V^-1(v) = 2 + atanh(v - tanh 2). With 2 = atanh(tanh 2)
+// and the addition theorem of atanh this is also atanh(v / (1 + tanh 2 (v - tanh 2))), which
+// has no cancellation for small v (x_inf and x_dagger for v0 near 0); over intervals both
+// forms are enclosures, and their intersection is used where the second is defined.
 template <class P, class S>
 S V_inv(const Params<P>& p, const S& v) {
-  return atanh(v - p.tanh2) + 2.0;
+  const S shifted = atanh(v - p.tanh2) + 2.0;
+  if constexpr (std::is_same_v<S, Interval>) {
+    const Interval ratio = v / (1.0 + p.tanh2 * (v - p.tanh2));
+    if (!(ratio.lo() > -1 && ratio.hi() < 1)) return shifted;  // too wide a box for atanh
+    return intersect(shifted, atanh(ratio));
+  } else {
+    return shifted;
+  }
 }
 
 // E:equil: the equilibrium gap x_inf = d V^-1(v0).
@@ -42,6 +53,18 @@ S potential(const Params<P>& p, const S& x) {
 template <class P, class S>
 S potential_prime(const Params<P>& p, const S& x) {
   return p.alpha * (V(p, x / p.d) - p.v0);
+}
+
+// P over an interval x for every parameter of a box: the explicit formula, intersected with
+// the Taylor form about x_inf, where P = P' = 0 (R:Pstructure): P(x) = (x - x_inf)^2/2 P''(xi)
+// for some xi between x and x_inf, P'' from an order-1 jet of P'. The Taylor form is >= 0
+// and narrow near x_inf, where the formula's two log cosh terms cancel.
+inline Interval potential_tight(const Params<Interval>& p, const Interval& x) {
+  const Interval xi = x_inf(p);
+  const Interval curvature =
+      potential_prime(p, Jet<Interval>::variable(Interval::hull(x, xi), 1))[1];
+  const Interval taylor = sqr(x - xi) / 2.0 * curvature;
+  return intersect(potential(p, x), taylor);
 }
 
 // H(x, y) = y^2/2 + P(x) (before E:main_deterministic).
@@ -80,33 +103,47 @@ S f_prime(const Params<P>& p, const S& y) {
   return -2.0 * p.beta * y / sqr(p.alpha * sqr(y) + p.beta);
 }
 
-// A double inside a scalar (for choosing between equal forms of a formula).
-inline double mid_of(double x) {
+// The largest value of a scalar (for choosing between equal forms of a formula).
+inline double sup_of(double x) {
   return x;
 }
-inline double mid_of(const Interval& x) {
-  return x.mid();
+inline double sup_of(const Interval& x) {
+  return x.hi();
 }
 template <class T>
-double mid_of(const Jet<T>& x) {
-  return mid_of(x[0]);
+double sup_of(const Jet<T>& x) {
+  return sup_of(x[0]);
 }
 
 // MATH.md, structural identity: the positive root r of alpha r - beta/r = w, i.e.
 // r = (w + sqrt(w^2 + 4 alpha beta)) / (2 alpha) = 2 beta / (sqrt(w^2 + 4 alpha beta) - w).
 // The barrier phi_dagger and the pathwise floor r(m) are such roots. The two forms are equal;
-// the one without cancellation is used (the choice never affects soundness).
+// the one without cancellation is used (the choice never affects soundness): the second where
+// w <= 0 throughout (there r - w >= r > 0), the first otherwise (it divides by 2 alpha > 0, so
+// it is defined however wide w is).
+// Over an interval w the root is enclosed from the ends of w, since it increases with w
+// (dr/dw = 1/(alpha + beta/r^2) > 0): no dependency, however wide w is.
 template <class P, class S>
 S level_root(const Params<P>& p, const S& w) {
+  if constexpr (std::is_same_v<S, Interval>) {
+    if (!w.is_point()) {
+      return Interval(level_root(p, Interval(w.lo())).lo(), level_root(p, Interval(w.hi())).hi());
+    }
+  }
   const S r = sqrt(sqr(w) + 4.0 * p.alpha * p.beta);
-  if (mid_of(w) <= 0) return 2.0 * p.beta / (r - w);
+  if (sup_of(w) <= 0) return 2.0 * p.beta / (r - w);
   return (w + r) / (2.0 * p.alpha);
 }
 
-// E:hcircdef: h0 = H(x0, y0).
+// E:hcircdef: h0 = H(x0, y0); over intervals with the tight enclosure of P, so that h0 >= 0
+// (and ybar is defined) however wide the parameter box.
 template <class P>
 P h0(const Params<P>& p) {
-  return H(p, p.x0, p.y0);
+  if constexpr (std::is_same_v<P, Interval>) {
+    return sqr(p.y0) / 2.0 + potential_tight(p, p.x0);
+  } else {
+    return H(p, p.x0, p.y0);
+  }
 }
 
 // After E:hcircdef: ybar = sqrt(2 (h0 + 1)).

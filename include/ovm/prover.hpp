@@ -58,6 +58,19 @@ KrawczykResult krawczyk(G&& g, double guess, int max_attempts = 80) {
         r.proved = true;
         r.box = X;
         r.root = K;
+        // Grow the uniqueness box while the test still holds with the same C: every box that
+        // passes holds exactly one zero, so the zero exclusion outside it (done by callers)
+        // need not resolve g near the root, where g is smaller than its rounding error.
+        for (int i = 0; i < 40; ++i) {
+          const Interval W(m - 4.0 * (m - r.box.lo()), m + 4.0 * (r.box.hi() - m));
+          try {
+            const Interval KW = m - C * gm + (1.0 - C * value_and_slope(g, W).second) * (W - m);
+            if (!W.interior_contains(KW)) break;
+            r.box = W;
+          } catch (const DomainError&) {
+            break;
+          }
+        }
         // Contract: K(K) is again a valid enclosure of the unique zero.
         for (int i = 0; i < 8; ++i) {
           const double mk = r.root.mid();

@@ -1,109 +1,100 @@
-// Branch and bound in two dimensions over a region given by its y-range and, for each y-box,
-// an enclosure of the x-section: encloses sup g over the region. Boxes are clipped to the
-// section before evaluation, so the cover is never smaller than the region; the lower end
-// comes only from points proved to lie in the region.
+// Branch and bound in two dimensions (x, s) over a region known through a box bound: for a
+// box X x S, bound() clips X to the region's x-section over S, returns a proved upper bound
+// of g over the clipped box, and may return a value of g attained at a point proved to lie in
+// the region. The box with the largest bound is split until that bound is within abs_tol of
+// the best attained value or the box budget is spent; encloses sup g over the region.
 #pragma once
 
 #include <cmath>
 #include <limits>
-#include <optional>
 #include <queue>
 
 #include "ovm/interval.hpp"
-#include "ovm/rounding.hpp"
 
 namespace ovm {
 
 struct Region2dMaximum {
   Interval value;  // lo: g at `argmax` (a point of the region); hi: proved bound over the region
+  double attained = -std::numeric_limits<double>::infinity();  // the best value found here
   double argmax_x = 0, argmax_y = 0;
   long boxes = 0;
   bool converged = false;
   double worst_x_lo = 0, worst_x_hi = 0, worst_y_lo = 0, worst_y_hi = 0;  // the box giving hi
 };
 
-// g(X, Y) -> Interval; section(Y) -> optional<Interval> (a superset of the x-section of the
-// region over Y, nullopt when empty); inside(x, y) -> bool (true only if proved in region);
-// split_x(X, Y) -> bool: whether splitting X can help (false where g's bound over X is already
-// exact in x, e.g. attained at an edge); by default the wider side is split.
-struct SplitWider {
-  bool operator()(const Interval&, const Interval&) const { return true; }
+struct BoxBound {
+  bool empty = false;  // the box misses the region
+  Interval x;          // the box's x-range clipped to the region's x-section
+  double ub = std::numeric_limits<double>::infinity();  // proved bound of g over the box
+  bool split_x = true;  // false where splitting x cannot help (g's bound is exact in x)
+  double attained = -std::numeric_limits<double>::infinity();  // g at (at_x, at_s), a point
+  double at_x = 0, at_s = 0;                                   // of the region
+  // The upper end of g's enclosure at that point: over a parameter box no split brings ub
+  // below it, so a box with ub within abs_tol of it is not split further.
+  double floor = -std::numeric_limits<double>::infinity();
 };
-template <class G, class Section, class Inside, class SplitX = SplitWider>
-Region2dMaximum maximize_2d(G&& g, Section&& section, Inside&& inside, const Interval& y_range,
-                            double abs_tol, long max_boxes, SplitX&& split_x = SplitX()) {
+
+// bound(X, S) -> BoxBound. Boxes are split along the side that is wider relative to x_scale
+// and s_scale (the extent of the whole region in each variable); lb is a value of g already
+// known to be attained (-inf when none). The search stops when the box with the largest bound
+// is within abs_tol of the best attained value (converged) or of its own floor (resolved as
+// far as the parameter box allows), or the box budget is spent. The result's worst box and
+// argmax are in (x, s).
+template <class Bound>
+Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interval& s_range,
+                            double x_scale, double s_scale, double abs_tol, long max_boxes,
+                            double lb = -std::numeric_limits<double>::infinity()) {
   struct Box {
-    Interval x, y;
-    double ub;
+    Interval x, s;
+    double ub, floor;
+    bool split_x;
     bool operator<(const Box& o) const { return ub < o.ub; }
   };
   Region2dMaximum r;
-  double lb = -std::numeric_limits<double>::infinity();
   std::priority_queue<Box> queue;
-  auto push = [&](const Interval& X0, const Interval& Y) {
-    const std::optional<Interval> s = section(Y);
-    if (!s) return;
-    if (X0.hi() < s->lo() || X0.lo() > s->hi()) return;
-    const Interval X = intersect(X0, *s);
-    // Attained values at the centre and on both x-edges (where g is monotone in x, its sup
-    // over the box lies on an edge), stepping a few doubles inward until the point is proved
-    // to be in the region.
-    const double my = Y.mid();
-    auto attained = [&](double mx, double (*inward)(double)) {
-      for (int k = 0; k < 16 && X.contains(mx); ++k, mx = inward(mx)) {
-        if (!inside(mx, my)) continue;
-        const Interval gm = g(Interval(mx), Interval(my));
-        if (gm.lo() > lb) {
-          lb = gm.lo();
-          r.argmax_x = mx;
-          r.argmax_y = my;
-        }
-        return;
-      }
-    };
-    attained(X.mid(), next_up);
-    attained(X.lo(), next_up);
-    attained(X.hi(), next_down);
-    queue.push({X, Y, g(X, Y).hi()});
+  auto push = [&](const Interval& X, const Interval& S) {
+    const BoxBound b = bound(X, S);
+    if (b.empty) return;
+    if (b.attained > r.attained) {
+      r.attained = b.attained;
+      r.argmax_x = b.at_x;
+      r.argmax_y = b.at_s;
+    }
+    queue.push({b.x, S, b.ub, b.floor, b.split_x});
   };
-  const std::optional<Interval> s0 = section(y_range);
-  if (!s0) {
-    r.value = Interval(-std::numeric_limits<double>::infinity());
-    r.converged = true;
-    return r;
-  }
-  push(*s0, y_range);
+  push(x_range, s_range);
   while (!queue.empty()) {
     const Box top = queue.top();
     ++r.boxes;
-    const bool tight = top.ub - lb <= abs_tol;
-    const double mx = top.x.mid(), my = top.y.mid();
-    const bool splittable_x = mx > top.x.lo() && mx < top.x.hi();
-    const bool splittable_y = my > top.y.lo() && my < top.y.hi();
-    if (tight || r.boxes >= max_boxes || (!splittable_x && !splittable_y)) {
+    const double best = std::fmax(lb, r.attained);
+    const bool tight = top.ub - best <= abs_tol;
+    const double mx = top.x.mid(), ms = top.s.mid();
+    const bool splittable_x = top.split_x && mx > top.x.lo() && mx < top.x.hi();
+    const bool splittable_s = ms > top.s.lo() && ms < top.s.hi();
+    const bool resolved = top.ub - top.floor <= abs_tol;
+    if (tight || resolved || r.boxes >= max_boxes || (!splittable_x && !splittable_s)) {
       r.converged = tight;
-      r.value = Interval(std::fmin(lb, top.ub), top.ub);
+      r.value = Interval(std::fmin(best, top.ub), top.ub);
       r.worst_x_lo = top.x.lo();
       r.worst_x_hi = top.x.hi();
-      r.worst_y_lo = top.y.lo();
-      r.worst_y_hi = top.y.hi();
+      r.worst_y_lo = top.s.lo();
+      r.worst_y_hi = top.s.hi();
       return r;
     }
     queue.pop();
-    // Split the side that is wider relative to the whole domain's scale.
     const bool along_x =
-        splittable_x &&
-        (!splittable_y || (top.x.width() >= top.y.width() && split_x(top.x, top.y)));
+        splittable_x && (!splittable_s || top.x.width() / x_scale >= top.s.width() / s_scale);
     if (along_x) {
-      push(Interval(top.x.lo(), mx), top.y);
-      push(Interval(mx, top.x.hi()), top.y);
+      push(Interval(top.x.lo(), mx), top.s);
+      push(Interval(mx, top.x.hi()), top.s);
     } else {
-      push(top.x, Interval(top.y.lo(), my));
-      push(top.x, Interval(my, top.y.hi()));
+      push(top.x, Interval(top.s.lo(), ms));
+      push(top.x, Interval(ms, top.s.hi()));
     }
   }
-  // Every box was outside the region after clipping.
-  r.value = Interval(std::fmin(lb, -std::numeric_limits<double>::infinity()), lb);
+  // Every box missed the region.
+  const double best = std::fmax(lb, r.attained);
+  r.value = Interval(std::fmin(best, -std::numeric_limits<double>::infinity()), best);
   r.converged = true;
   return r;
 }
