@@ -36,7 +36,10 @@ inline bool bisect_widest(const Params<Interval>& p, Params<Interval>& left,
   double best = 0;
   for (auto f : fields) {
     const Interval& x = p.*f;
-    const double rel = x.width() / std::fmax(x.mag(), 1e-300);
+    // Relative width; for a range that reaches 0 (y0 may), relative to max(mag, 1), or the
+    // piece next to 0 would keep relative width 1 and be split forever.
+    const double scale = x.lo() <= 0 && x.hi() >= 0 ? std::fmax(x.mag(), 1.0) : x.mag();
+    const double rel = x.width() / std::fmax(scale, 1e-300);
     const double m = x.mid();
     if (rel > best && m > x.lo() && m < x.hi()) {
       best = rel;

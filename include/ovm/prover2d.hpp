@@ -18,7 +18,7 @@ struct Region2dMaximum {
   double attained = -std::numeric_limits<double>::infinity();  // the best value found here
   double argmax_x = 0, argmax_y = 0;
   long boxes = 0;
-  bool converged = false;
+  bool converged = false;  // hi is within abs_tol of lo or of what the box can resolve
   double worst_x_lo = 0, worst_x_hi = 0, worst_y_lo = 0, worst_y_hi = 0;  // the box giving hi
 };
 
@@ -36,10 +36,10 @@ struct BoxBound {
 
 // bound(X, S) -> BoxBound. Boxes are split along the side that is wider relative to x_scale
 // and s_scale (the extent of the whole region in each variable); lb is a value of g already
-// known to be attained (-inf when none). The search stops when the box with the largest bound
-// is within abs_tol of the best attained value (converged) or of its own floor (resolved as
-// far as the parameter box allows), or the box budget is spent. The result's worst box and
-// argmax are in (x, s).
+// known to be attained (-inf when none). The search stops, converged, when the box with the
+// largest bound is within abs_tol of the best attained value or of its own floor (resolved as
+// far as the parameter box and the rounding allow), and, not converged, when the box budget
+// is spent. The result's worst box and argmax are in (x, s).
 template <class Bound>
 Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interval& s_range,
                             double x_scale, double s_scale, double abs_tol, long max_boxes,
@@ -73,7 +73,7 @@ Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interv
     const bool splittable_s = ms > top.s.lo() && ms < top.s.hi();
     const bool resolved = top.ub - top.floor <= abs_tol;
     if (tight || resolved || r.boxes >= max_boxes || (!splittable_x && !splittable_s)) {
-      r.converged = tight;
+      r.converged = tight || resolved;
       r.value = Interval(std::fmin(best, top.ub), top.ub);
       r.worst_x_lo = top.x.lo();
       r.worst_x_hi = top.x.hi();

@@ -64,6 +64,16 @@ TEST_P(PointScenario, EnclosuresContainTheMpfrValuesAndAreTight) {
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, PointScenario,
                          ::testing::Values(kDefault, kSlowFollower, kFastLeader, kCloseCall));
+// The edges of the range (scenarios/edge-*.json): v0 near both ends of (0, 1 + tanh 2), small
+// alpha and x0, large beta, a far initial speed.
+INSTANTIATE_TEST_SUITE_P(Edges, PointScenario,
+                         ::testing::Values(Strings{"1", "1", "1", "1.9", "1", "-1"},
+                                           Strings{"1", "1", "1", "1e-3", "1", "-1"},
+                                           Strings{"1", "1", "1", "1e-12", "1", "-1"},
+                                           Strings{"1e-3", "1", "1", "1", "1", "-1"},
+                                           Strings{"1", "1e3", "1", "1", "1", "-1"},
+                                           Strings{"1", "1", "1", "1", "1e-3", "-1"},
+                                           Strings{"1", "1", "1", "1", "1", "-50"}));
 
 TEST(BoxScenario, EnclosuresHoldAtCornersAndCentre) {
   const Strings lo = {"0.9", "0.95", "1", "0.95", "0.9", "-1.1"};
