@@ -71,9 +71,9 @@ class EdgePoint : public ::testing::TestWithParam<std::string> {};
 
 // Extreme but valid points: every claim of the constants, barrier and region parts proves.
 TEST_P(EdgePoint, EveryClaimProves) {
-  for (const auto& [tool, proof] : {std::pair{"certify-constants", "constants"},
-                                    std::pair{"certify-barrier", "barrier"},
-                                    std::pair{"certify-region", "region"}}) {
+  for (const auto& [tool, proof] :
+       {std::pair{"certify-constants", "constants"}, std::pair{"certify-barrier", "barrier"},
+        std::pair{"certify-region", "region"}}) {
     const nlohmann::json j = certify(tool, proof, GetParam());
     EXPECT_TRUE(unproved(j).empty()) << tool << " " << GetParam() << ": " << unproved(j)[0];
   }
@@ -101,6 +101,14 @@ TEST(EdgeBox, WideBoxesEndInVerdicts) {
   }
 }
 
+TEST(EdgeBox, RegionThreadsOutOfRangeIsBadInput) {
+  for (const char* t : {"-1", "1025", "two"}) {
+    const auto r = run(exe("certify-region") + " --scenario " + scenario_file("default") +
+                       " --out " + out_dir("threads").string() + " --threads " + t);
+    EXPECT_EQ(r.status, 2) << t << ": " << r.output;
+  }
+}
+
 // h0 >= 0 however wide the box, so ybar = sqrt(2 (h0 + 1)) is defined (it was not: the
 // formula's two log cosh terms cancel to below 0 on the box of edge-wide-box).
 TEST(EdgeForms, PotentialTaylorFormContainsMpfrAndIsNonnegative) {
@@ -111,9 +119,9 @@ TEST(EdgeForms, PotentialTaylorFormContainsMpfrAndIsNonnegative) {
   // At points: the tight P against P at 256 bits.
   for (const char* v0 : {"0.5", "1", "1.5", "1.9"}) {
     const ref::Model m("1", "1", "1", v0, "1", "-1");
-    const auto p = ovm::make_params(ovm::Interval(1.0), ovm::Interval(1.0), ovm::Interval(1.0),
-                                    ovm::Interval::from_decimal(v0), ovm::Interval(1.0),
-                                    ovm::Interval(-1.0));
+    const auto p =
+        ovm::make_params(ovm::Interval(1.0), ovm::Interval(1.0), ovm::Interval(1.0),
+                         ovm::Interval::from_decimal(v0), ovm::Interval(1.0), ovm::Interval(-1.0));
     for (double x : {0.01, 0.5, 1.0, 2.0, 2.3, 5.0}) {
       const ovm::Interval P = ovm::potential_tight(p, ovm::Interval(x));
       EXPECT_TRUE(ref::inside(m.P(ref::Big(x)), P)) << v0 << " " << x;
@@ -125,9 +133,9 @@ TEST(EdgeForms, PotentialTaylorFormContainsMpfrAndIsNonnegative) {
 TEST(EdgeForms, VInverseIsTightForSmallV) {
   for (const char* v0 : {"1e-12", "1e-6", "0.5", "1.9", "1.96"}) {
     const ref::Model m("1", "1", "1", v0, "1", "-1");
-    const auto p = ovm::make_params(ovm::Interval(1.0), ovm::Interval(1.0), ovm::Interval(1.0),
-                                    ovm::Interval::from_decimal(v0), ovm::Interval(1.0),
-                                    ovm::Interval(-1.0));
+    const auto p =
+        ovm::make_params(ovm::Interval(1.0), ovm::Interval(1.0), ovm::Interval(1.0),
+                         ovm::Interval::from_decimal(v0), ovm::Interval(1.0), ovm::Interval(-1.0));
     const ovm::Interval xi = ovm::x_inf(p);
     EXPECT_TRUE(ref::inside(m.x_inf(), xi)) << v0;
     EXPECT_LE(xi.width() / xi.mid(), 1e-13) << v0 << ": " << ovm::fmt_interval(xi);
