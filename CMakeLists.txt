@@ -36,6 +36,12 @@ add_custom_target(ovm_build_info
   BYPRODUCTS ${OVM_BUILD_INFO}
   COMMENT "Recording the git commit of this build")
 
+# The paper's blueprint (blueprint/labels.json) is embedded, so an installed binary needs no
+# source tree; editing the file re-runs this step.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/blueprint/labels.json)
+file(READ ${CMAKE_SOURCE_DIR}/blueprint/labels.json OVM_BLUEPRINT_JSON)
+configure_file(cmake/blueprint_labels.hpp.in ${CMAKE_BINARY_DIR}/generated/ovm/blueprint_labels.hpp @ONLY)
+
 file(GLOB OVM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(ovm STATIC ${OVM_SOURCES})
 add_dependencies(ovm ovm_build_info)

@@ -2,6 +2,7 @@
 // certificate plus report.md, report.json and constants.tex.
 #include <iostream>
 
+#include "ovm/blueprint.hpp"
 #include "ovm/cli.hpp"
 #include "ovm/progress.hpp"
 #include "ovm/registry.hpp"
@@ -12,7 +13,9 @@ int main(int argc, char** argv) {
   program.name = "certify-all";
   program.description =
       "Run every certification of ovmcert on a scenario and assemble the report: each proof's "
-      "OUT/<proof>.json and .md, then OUT/report.md, OUT/report.json and OUT/constants.tex.";
+      "OUT/<proof>.json and .md, then OUT/report.md, OUT/report.json, OUT/constants.tex, the "
+      "blueprint of the paper "
+      "(OUT/blueprint.md, .dot) and its errata (OUT/errata.md, .tex).";
   std::string tex_prefix = "ovm";
   program.add_options = [&](CLI::App& app) {
     app.add_option("--tex-prefix", tex_prefix,
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
     const auto& proofs = ovm::registered_proofs();
     for (std::size_t i = 0; i < parts.size(); ++i) proofs[i].write(parts[i], out);
     ovm::write_certificate(report, out);
+    ovm::write_blueprint(report, out);  // blueprint.md/.dot, errata.md/.tex
     ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(parts, tex_prefix));
   };
   return ovm::proof_main(argc, argv, program);

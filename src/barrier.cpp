@@ -461,8 +461,8 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
       "fprime_bound_paper/alpha are " +
       fmt_interval(K0p / K0d) + ", " + fmt_interval(K1p / K1d) + ", " + fmt_interval(K2p / K2d) +
       " times the certified sups.");
-  c.findings.push_back("The transition of phi has width varpi_dagger = " + fmt_interval(b.varpi) +
-                       ", so phi'' reaches " + fmt_interval(K2phi) +
+  c.findings.push_back("E:phibds: the transition of phi has width varpi_dagger = " +
+                       fmt_interval(b.varpi) + ", so phi'' reaches " + fmt_interval(K2phi) +
                        " there (sup abs(phi_dagger'') is only " + fmt_interval(K2d) + ").");
 
   // The steps of the first piece (the only one for a point scenario): JSON, table, figure.

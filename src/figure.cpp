@@ -36,49 +36,60 @@ std::filesystem::path find_on_path(const std::string& program) {
   return {};
 }
 
-FigureOutcome run_gnuplot(const std::filesystem::path& dir, const std::string& script,
-                          const std::string& png) {
-  const std::filesystem::path gnuplot = find_on_path("gnuplot");
-  const std::string rerun = " Run `gnuplot " + script + "` in this folder to draw " + png + ".";
-  if (gnuplot.empty()) return {false, "gnuplot was not found on PATH." + rerun};
+FigureOutcome run_figure_program(const std::filesystem::path& dir, const std::string& program,
+                                 const std::vector<std::string>& args, const std::string& product) {
+  const std::filesystem::path exe = find_on_path(program);
+  std::string command = program;
+  for (const std::string& a : args) command += " " + a;
+  const std::string rerun = " Run `" + command + "` in this folder to draw " + product + ".";
+  if (exe.empty()) return {false, program + " was not found on PATH." + rerun};
 
   std::error_code ec;
-  std::filesystem::remove(dir / png, ec);
+  std::filesystem::remove(dir / product, ec);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  std::string arg0 = gnuplot.string();
-  std::string arg1 = script;
-  std::vector<char*> argv = {arg0.data(), arg1.data(), nullptr};
+  std::vector<std::string> words = {exe.string()};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, arg0.c_str(), &actions, nullptr, argv.data(), environ);
+  const int spawned = posix_spawn(&pid, words[0].c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
-    return {false,
-            "gnuplot could not be started (" + std::string(std::strerror(spawned)) + ")." + rerun};
+    return {false, program + " could not be started (" + std::string(std::strerror(spawned)) +
+                       ")." + rerun};
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return {false, "waiting for gnuplot failed." + rerun};
+    if (errno != EINTR) return {false, "waiting for " + program + " failed." + rerun};
   }
   if (WIFSIGNALED(status)) {
-    std::filesystem::remove(dir / png, ec);
-    if (WTERMSIG(status) == SIGINT) throw Interrupted("interrupted while gnuplot was drawing");
+    std::filesystem::remove(dir / product, ec);
+    if (WTERMSIG(status) == SIGINT) {
+      throw Interrupted("interrupted while " + program + " was drawing");
+    }
     return {false,
-            "gnuplot was killed by signal " + std::to_string(WTERMSIG(status)) + "." + rerun};
+            program + " was killed by signal " + std::to_string(WTERMSIG(status)) + "." + rerun};
   }
   if (WEXITSTATUS(status) != 0) {
-    std::filesystem::remove(dir / png, ec);
+    std::filesystem::remove(dir / product, ec);
     return {false,
-            "gnuplot failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")." + rerun};
+            program + " failed (exit status " + std::to_string(WEXITSTATUS(status)) + ")." + rerun};
   }
-  if (!std::filesystem::exists(dir / png, ec)) {
-    return {false, "gnuplot exited normally but wrote no " + png + "." + rerun};
+  if (!std::filesystem::exists(dir / product, ec)) {
+    return {false, program + " exited normally but wrote no " + product + "." + rerun};
   }
   return {true, ""};
+}
+
+FigureOutcome run_gnuplot(const std::filesystem::path& dir, const std::string& script,
+                          const std::string& png) {
+  return run_figure_program(dir, "gnuplot", {script}, png);
 }
 
 }  // namespace ovm

@@ -125,7 +125,8 @@ Certificate certify_region(const Scenario& s, int max_parameter_boxes) {
       {"digamma_max", cover.value, "sup digamma over the danger region (E:digammaclaim)"});
   const bool proved = c.claims[0].verdict == Verdict::proved;
   c.findings.push_back(
-      "On y <= 0, E:phibarder gives digamma = [alpha (V(x/d) - v0) + beta y (1/x^2 - "
+      "E:digammaclaim: on y <= 0, E:phibarder gives digamma = [alpha (V(x/d) - v0) + beta y (1/x^2 "
+      "- "
       "1/phi^2)] / (alpha + beta/phi^2), which is < 0 on the danger region; on [0, "
       "varpi_dagger] the bracket of digamma is <= 0 by E:varpidef, and beyond digamma = -y. "
       "The certified sup of digamma is " +

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "ovm/barrier.hpp"
+#include "ovm/blueprint.hpp"
 #include "ovm/constants.hpp"
 #include "ovm/region.hpp"
 #include "ovm/stochastic.hpp"
@@ -51,7 +52,10 @@ Certificate assemble_report(const Scenario& s, const std::vector<Certificate>& p
     md << "| " << c.proof << " | **" << to_string(c.verdict()) << "** | " << c.claims.size()
        << " | " << fmt_seconds(c.seconds) << " | [" << c.proof << ".md](" << c.proof << ".md) |\n";
   }
-  md << "\nCite the constants with `constants.tex` (one macro per constant, certain digits "
+  r.extra["blueprint"] = blueprint_json(blueprint_labels(), r.claims);
+  r.extra["errata"] = blueprint_errata(blueprint_labels(), parts);
+  md << "\n" << blueprint_summary_markdown(r.extra["blueprint"]);
+  md << "Cite the constants with `constants.tex` (one macro per constant, certain digits "
         "only).\n\n";
   r.extra["parts"] = index;
   r.markdown_extra = md.str();

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ovm {
 
@@ -27,6 +28,11 @@ struct FigureOutcome {
 // throws Interrupted, and a partial PNG is removed.
 FigureOutcome run_gnuplot(const std::filesystem::path& dir, const std::string& script,
                           const std::string& png);
+
+// The same for any drawing program: runs `program ARGS...` (found on PATH, no shell) in `dir`
+// and checks that it wrote `product` there; outcomes and SIGINT as for run_gnuplot.
+FigureOutcome run_figure_program(const std::filesystem::path& dir, const std::string& program,
+                                 const std::vector<std::string>& args, const std::string& product);
 
 // The first executable named `program` on PATH, or an empty path.
 std::filesystem::path find_on_path(const std::string& program);
