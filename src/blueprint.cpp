@@ -92,6 +92,7 @@ std::vector<BlueprintLabel> parse_blueprint(const nlohmann::json& data) {
     l.note = str_field(j, "note", false);
     l.uses = list_field(j, "uses");
     l.claims = list_field(j, "claims");
+    l.checks = list_field(j, "checks");
     const auto& cv = coverage_values();
     if (std::find(cv.begin(), cv.end(), l.coverage) == cv.end()) {
       throw std::runtime_error("blueprint: " + l.id + " has unknown coverage \"" + l.coverage +
@@ -166,8 +167,15 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
     nlohmann::json named = nlohmann::json::array();
     bool any_present = false, refuted = false, open = false, empirical = false;
     std::vector<std::string> undecided;
-    for (const std::string& id : l.claims) {
+    std::vector<std::pair<std::string, bool>> wanted;  // (claim id, required)
+    for (const std::string& id : l.claims) wanted.emplace_back(id, true);
+    for (const std::string& id : l.checks) wanted.emplace_back(id, false);
+    for (const auto& [id, required] : wanted) {
       const auto it = by_id.find(id);
+      if (it == by_id.end() && !required) {
+        named.push_back({{"id", id}, {"verdict", "not run"}, {"proof", nullptr}});
+        continue;
+      }
       if (it == by_id.end()) {
         named.push_back({{"id", id}, {"verdict", "missing"}, {"proof", nullptr}});
         undecided.push_back(id + " (missing)");
@@ -244,7 +252,10 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
     rows.push_back(e);
   }
   std::set<std::string> keyed;
-  for (const BlueprintLabel& l : labels) keyed.insert(l.claims.begin(), l.claims.end());
+  for (const BlueprintLabel& l : labels) {
+    keyed.insert(l.claims.begin(), l.claims.end());
+    keyed.insert(l.checks.begin(), l.checks.end());
+  }
   nlohmann::json unkeyed = nlohmann::json::array();
   for (const Claim& c : claims) {
     if (keyed.count(c.id)) continue;

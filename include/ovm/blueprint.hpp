@@ -20,6 +20,7 @@ struct BlueprintLabel {
   std::vector<std::string> uses;    // labels the proof uses (logical dependencies)
   std::string coverage;             // declared: proved, argument, empirical, definition, ...
   std::vector<std::string> claims;  // claim ids whose verdicts decide the status
+  std::vector<std::string> checks;  // optional claims: they count when a report has them
   std::string argument;             // for "argument": the argument, in a sentence
   std::string planned;              // the part that is to cover it, e.g. "flow"
   std::string note;                 // a remark on the paper's text, if any
@@ -39,7 +40,8 @@ std::vector<std::string> blueprint_cycle(const std::vector<BlueprintLabel>& labe
 // and every label it uses is proved, argued, a definition or structural; otherwise its
 // declared coverage stands (a planned label lights up once its part reports the claims). An
 // argued label whose claims are checked empirically stays argued (the check does not weaken
-// the argument), unless a check fails.
+// the argument), unless a check fails. Optional `checks` count like claims when the report has
+// them (so an undecided one blocks "proved") and are ignored when it has not.
 nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
                               const std::vector<Claim>& claims);
 // The findings of the parts keyed by the first label each mentions ("general" when none):

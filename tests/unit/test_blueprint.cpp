@@ -174,6 +174,17 @@ TEST(Blueprint, StatusFollowsTheClaimsAndTheLabelsUsed) {
   EXPECT_EQ(status(bp, "E:fbound"), "not covered");
   EXPECT_EQ(status(bp, "L:stochasticbarrier"), "conditional");
 
+  // Optional checks: absent they change nothing; present and undecided they block "proved".
+  claims = all_claims(ovm::Verdict::proved);
+  EXPECT_EQ(status(ovm::blueprint_json(labels, claims), "E:stochasticbarrier"), "proved");
+  ovm::Claim check;
+  check.id = "E:stochasticbarrier/closed-form";
+  check.verdict = ovm::Verdict::inconclusive;
+  claims.push_back(check);
+  bp = ovm::blueprint_json(labels, claims);
+  EXPECT_EQ(status(bp, "E:stochasticbarrier"), "inconclusive");
+  EXPECT_EQ(status(bp, "L:stochasticbarrier"), "conditional");
+
   // Of two claims one missing: not proved.
   claims = all_claims(ovm::Verdict::proved);
   std::erase_if(claims, [](const ovm::Claim& c) { return c.id == "E:xbar"; });
