@@ -103,6 +103,8 @@ bool CaptureSet::contains(const Params<Interval>& p, const Interval& x, const In
 bool CaptureSet::contains(const Params<Interval>& p, const Interval& x, const Interval& y,
                           double w) const {
   if (!proved || !(w <= level) || !(x.lo() >= xa && x.hi() <= xb)) return false;
+  // S_w lies in the box x_range x y_range: a test without elementary functions first.
+  if (!(x_range.contains(x) && y_range.contains(y))) return false;
   try {
     return lyapunov_W(p, kappa, x, y).hi() <= w;
   } catch (const DomainError&) {
@@ -201,8 +203,15 @@ namespace {
 // loosen min_gap), or until the enclosure is too wide (the caller splits the start box: the
 // Lohner set keeps the thin image of a small box, a box restarted from a hull would not), or
 // failure.
+using Clock = std::chrono::steady_clock;
+
+bool past(Clock::time_point deadline) {
+  return Clock::now() > deadline;
+}
+
 FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
-                        const ode::Box<2>& start, const FlowOptions& o) {
+                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
+                        bool& out_of_time) {
   FlowPiece piece;
   piece.p = p;
   piece.capture = S;
@@ -218,7 +227,9 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
     const double too_wide = std::fmax(16.0 * start_width, 1e-3 * S.x_range.width());
     bool captured = false, done = false, wide = false;
     double seen = p.x0.hi();  // an upper bound of the gaps seen so far
+    long count = 0;
     const ode::Result<2> r = integ.integrate(start, 0.0, o.t_max, [&](const ode::Step<2>& st) {
+      if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
       const ode::Box<2> z = piece.xy(st.end);
       seen = std::fmin(seen, z[0].hi());
       if (!captured && S.contains(p, z[0], z[1])) {
@@ -257,6 +268,9 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
     }
     if (done) {
       piece.captured = true;
+    } else if (out_of_time) {
+      piece.diagnostic = "the time budget of " + fmt_short(o.max_seconds) +
+                         " s (--max-seconds) was spent at t = " + fmt_short(r.t_reached);
     } else if (wide) {
       piece.diagnostic = "the enclosure grew wider than " + fmt_short(too_wide) +
                          " at t = " + fmt_short(r.t_reached) + " before capture";
@@ -287,7 +301,8 @@ bool split_box(const ode::Box<2>& z, ode::Box<2>& a, ode::Box<2>& b) {
 // The whole flow for one parameter box: the box of initial data split where a piece fails.
 // `leaves` counts the pieces of all parameter boxes together.
 bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOptions& o,
-                  std::vector<FlowPiece>& out, std::string& why, int& leaves) {
+                  std::vector<FlowPiece>& out, std::string& why, int& leaves,
+                  Clock::time_point deadline) {
   const FlowCoordinates coords = o.coordinates;
   std::vector<ode::Box<2>> work{{p.x0, p.y0}};
   while (!work.empty()) {
@@ -298,13 +313,14 @@ bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOpti
     q.y0 = z[1];
     const ode::Box<2> start =
         coords == FlowCoordinates::xU ? ode::Box<2>{q.x0, U_of(q, q.x0, q.y0)} : z;
-    FlowPiece piece = enclose_piece(q, S, coords, start, o);
+    bool out_of_time = false;
+    FlowPiece piece = enclose_piece(q, S, coords, start, o, deadline, out_of_time);
     if (piece.captured) {
       out.push_back(std::move(piece));
       continue;
     }
     ode::Box<2> a, b;
-    if (leaves + 1 > o.max_pieces || !split_box(z, a, b)) {
+    if (out_of_time || leaves + 1 > o.max_pieces || !split_box(z, a, b)) {
       why = piece.diagnostic + (leaves + 1 > o.max_pieces
                                     ? " (more than " + std::to_string(o.max_pieces) + " pieces)"
                                     : "");
@@ -324,7 +340,9 @@ bool model_is_point(const Params<Interval>& q) {
 }  // namespace
 
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(o.max_seconds));
   FlowEnclosure e;
   e.captured = true;
   // Parameter boxes are split (from t = 0) only where a whole run fails.
@@ -337,9 +355,10 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
     std::vector<FlowPiece> pieces;
     std::string why;
     ++leaves;
-    const bool ok = enclose_root(q, S, o, pieces, why, leaves);
+    const bool ok = enclose_root(q, S, o, pieces, why, leaves, deadline);
     Params<Interval> a, b;
-    if (!ok && !model_is_point(q) && leaves + 2 <= o.max_pieces && bisect_widest(q, a, b)) {
+    if (!ok && !model_is_point(q) && leaves + 2 <= o.max_pieces && !past(deadline) &&
+        bisect_widest(q, a, b)) {
       queue.push_back(a);
       queue.push_back(b);
       ++roots;
@@ -352,48 +371,38 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
     for (auto& pc : pieces) e.pieces.push_back(std::move(pc));
   }
   e.roots = roots;
-  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  e.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return e;
+}
+
+ode::Box<2> StepTaylorForm::at(const Interval& s) const {
+  ode::Box<2> v;
+  Interval sp(1.0);
+  for (int k = 0; k <= n; ++k) sp = sp * s;  // s^{n+1}
+  for (int i = 0; i < 2; ++i) {
+    Interval acc = c[n][i];
+    for (int k = n - 1; k >= 0; --k) acc = acc * s + c[k][i];
+    v[i] = acc + r[i] * sp;
+  }
+  return v;
+}
+
+double StepTaylorForm::lower(int i, const Interval& S) const {
+  const double m = S.mid();
+  Interval q = c[n][i], dq = n * c[n][i];
+  for (int k = n - 1; k >= 0; --k) q = q * m + c[k][i];
+  for (int k = n - 1; k >= 1; --k) dq = dq * S + k * c[k][i];
+  Interval sp(1.0);
+  for (int k = 0; k <= n; ++k) sp = sp * S;
+  const double mv = (q + dq * (S - m) + r[i] * sp).lo();
+  return std::fmax(mv, at(S)[i].lo());
 }
 
 namespace {
 
-// The Taylor form of one step: u(t0 + s) in sum_{k<=n} c_k s^k + r s^{n+1} for s in [0, h],
-// c_k over the step's start box and r = c_{n+1} over its a-priori enclosure.
-struct TaylorForm {
-  std::vector<ode::Box<2>> c;
-  ode::Box<2> r;
-  double t0 = 0, h = 0;  // s in [0, h] (h the integrator's own bound)
-  int n = 0;
-  ode::Box<2> at(const Interval& s) const {
-    ode::Box<2> v;
-    Interval sp(1.0);
-    for (int k = 0; k <= n; ++k) sp = sp * s;
-    sp = sp * s;
-    for (int i = 0; i < 2; ++i) {
-      Interval acc = c[n][i];
-      for (int k = n - 1; k >= 0; --k) acc = acc * s + c[k][i];
-      v[i] = acc + r[i] * sp;
-    }
-    return v;
-  }
-  // A lower bound of component i over s in S: the mean-value form of the polynomial part
-  // (valid for every choice of its coefficients in c_k), intersected with the natural form.
-  double lower(int i, const Interval& S) const {
-    const double m = S.mid();
-    Interval q = c[n][i], dq = n * c[n][i];
-    for (int k = n - 1; k >= 0; --k) q = q * m + c[k][i];
-    for (int k = n - 1; k >= 1; --k) dq = dq * S + k * c[k][i];
-    Interval sp(1.0);
-    for (int k = 0; k <= n; ++k) sp = sp * S;
-    const double mv = (q + dq * (S - m) + r[i] * sp).lo();
-    return std::fmax(mv, at(S)[i].lo());
-  }
-};
-
-TaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start,
-                       const ode::Step<2>& st) {
-  TaylorForm f;
+StepTaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start,
+                           const ode::Step<2>& st) {
+  StepTaylorForm f;
   f.n = st.order;
   f.c = integ.taylor(start, f.n);
   f.r = integ.taylor(st.enclosure, f.n + 1)[f.n + 1];
@@ -404,6 +413,11 @@ TaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start
 
 }  // namespace
 
+StepTaylorForm step_taylor_form(const FlowPiece& pc, std::size_t j, const FlowOptions& o) {
+  return taylor_form(make_integrator(pc.p, pc.coordinates, o),
+                     j == 0 ? pc.start : pc.steps[j - 1].end, pc.steps[j]);
+}
+
 EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const FlowOptions& o) {
   EntryVelocity r;
   const ode::Integrator<2> integ = make_integrator(pc.p, pc.coordinates, o);
@@ -411,7 +425,7 @@ EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const F
     const ode::Step<2>& st = pc.steps[j];
     const ode::Box<2> over = pc.xy(st.enclosure);
     if (over[0].lo() > level.hi() || over[0].hi() < level.lo() || over[1].lo() >= 0) continue;
-    const TaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
+    const StepTaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
     // Bisection in time: keep the parts where x can equal the level with y < 0.
     std::vector<std::pair<Interval, int>> stack{{Interval(0.0, f.h), 0}};
     while (!stack.empty()) {
@@ -446,7 +460,7 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
   std::priority_queue<Entry> queue;
   double ub = kInf;
   std::vector<ode::Integrator<2>> integs;
-  std::map<std::pair<int, int>, TaylorForm> forms;
+  std::map<std::pair<int, int>, StepTaylorForm> forms;
   for (int i = 0; i < static_cast<int>(e.pieces.size()); ++i) {
     const FlowPiece& pc = e.pieces[i];
     integs.push_back(make_integrator(pc.p, pc.coordinates, o));
@@ -480,7 +494,7 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
       const ode::Box<2> start = top.step == 0 ? pc.start : pc.steps[top.step - 1].end;
       it = forms.emplace(key, taylor_form(integs[top.piece], start, pc.steps[top.step])).first;
     }
-    const TaylorForm& f = it->second;
+    const StepTaylorForm& f = it->second;
     const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
     const double m = S.mid();
     if (!(m > S.lo() && m < S.hi())) {
