@@ -143,14 +143,22 @@ const std::vector<std::string>& part_names() {
 
 std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann::json& nodes) {
   static const std::vector<std::pair<std::string, std::string>> fixed = {
-      {"constants", "E:equil"},          {"constants", "R:Pstructure"},
-      {"constants", "E:xbar"},           {"constants", "P:explicitformula"},
-      {"constants", "E:levelsetscompact"}, {"constants", "E:fbound"},
-      {"constants", "E:fprimebound"},    {"barrier", "E:stochasticbarrier"},
-      {"barrier", "L:stochasticbarrier"}, {"barrier", "E:philowerbound"},
-      {"barrier", "E:lowerbarrier"},     {"barrier", "E:barrierbounds"},
-      {"barrier", "L:phiprops"},         {"barrier", "E:phibarder"},
-      {"barrier", "E:phibds"},           {"region", "E:digammaclaim"}};
+      {"constants", "E:equil"},
+      {"constants", "R:Pstructure"},
+      {"constants", "E:xbar"},
+      {"constants", "P:explicitformula"},
+      {"constants", "E:levelsetscompact"},
+      {"constants", "E:fbound"},
+      {"constants", "E:fprimebound"},
+      {"barrier", "E:stochasticbarrier"},
+      {"barrier", "L:stochasticbarrier"},
+      {"barrier", "E:philowerbound"},
+      {"barrier", "E:lowerbarrier"},
+      {"barrier", "E:barrierbounds"},
+      {"barrier", "L:phiprops"},
+      {"barrier", "E:phibarder"},
+      {"barrier", "E:phibds"},
+      {"region", "E:digammaclaim"}};
   std::vector<std::pair<std::string, std::string>> keys = fixed;
   for (const std::string& part : part_names()) {
     for (const auto& n : nodes) {

@@ -162,7 +162,7 @@ Certificate atlas_certificate(const Atlas& a) {
                 "(certify-atlas); a claim proved on a piece holds on its sub-pieces";
     cl.verdict = nr > 0 ? Verdict::refuted : no > 0 ? Verdict::inconclusive : Verdict::proved;
     cl.margin = margin;
-    cl.details = {{"part", part},      {"fraction_proved", vol},
+    cl.details = {{"part", part},        {"fraction_proved", vol},
                   {"pieces_proved", np}, {"pieces_refuted", nr},
                   {"pieces_open", no},   {"largest_piece_proving", largest}};
     if (refuted_at) {

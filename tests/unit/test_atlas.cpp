@@ -107,9 +107,9 @@ class AtlasCli : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    // beta in [0.96, 1.04]: the region claim needs one split (a three-node tree).
+    // beta in [0.7, 1.4]: some claims need a split (a tree of five nodes).
     scenario_ = (dir_ / "box.json").string();
-    std::ofstream(scenario_) << R"({"name": "narrow", "alpha": "1", "beta": ["0.96", "1.04"],
+    std::ofstream(scenario_) << R"({"name": "narrow", "alpha": "1", "beta": ["0.7", "1.4"],
       "d": "1", "v0": "1", "x0": "1", "y0": "-1"})";
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -186,14 +186,28 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
   EXPECT_EQ(check(t), 1);
   EXPECT_EQ(witness("atlas:cover").rfind("refuted", 0), 0u);
 
-  // A piece's enclosure of a constant changed.
+  // A leaf's enclosure of a constant changed (a leaf's region result is what its verdict
+  // rests on).
   t = a;
+  std::string leaf;
+  for (const auto& n : t["atlas"]["nodes"]) {
+    const std::string path = n["path"];
+    bool has_child = false;
+    for (const auto& m : t["atlas"]["nodes"]) {
+      has_child = has_child || m["path"] == path + "0";
+    }
+    if (!has_child && !n["result"].is_null() && n["result"]["parts"].contains("region")) {
+      leaf = path;
+    }
+  }
+  ASSERT_FALSE(leaf.empty());
   for (auto& n : t["atlas"]["nodes"]) {
-    if (n["path"] == "0")
+    if (n["path"] == leaf)
       n["result"]["parts"]["region"]["constants"]["digamma_max"]["hi_hex"] = "-0x1p-6";
   }
   EXPECT_EQ(check(t), 1);
-  EXPECT_NE(witness("atlas:pieces").find("piece '0'"), std::string::npos);
+  EXPECT_NE(witness("atlas:pieces").find("piece '" + leaf + "'"), std::string::npos)
+      << witness("atlas:pieces");
 
   // A recorded whole-box verdict that the pieces do not give.
   t = a;
@@ -205,7 +219,7 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
 
   // An atlas of a smaller box does not prove a wider one.
   const std::string wider = (dir_ / "wider.json").string();
-  std::ofstream(wider) << R"({"name": "wider", "alpha": "1", "beta": ["0.9", "1.04"],
+  std::ofstream(wider) << R"({"name": "wider", "alpha": "1", "beta": ["0.6", "1.4"],
     "d": "1", "v0": "1", "x0": "1", "y0": "-1"})";
   EXPECT_EQ(check(a, wider), 1);
   EXPECT_NE(witness("atlas:cover").find("beta"), std::string::npos);
