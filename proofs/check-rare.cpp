@@ -1,47 +1,9 @@
 // check-rare: rare-event probabilities of the small-noise regime by adaptive multilevel
 // splitting, validated against brute force, beside the rigorous small-noise bounds.
-#include <charconv>
 #include <sstream>
 
 #include "ovm/cli.hpp"
 #include "ovm/rare.hpp"
-
-namespace {
-
-// "0.5,1,2" -> {0.5, 1, 2}; throws BadInput naming the option.
-std::vector<double> parse_list(const std::string& text, const std::string& option) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) {
-      throw ovm::BadInput(option + " " + text + ": '" + item + "' is not a number");
-    }
-    out.push_back(x);
-  }
-  if (out.empty()) throw ovm::BadInput(option + ": empty list");
-  return out;
-}
-
-// A seed is an integer in [0, 2^64), written in decimal; nothing is wrapped or truncated.
-std::uint64_t parse_seed(const std::string& text) {
-  std::uint64_t v = 0;
-  const char* end = text.data() + text.size();
-  const auto [p, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || p != end) {
-    throw ovm::BadInput("--seed " + text + ": expected an integer in [0, 2^64)");
-  }
-  return v;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string eps, r, events, dt_study, dt_study_eps;
@@ -88,7 +50,7 @@ int main(int argc, char** argv) {
     a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
   };
   program.validate = [&](const ovm::Scenario& s) {
-    if (app->count("--eps")) options.eps = parse_list(eps, "--eps");
+    if (app->count("--eps")) options.eps = ovm::parse_number_list(eps, "--eps");
     if (app->count("--L")) options.L = L;
     if (app->count("--dt")) options.dt = dt;
     if (app->count("--event")) {
@@ -103,7 +65,7 @@ int main(int argc, char** argv) {
         }
       }
     }
-    if (app->count("--r")) options.r = parse_list(r, "--r");
+    if (app->count("--r")) options.r = ovm::parse_number_list(r, "--r");
     auto count = [&](const char* name, long long v, long long lo, long long hi) {
       if (v < lo || v > hi) {
         throw ovm::BadInput(std::string(name) + ": expected " + std::to_string(lo) + " .. " +
@@ -125,11 +87,11 @@ int main(int argc, char** argv) {
     }
     if (app->count("--mc-eps-min")) options.mc_eps_min = mc_eps_min;
     if (app->count("--time-weight")) options.time_weight = time_weight;
-    if (app->count("--dt-study")) options.dt_study = parse_list(dt_study, "--dt-study");
+    if (app->count("--dt-study")) options.dt_study = ovm::parse_number_list(dt_study, "--dt-study");
     if (app->count("--dt-study-eps")) {
-      options.dt_study_eps = parse_list(dt_study_eps, "--dt-study-eps");
+      options.dt_study_eps = ovm::parse_number_list(dt_study_eps, "--dt-study-eps");
     }
-    if (app->count("--seed")) options.seed = parse_seed(seed);
+    if (app->count("--seed")) options.seed = ovm::parse_seed(seed);
     options.rates = !skip_rate;
     options.progress = app->count("--quiet") == 0;
     ovm::validate_rare_options(options, s);

@@ -1,46 +1,6 @@
 // check-stochastic: T:Hbounded, P:longcollision, T:main and P:consistency on simulated paths.
-#include <charconv>
-#include <sstream>
-
 #include "ovm/cli.hpp"
 #include "ovm/stochastic.hpp"
-
-namespace {
-
-// "0.5,1,2" -> {0.5, 1, 2}; throws BadInput naming the option.
-std::vector<double> parse_list(const std::string& text, const std::string& option) {
-  std::vector<double> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) {
-      throw ovm::BadInput(option + " " + text + ": '" + item + "' is not a number");
-    }
-    out.push_back(x);
-  }
-  if (out.empty()) throw ovm::BadInput(option + ": empty list");
-  return out;
-}
-
-// A seed is an integer in [0, 2^64), written in decimal; nothing is wrapped or truncated.
-std::uint64_t parse_seed(const std::string& text) {
-  std::uint64_t v = 0;
-  const char* end = text.data() + text.size();
-  const auto [p, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || p != end) {
-    throw ovm::BadInput("--seed " + text + ": expected an integer in [0, 2^64)");
-  }
-  return v;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   std::string eps, L, scheme;
@@ -73,15 +33,15 @@ int main(int argc, char** argv) {
   };
   program.validate = [&](const ovm::Scenario& s) {
     options = ovm::stochastic_options(s);
-    if (app->count("--eps")) options.eps = parse_list(eps, "--eps");
-    if (app->count("--L")) options.L = parse_list(L, "--L");
+    if (app->count("--eps")) options.eps = ovm::parse_number_list(eps, "--eps");
+    if (app->count("--L")) options.L = ovm::parse_number_list(L, "--L");
     if (app->count("--paths")) {
       if (paths < 1) throw ovm::BadInput("--paths: expected a positive integer");
       options.paths = static_cast<std::uint64_t>(paths);
     }
     if (app->count("--dt")) options.dt = dt;
     if (app->count("--scheme")) options.scheme = ovm::sde::parse_scheme(scheme);
-    if (app->count("--seed")) options.seed = parse_seed(seed);
+    if (app->count("--seed")) options.seed = ovm::parse_seed(seed);
     if (app->count("--r")) options.r = r;
     if (app->count("--threads")) {
       if (threads < 1 || threads > 256) throw ovm::BadInput("--threads: expected 1 .. 256");

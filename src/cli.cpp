@@ -1,7 +1,9 @@
 #include "ovm/cli.hpp"
 
+#include <charconv>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 #include "ovm/build_info.hpp"
 #include "ovm/figure.hpp"
@@ -19,6 +21,37 @@ void print_summary(const Certificate& c, std::ostream& out) {
   for (const Claim& cl : c.claims) {
     out << "  " << std::left << std::setw(20) << cl.id << " " << to_string(cl.verdict) << "\n";
   }
+}
+
+std::vector<double> parse_number_list(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) {
+      throw BadInput(option + " " + text + ": '" + item + "' is not a number");
+    }
+    out.push_back(x);
+  }
+  if (out.empty()) throw BadInput(option + ": empty list");
+  return out;
+}
+
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end) {
+    throw BadInput("--seed " + text + ": expected an integer in [0, 2^64)");
+  }
+  return v;
 }
 
 std::string version_string() {

@@ -4,10 +4,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
 #include <string>
+#include <vector>
 
 #include "ovm/certificate.hpp"
 #include "ovm/scenario.hpp"
@@ -32,6 +34,12 @@ struct ProofProgram {
 };
 
 int proof_main(int argc, char** argv, const ProofProgram& program);
+
+// Option values shared by the executables; each throws BadInput naming the option.
+// "0.5,1,2" -> {0.5, 1, 2}.
+std::vector<double> parse_number_list(const std::string& text, const std::string& option);
+// A seed: an integer in [0, 2^64) in decimal; nothing is wrapped or truncated.
+std::uint64_t parse_seed(const std::string& text);
 
 // "ovmcert 0.1.0 (git abc123)": what --version prints.
 std::string version_string();
