@@ -9,22 +9,13 @@
 
 #include "ovm/decimal.hpp"
 #include "ovm/interval.hpp"
+#include "ovm/mpfr_value.hpp"
 
 namespace ovm {
 
 namespace {
 
-class Mp {
- public:
-  explicit Mp(mpfr_prec_t prec) { mpfr_init2(v_, prec); }
-  ~Mp() { mpfr_clear(v_); }
-  Mp(const Mp&) = delete;
-  Mp& operator=(const Mp&) = delete;
-  mpfr_ptr get() { return v_; }
-
- private:
-  mpfr_t v_;
-};
+using Mp = MpfrValue;
 
 using MpfrUnary = int (*)(mpfr_ptr, mpfr_srcptr, mpfr_rnd_t);
 

@@ -8,24 +8,9 @@
 
 #include "ovm/constants.hpp"
 #include "ovm/model.hpp"
+#include "ovm/mpfr_value.hpp"
 
 namespace ovm {
-
-namespace {
-
-class Mp {
- public:
-  Mp() { mpfr_init2(v_, 128); }
-  ~Mp() { mpfr_clear(v_); }
-  Mp(const Mp&) = delete;
-  Mp& operator=(const Mp&) = delete;
-  mpfr_ptr get() { return v_; }
-
- private:
-  mpfr_t v_;
-};
-
-}  // namespace
 
 SmallNoiseConstants small_noise_constants(const Params<Interval>& p) {
   SmallNoiseConstants k;
@@ -69,7 +54,7 @@ double drifted_passage_upper(double m_lo, double mu_hi, double sigma, double L) 
   const double x1 = ((Interval(m_lo) - Interval(mu_hi) * Interval(L)) / s / root2).lo();
   const double x2 = ((Interval(m_lo) + Interval(mu_hi) * Interval(L)) / s / root2).lo();
   const double e = (2.0 * Interval(mu_hi) * Interval(m_lo) / sqr(Interval(sigma))).hi();
-  thread_local Mp t1, t2, ex;
+  thread_local MpfrValue t1(128), t2(128), ex(128);
   // Every operation rounded up: the sum is an upper bound (MPFR's exponent range holds the
   // huge exp and the tiny erfc; an overflow gives +inf and the bound 1).
   mpfr_set_d(t1.get(), x1, MPFR_RNDN);  // exact
