@@ -44,7 +44,13 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DI
 file(READ ${CMAKE_SOURCE_DIR}/blueprint/labels.json OVM_BLUEPRINT_JSON)
 configure_file(cmake/blueprint_labels.hpp.in ${CMAKE_BINARY_DIR}/generated/ovm/blueprint_labels.hpp @ONLY)
 
-file(GLOB OVM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+# The library in layers, one folder each: the arithmetic (intervals, rounding, jets, vector
+# lanes), the model, the provers, the simulation and the certificates, with the command-line
+# frame in io/ (src/mpi is linked into certify-atlas only).
+set(OVM_LAYERS arithmetic model provers simulation certificates io)
+list(TRANSFORM OVM_LAYERS PREPEND ${CMAKE_SOURCE_DIR}/src/ OUTPUT_VARIABLE OVM_LAYER_DIRS)
+list(TRANSFORM OVM_LAYER_DIRS APPEND /*.cpp OUTPUT_VARIABLE OVM_SOURCE_GLOBS)
+file(GLOB OVM_SOURCES CONFIGURE_DEPENDS ${OVM_SOURCE_GLOBS})
 add_library(ovm STATIC ${OVM_SOURCES})
 add_dependencies(ovm ovm_build_info)
 target_include_directories(ovm PUBLIC

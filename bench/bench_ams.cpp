@@ -10,9 +10,9 @@
 // Run: build/release/bench/bench_ams --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
-#include "ovm/ams.hpp"
-#include "ovm/model.hpp"
-#include "ovm/sde.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/ams.hpp"
+#include "ovm/simulation/sde.hpp"
 
 namespace {
 

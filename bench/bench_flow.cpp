@@ -3,9 +3,9 @@
 // `pieces` of the box of initial data, `steps` of the validated integrator, `captured`.
 #include <benchmark/benchmark.h>
 
-#include "ovm/flow.hpp"
-#include "ovm/model.hpp"
-#include "ovm/scenario.hpp"
+#include "ovm/certificates/flow.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/model/model.hpp"
 
 namespace {
 

@@ -2,9 +2,9 @@
 // and the model's vector field on intervals and jets.
 #include <benchmark/benchmark.h>
 
-#include "ovm/interval.hpp"
-#include "ovm/jet.hpp"
-#include "ovm/model.hpp"
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/model/model.hpp"
 
 namespace {
 

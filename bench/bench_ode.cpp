@@ -3,9 +3,9 @@
 // `width` is the largest width of the final enclosure; `steps` the number of steps.
 #include <benchmark/benchmark.h>
 
-#include "ovm/barrier.hpp"
-#include "ovm/model.hpp"
-#include "ovm/ode.hpp"
+#include "ovm/certificates/barrier.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/provers/ode.hpp"
 
 namespace {
 

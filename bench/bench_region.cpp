@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "ovm/region.hpp"
+#include "ovm/provers/region.hpp"
 
 namespace {
 

@@ -9,8 +9,8 @@
 #include <chrono>
 #include <random>
 
-#include "ovm/model.hpp"
-#include "ovm/sde.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/sde.hpp"
 
 namespace {
 

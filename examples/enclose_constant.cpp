@@ -3,10 +3,10 @@
 //   enclose_constant ALPHA BETA D V0 X0 Y0   (decimal strings; default: the paper's default)
 #include <iostream>
 
-#include "ovm/certificate.hpp"
-#include "ovm/constants.hpp"
-#include "ovm/scenario.hpp"
-#include "ovm/selftest.hpp"
+#include "ovm/arithmetic/selftest.hpp"
+#include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/constants.hpp"
+#include "ovm/io/scenario.hpp"
 
 int main(int argc, char** argv) {
   ovm::check_rounding();  // the soundness of everything below rests on it

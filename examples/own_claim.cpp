@@ -5,10 +5,10 @@
 // (sup V' <= 0.99) must be refused.
 #include <iostream>
 
-#include "ovm/interval.hpp"
-#include "ovm/jet.hpp"
-#include "ovm/prover.hpp"
-#include "ovm/selftest.hpp"
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/arithmetic/selftest.hpp"
+#include "ovm/provers/prover.hpp"
 
 int main() {
   ovm::check_rounding();

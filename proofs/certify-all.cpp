@@ -2,10 +2,10 @@
 // certificate plus report.md, report.json and constants.tex.
 #include <iostream>
 
-#include "ovm/blueprint.hpp"
-#include "ovm/cli.hpp"
-#include "ovm/progress.hpp"
-#include "ovm/registry.hpp"
+#include "ovm/certificates/blueprint.hpp"
+#include "ovm/certificates/registry.hpp"
+#include "ovm/io/cli.hpp"
+#include "ovm/io/progress.hpp"
 
 int main(int argc, char** argv) {
   std::vector<ovm::Certificate> parts;

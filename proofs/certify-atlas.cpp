@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "ovm/atlas.hpp"
-#include "ovm/cli.hpp"
-#include "ovm/figure.hpp"
-#include "ovm/selftest.hpp"
+#include "ovm/arithmetic/selftest.hpp"
+#include "ovm/certificates/atlas.hpp"
+#include "ovm/io/cli.hpp"
+#include "ovm/io/figure.hpp"
 #ifdef OVM_HAVE_MPI
-#include "ovm/atlas_mpi.hpp"
+#include "ovm/certificates/atlas_mpi.hpp"
 #endif
 
 namespace {

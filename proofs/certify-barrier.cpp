@@ -1,7 +1,7 @@
 // certify-barrier: the barrier phi_dagger (validated ODE enclosure and closed form) and the
 // flattened barrier phi, with the claims of L:stochasticbarrier and L:phiprops.
-#include "ovm/barrier.hpp"
-#include "ovm/cli.hpp"
+#include "ovm/certificates/barrier.hpp"
+#include "ovm/io/cli.hpp"
 
 int main(int argc, char** argv) {
   ovm::ProofProgram program;

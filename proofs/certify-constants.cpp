@@ -1,6 +1,6 @@
 // certify-constants: encloses the paper's constants and proves the claims about them.
-#include "ovm/cli.hpp"
-#include "ovm/constants.hpp"
+#include "ovm/certificates/constants.hpp"
+#include "ovm/io/cli.hpp"
 
 int main(int argc, char** argv) {
   ovm::ProofProgram program;

@@ -1,8 +1,8 @@
 // certify-flow: the deterministic half of the paper (Section 3) for the scenario's initial data,
 // a point or a box: T:absorbing, P:decreasing, L:collision, the boundary-region lemmas and
 // L:collision_avoid quantitatively, with the certified minimum gap.
-#include "ovm/cli.hpp"
-#include "ovm/flow.hpp"
+#include "ovm/certificates/flow.hpp"
+#include "ovm/io/cli.hpp"
 
 int main(int argc, char** argv) {
   ovm::ProofProgram program;

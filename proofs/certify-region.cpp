@@ -1,6 +1,6 @@
 // certify-region: the sign of the drift functional digamma on the danger region.
-#include "ovm/cli.hpp"
-#include "ovm/region.hpp"
+#include "ovm/io/cli.hpp"
+#include "ovm/provers/region.hpp"
 
 int main(int argc, char** argv) {
   ovm::ProofProgram program;

@@ -2,8 +2,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "ovm/atlas_check.hpp"
-#include "ovm/cli.hpp"
+#include "ovm/certificates/atlas_check.hpp"
+#include "ovm/io/cli.hpp"
 
 int main(int argc, char** argv) {
   std::string atlas_path;

@@ -2,8 +2,8 @@
 // splitting, validated against brute force, beside the rigorous small-noise bounds.
 #include <sstream>
 
-#include "ovm/cli.hpp"
-#include "ovm/rare.hpp"
+#include "ovm/certificates/rare.hpp"
+#include "ovm/io/cli.hpp"
 
 int main(int argc, char** argv) {
   std::string eps, r, events, dt_study, dt_study_eps;

@@ -1,6 +1,6 @@
 // check-stochastic: T:Hbounded, P:longcollision, T:main and P:consistency on simulated paths.
-#include "ovm/cli.hpp"
-#include "ovm/stochastic.hpp"
+#include "ovm/certificates/stochastic.hpp"
+#include "ovm/io/cli.hpp"
 
 int main(int argc, char** argv) {
   std::string eps, L, scheme;

@@ -15,7 +15,7 @@ function(run what)
 endfunction()
 
 run("cmake --install" ${CMAKE_COMMAND} --install ${BIN} --prefix ${prefix})
-foreach(f include/ovm/interval.hpp include/ovm/build_info.hpp lib/libovm.a bin/certify-all
+foreach(f include/ovm/arithmetic/interval.hpp include/ovm/build_info.hpp lib/libovm.a bin/certify-all
           lib/cmake/ovmcert/ovmcertConfig.cmake lib/pkgconfig/ovmcert.pc)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "not installed: ${f}")

@@ -1,4 +1,4 @@
-#include "ovm/atlas_mpi.hpp"
+#include "ovm/certificates/atlas_mpi.hpp"
 
 #include <mpi.h>
 

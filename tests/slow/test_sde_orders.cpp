@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "ovm/model.hpp"
-#include "ovm/sde.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/sde.hpp"
 
 namespace {
 

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "mpfr_ref.hpp"
-#include "ovm/interval.hpp"
+#include "ovm/arithmetic/interval.hpp"
 #include "random_args.hpp"
 
 namespace {

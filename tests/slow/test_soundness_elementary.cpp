@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "mpfr_ref.hpp"
-#include "ovm/interval.hpp"
+#include "ovm/arithmetic/interval.hpp"
 #include "random_args.hpp"
 
 namespace {

@@ -1,7 +1,7 @@
 // Test main: the floating-point environment is checked before any test runs.
 #include <gtest/gtest.h>
 
-#include "ovm/selftest.hpp"
+#include "ovm/arithmetic/selftest.hpp"
 
 int main(int argc, char** argv) {
   ovm::check_rounding();

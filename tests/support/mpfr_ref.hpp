@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "ovm/interval.hpp"
+#include "ovm/arithmetic/interval.hpp"
 
 namespace ref {
 

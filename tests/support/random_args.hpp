@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "ovm/interval.hpp"
+#include "ovm/arithmetic/interval.hpp"
 
 namespace rnd {
 

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
-#include "ovm/action.hpp"
-#include "ovm/model.hpp"
-#include "ovm/sde.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/action.hpp"
+#include "ovm/simulation/sde.hpp"
 
 namespace {
 

@@ -5,11 +5,11 @@
 
 #include <cmath>
 
-#include "ovm/ams.hpp"
-#include "ovm/model.hpp"
-#include "ovm/scenario.hpp"
-#include "ovm/sde.hpp"
-#include "ovm/stats.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/ams.hpp"
+#include "ovm/simulation/sde.hpp"
+#include "ovm/simulation/stats.hpp"
 
 namespace {
 

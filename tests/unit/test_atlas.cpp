@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "ovm/atlas.hpp"
-#include "ovm/barrier_model.hpp"
-#include "ovm/model.hpp"
+#include "ovm/certificates/atlas.hpp"
+#include "ovm/model/barrier_model.hpp"
+#include "ovm/model/model.hpp"
 #include "run_command.hpp"
 
 namespace fs = std::filesystem;

@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include "mpfr_ref.hpp"
-#include "ovm/barrier.hpp"
-#include "ovm/odeint_reference.hpp"
-#include "ovm/prover.hpp"
+#include "ovm/certificates/barrier.hpp"
+#include "ovm/provers/odeint_reference.hpp"
+#include "ovm/provers/prover.hpp"
 
 namespace {
 

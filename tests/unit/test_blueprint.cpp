@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "ovm/blueprint.hpp"
+#include "ovm/certificates/blueprint.hpp"
 #include "run_command.hpp"
 
 namespace fs = std::filesystem;

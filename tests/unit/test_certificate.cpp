@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "ovm/certificate.hpp"
-#include "ovm/registry.hpp"
+#include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/registry.hpp"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "mpfr_ref.hpp"
-#include "ovm/constants.hpp"
+#include "ovm/certificates/constants.hpp"
 
 namespace {
 

@@ -11,11 +11,11 @@
 #include <string>
 
 #include "mpfr_ref.hpp"
-#include "ovm/barrier_model.hpp"
-#include "ovm/guard.hpp"
-#include "ovm/model.hpp"
-#include "ovm/prover.hpp"
-#include "ovm/scenario.hpp"
+#include "ovm/certificates/guard.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/model/barrier_model.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/provers/prover.hpp"
 #include "run_command.hpp"
 
 namespace {

@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "ovm/flow.hpp"
-#include "ovm/flow_model.hpp"
-#include "ovm/model.hpp"
-#include "ovm/odeint_reference.hpp"
-#include "ovm/prover.hpp"
+#include "ovm/certificates/flow.hpp"
+#include "ovm/model/flow_model.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/provers/odeint_reference.hpp"
+#include "ovm/provers/prover.hpp"
 #include "run_command.hpp"
 
 namespace {

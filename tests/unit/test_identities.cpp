@@ -4,10 +4,10 @@
 
 #include <limits>
 
-#include "ovm/identities.hpp"
-#include "ovm/jet.hpp"
-#include "ovm/model.hpp"
-#include "ovm/scenario.hpp"
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/certificates/identities.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/model/model.hpp"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "ovm/interval.hpp"
+#include "ovm/arithmetic/interval.hpp"
 #include "random_args.hpp"
 
 namespace {

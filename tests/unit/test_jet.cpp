@@ -14,8 +14,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "ovm/interval.hpp"
-#include "ovm/jet.hpp"
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/arithmetic/jet.hpp"
 #include "random_args.hpp"
 
 namespace {

@@ -10,8 +10,8 @@
 #include <numbers>
 #include <vector>
 
-#include "ovm/normals.hpp"
-#include "ovm/rng.hpp"
+#include "ovm/simulation/normals.hpp"
+#include "ovm/simulation/rng.hpp"
 #include "random_args.hpp"
 
 namespace {

@@ -4,11 +4,11 @@
 #include <mpfr.h>
 
 #include "mpfr_ref.hpp"
-#include "ovm/certificate.hpp"
-#include "ovm/jet.hpp"
-#include "ovm/model.hpp"
-#include "ovm/ode.hpp"
-#include "ovm/odeint_reference.hpp"
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/certificates/certificate.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/provers/ode.hpp"
+#include "ovm/provers/odeint_reference.hpp"
 
 namespace {
 

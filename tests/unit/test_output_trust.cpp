@@ -14,10 +14,10 @@
 #include <sstream>
 #include <string>
 
-#include "ovm/certificate.hpp"
-#include "ovm/decimal.hpp"
-#include "ovm/interval.hpp"
-#include "ovm/scenario.hpp"
+#include "ovm/arithmetic/decimal.hpp"
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/certificates/certificate.hpp"
+#include "ovm/io/scenario.hpp"
 #include "run_command.hpp"
 
 namespace fs = std::filesystem;

@@ -9,8 +9,8 @@
 #include <string>
 #include <type_traits>
 
-#include "ovm/interval.hpp"
-#include "ovm/prover.hpp"
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/provers/prover.hpp"
 #include "random_args.hpp"
 
 namespace {

@@ -7,9 +7,9 @@
 #include <random>
 #include <string>
 
-#include "ovm/barrier_model.hpp"
-#include "ovm/prover.hpp"
-#include "ovm/region.hpp"
+#include "ovm/model/barrier_model.hpp"
+#include "ovm/provers/prover.hpp"
+#include "ovm/provers/region.hpp"
 
 namespace {
 

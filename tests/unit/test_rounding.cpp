@@ -9,7 +9,7 @@
 #include <limits>
 #include <random>
 
-#include "ovm/rounding.hpp"
+#include "ovm/arithmetic/rounding.hpp"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // paper's.
 #include <gtest/gtest.h>
 
-#include "ovm/scenario.hpp"
+#include "ovm/io/scenario.hpp"
 
 namespace {
 

@@ -8,10 +8,10 @@
 #include <limits>
 #include <vector>
 
-#include "ovm/model.hpp"
-#include "ovm/rng.hpp"
-#include "ovm/scenario.hpp"
-#include "ovm/sde.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/rng.hpp"
+#include "ovm/simulation/sde.hpp"
 
 namespace {
 

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "ovm/model.hpp"
-#include "ovm/stochastic.hpp"
+#include "ovm/certificates/stochastic.hpp"
+#include "ovm/model/model.hpp"
 
 namespace {
 

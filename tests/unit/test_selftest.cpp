@@ -3,7 +3,7 @@
 #include <cfenv>
 #include <stdexcept>
 
-#include "ovm/selftest.hpp"
+#include "ovm/arithmetic/selftest.hpp"
 
 TEST(SelfTest, PassesInRoundToNearestAndLeavesItSo) {
   EXPECT_NO_THROW(ovm::check_rounding());

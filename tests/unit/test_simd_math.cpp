@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "mpfr_ref.hpp"
-#include "ovm/simd.hpp"
+#include "ovm/arithmetic/simd.hpp"
 #include "random_args.hpp"
 
 namespace {

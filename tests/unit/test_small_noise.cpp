@@ -8,8 +8,8 @@
 #include <cmath>
 
 #include "mpfr_ref.hpp"
-#include "ovm/scenario.hpp"
-#include "ovm/small_noise.hpp"
+#include "ovm/certificates/small_noise.hpp"
+#include "ovm/io/scenario.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ovm/stats.hpp"
+#include "ovm/simulation/stats.hpp"
 
 namespace {
 

@@ -1,0 +1,43 @@
+// The constants certificate (MATH.md, "Constants"): x_inf, h0, ybar, xbar, x_dagger,
+// phi_lower, varpi_dagger, delta_bar, f_sup, fprime_bound_paper, fprime_sup, and the claims
+// E:equil, R:Pstructure, P:explicitformula, E:levelsetscompact, E:fbound, E:fprimebound.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/certificates/certificate.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/model/params.hpp"
+#include "ovm/provers/prover.hpp"
+
+namespace ovm {
+
+// The root of P(x) = h0 + 1 on (x_inf, inf), after E:hcircdef, with its proof.
+struct XbarResult {
+  KrawczykResult krawczyk;
+  ExclusionResult left, right;  // no root on (x_inf, X.lo] and on [X.hi, inf)
+  bool proved() const { return krawczyk.proved && left.proved && right.proved; }
+};
+XbarResult certify_xbar(const Params<Interval>& p);
+
+// sup |f'| over R: lo from a rigorously evaluated point, hi from branch and bound.
+MaximumResult certify_fprime_sup(const Params<Interval>& p);
+
+Certificate certify_constants(const Scenario& s);
+
+// The constant names of the constants certificate, in order.
+const std::vector<std::string>& constant_names();
+
+// A user's claim about a certified constant, "NAME < DECIMAL" (also <=, >, >=), e.g.
+// "ybar < 1.99". parse_bound_claim throws BadInput on a malformed claim or unknown name.
+struct BoundClaim {
+  std::string name, op, bound;
+  std::string text() const { return name + " " + op + " " + bound; }
+};
+BoundClaim parse_bound_claim(const std::string& text);
+// proved only when the enclosure implies it; refuted only when it implies the negation.
+Claim check_bound_claim(const Certificate& c, const BoundClaim& claim);
+
+}  // namespace ovm

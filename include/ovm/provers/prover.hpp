@@ -1,0 +1,251 @@
+// One-dimensional interval provers: Krawczyk existence-and-uniqueness, zero exclusion by
+// bisection, and branch-and-bound enclosure of a maximum. Each takes the function as a
+// callable that accepts an Interval and a Jet<Interval> (for the derivative), so it is
+// evaluated from the model templates, never from a re-typed formula.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <queue>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ovm/arithmetic/interval.hpp"
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/certificates/certificate.hpp"
+
+namespace ovm {
+
+// The value and the derivative of g over X, from one order-1 jet evaluation.
+template <class G>
+std::pair<Interval, Interval> value_and_slope(G&& g, const Interval& x) {
+  const Jet<Interval> j = g(Jet<Interval>::variable(x, 1));
+  return {j[0], j[1]};
+}
+
+struct KrawczykResult {
+  bool proved = false;  // a unique zero lies in `root` (hence in `box`)
+  Interval root;        // the Krawczyk image K, which contains the zero
+  Interval box;         // the box X with K inside its interior
+  int attempts = 0;
+  std::string why;  // when not proved
+};
+
+// Krawczyk's test K(X) = m - C g(m) + (1 - C g'(X)) (X - m) subset int(X), which proves a
+// unique zero of g in X for every parameter in the parameter box that g is evaluated over.
+// The box is grown around `guess` by epsilon inflation until the test succeeds, then the
+// enclosure is contracted by iterating K.
+template <class G>
+KrawczykResult krawczyk(G&& g, double guess, int max_attempts = 80) {
+  KrawczykResult r;
+  double rad = std::fmax(std::fabs(guess), 1.0) * 0x1p-50;
+  double m = guess;
+  for (r.attempts = 1; r.attempts <= max_attempts; ++r.attempts) {
+    const Interval X(m - rad, m + rad);
+    try {
+      const Interval gm = g(Interval(m));
+      const Interval gpx = value_and_slope(g, X).second;
+      const double C = 1.0 / gpx.mid();
+      if (!std::isfinite(C)) {
+        r.why = "derivative enclosure is not usable";
+        return r;
+      }
+      const Interval K = m - C * gm + (1.0 - C * gpx) * (X - m);
+      if (X.interior_contains(K)) {
+        r.proved = true;
+        r.box = X;
+        r.root = K;
+        // Grow the uniqueness box while the test still holds with the same C: every box that
+        // passes holds exactly one zero, so the zero exclusion outside it (done by callers)
+        // need not resolve g near the root, where g is smaller than its rounding error.
+        for (int i = 0; i < 40; ++i) {
+          const Interval W(m - 4.0 * (m - r.box.lo()), m + 4.0 * (r.box.hi() - m));
+          try {
+            const Interval KW = m - C * gm + (1.0 - C * value_and_slope(g, W).second) * (W - m);
+            if (!W.interior_contains(KW)) break;
+            r.box = W;
+          } catch (const DomainError&) {
+            break;
+          }
+        }
+        // Contract: K(K) is again a valid enclosure of the unique zero.
+        for (int i = 0; i < 8; ++i) {
+          const double mk = r.root.mid();
+          const Interval gpk = value_and_slope(g, r.root).second;
+          const Interval Kk = mk - C * g(Interval(mk)) + (1.0 - C * gpk) * (r.root - mk);
+          const Interval next = intersect(r.root, Kk);
+          if (next.width() >= r.root.width()) break;
+          r.root = next;
+        }
+        return r;
+      }
+      m = K.mid();
+      rad = std::fmax(2.0 * rad, 1.5 * K.rad());
+    } catch (const DomainError& e) {
+      r.why = e.what();
+      rad *= 0.5;
+    }
+  }
+  if (r.why.empty()) r.why = "Krawczyk test did not succeed after inflation";
+  return r;
+}
+
+struct ExclusionResult {
+  bool proved = false;  // g has no zero anywhere in the domain
+  long boxes = 0;
+  std::optional<Interval> undecided;  // a box that could not be decided
+};
+
+// Proves 0 not in g(X) for the whole domain (ends may be infinite) by bisection, using the
+// natural enclosure and, where g is strictly monotone on a box, its endpoint values.
+template <class G>
+ExclusionResult excludes_zero(G&& g, const Interval& domain, long max_boxes = 20000) {
+  ExclusionResult r;
+  std::vector<Interval> stack{domain};
+  auto endpoint = [&](double x) -> std::optional<Interval> {
+    if (!std::isfinite(x)) return std::nullopt;
+    return g(Interval(x));
+  };
+  while (!stack.empty()) {
+    const Interval X = stack.back();
+    stack.pop_back();
+    if (++r.boxes > max_boxes) {
+      r.undecided = X;
+      return r;
+    }
+    bool decided = false;
+    try {
+      const auto [gx, slope] = value_and_slope(g, X);
+      if (gx.lo() > 0 || gx.hi() < 0) {
+        decided = true;
+      } else if (slope.lo() > 0 || slope.hi() < 0) {
+        // Monotone on X: the sign at the end where g is smallest (or largest) decides.
+        const bool up = slope.lo() > 0;
+        const auto at_lo = endpoint(X.lo());
+        const auto at_hi = endpoint(X.hi());
+        if (up) decided = (at_lo && at_lo->lo() > 0) || (at_hi && at_hi->hi() < 0);
+        if (!up) decided = (at_lo && at_lo->hi() < 0) || (at_hi && at_hi->lo() > 0);
+      }
+    } catch (const DomainError&) {
+      decided = false;
+    }
+    if (decided) continue;
+    if (!std::isfinite(X.lo()) || !std::isfinite(X.hi())) {
+      const double a = std::isfinite(X.lo()) ? X.lo() : (std::isfinite(X.hi()) ? X.hi() : 0.0);
+      const double split =
+          std::isfinite(X.hi()) ? std::fmin(a, 0.0) * 2 - 1 : std::fmax(a, 0.0) * 2 + 1;
+      if (!std::isfinite(split) || !X.contains(split) || split == X.lo() || split == X.hi()) {
+        r.undecided = X;
+        return r;
+      }
+      stack.emplace_back(X.lo(), split);
+      stack.emplace_back(split, X.hi());
+      continue;
+    }
+    const double mid = X.mid();
+    if (mid <= X.lo() || mid >= X.hi()) {
+      r.undecided = X;
+      return r;
+    }
+    stack.emplace_back(X.lo(), mid);
+    stack.emplace_back(mid, X.hi());
+  }
+  r.proved = true;
+  return r;
+}
+
+struct MaximumResult {
+  Interval value;  // lo: a value attained at `argmax` (a lower bound of the sup); hi: proved
+  double argmax = 0.0;
+  long boxes = 0;
+  bool converged = false;  // hi - lo within the requested tolerance
+};
+
+// Branch and bound for sup g over a compact domain, with g known through upper(X), a proved
+// bound of g over the box X, and lower(m), a value of g attained at the point m (-inf when
+// there is none). The box with the largest bound is bisected until that bound is within
+// rel_tol of the best attained value, the box budget is spent, or boxes reach min_width. A
+// DomainError in upper counts as an unbounded box, in lower as no value.
+template <class Upper, class Lower>
+MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& domain, double rel_tol,
+                               long max_boxes, double min_width = 0.0,
+                               double lb = -std::numeric_limits<double>::infinity()) {
+  struct Box {
+    Interval x;
+    double ub;
+    bool operator<(const Box& o) const { return ub < o.ub; }
+  };
+  MaximumResult r;
+  auto bound = [&](const Interval& X) {
+    const double m = X.mid();
+    try {
+      const double v = lower(m);
+      if (v > lb) {
+        lb = v;
+        r.argmax = m;
+      }
+    } catch (const DomainError&) {
+    }
+    try {
+      return upper(X);
+    } catch (const DomainError&) {
+      return std::numeric_limits<double>::infinity();
+    }
+  };
+  std::priority_queue<Box> queue;
+  queue.push({domain, bound(domain)});
+  while (true) {
+    const Box top = queue.top();
+    ++r.boxes;
+    const double tol = rel_tol * std::fmax(std::fabs(lb), std::numeric_limits<double>::min());
+    const double mid = top.x.mid();
+    const bool tight = top.ub - lb <= tol;
+    if (tight || r.boxes >= max_boxes || mid <= top.x.lo() || mid >= top.x.hi() ||
+        top.x.width() <= min_width) {
+      r.converged = tight;
+      r.value = Interval(std::fmin(lb, top.ub), top.ub);
+      return r;
+    }
+    queue.pop();
+    const Interval left(top.x.lo(), mid), right(mid, top.x.hi());
+    queue.push({left, bound(left)});
+    queue.push({right, bound(right)});
+  }
+}
+
+// sup g over a compact domain with the mean-value form g(X) in g(m) + g'(X)(X - m),
+// intersected with the natural enclosure.
+template <class G>
+MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
+                       long max_boxes = 200000) {
+  auto upper = [&](const Interval& X) {
+    const auto [gx, slope] = value_and_slope(g, X);
+    const double m = X.mid();
+    const Interval mv = g(Interval(m)) + slope * (X - m);
+    return std::fmin(gx.hi(), mv.hi());
+  };
+  auto lower = [&](double m) { return g(Interval(m)).lo(); };
+  return branch_and_bound(upper, lower, domain, rel_tol, max_boxes);
+}
+
+}  // namespace ovm
+
+namespace ovm {
+
+// The verdict of a <= b between enclosures: proved when every point of a is <= every point
+// of b, refuted when every point of a exceeds every point of b, inconclusive otherwise.
+inline Verdict verdict_le(const Interval& a, const Interval& b) {
+  if (a.hi() <= b.lo()) return Verdict::proved;
+  if (a.lo() > b.hi()) return Verdict::refuted;
+  return Verdict::inconclusive;
+}
+inline Verdict verdict_lt(const Interval& a, const Interval& b) {
+  if (a.hi() < b.lo()) return Verdict::proved;
+  if (a.lo() >= b.hi()) return Verdict::refuted;
+  return Verdict::inconclusive;
+}
+
+}  // namespace ovm

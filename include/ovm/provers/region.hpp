@@ -1,0 +1,35 @@
+// The region certificate (E:digammaclaim): digamma <= 0 on the danger region
+// { (x, y) : phi_lower/2 <= x <= phi(y), |y| <= ybar }, and digamma_max = sup digamma there.
+#pragma once
+
+#include <string>
+
+#include "ovm/certificates/certificate.hpp"
+#include "ovm/io/scenario.hpp"
+#include "ovm/provers/prover2d.hpp"
+
+namespace ovm {
+
+// sup digamma over the danger region, by branch and bound (prover2d.hpp) on the barrier's
+// interval enclosures of phi and phi' (barrier_model.hpp): the part y <= 0 reduced to one
+// dimension, the transition in t = y/varpi_dagger split into a fixed list of slices that run
+// on `threads` threads (0: every hardware thread); the result does not depend on `threads`.
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 30000,
+                                    int threads = 0);
+
+// The same over a parameter box, bisecting the box (widest parameter first) where the sign is
+// undecided, up to max_parameter_boxes pieces. value is the hull over the pieces.
+struct RegionCover {
+  Interval value;
+  Region2dMaximum best, worst;  // the pieces with the largest lower and upper ends
+  long boxes = 0;
+  int parameter_boxes = 0;
+  bool complete = false;  // false when a refuting piece stopped the cover early
+  std::string why;        // an enclosure that left a formula's domain on some piece, if any
+};
+RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes,
+                                      int threads = 0);
+
+Certificate certify_region(const Scenario& s, int max_parameter_boxes = 64, int threads = 0);
+
+}  // namespace ovm

@@ -1,0 +1,591 @@
+#include "ovm/certificates/atlas.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "ovm/build_info.hpp"
+#include "ovm/certificates/barrier.hpp"
+#include "ovm/certificates/constants.hpp"
+#include "ovm/io/progress.hpp"
+#include "ovm/provers/prover.hpp"
+#include "ovm/provers/region.hpp"
+
+namespace ovm::atlas {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+Interval Params<Interval>::*const kFields[6] = {&Params<Interval>::alpha, &Params<Interval>::beta,
+                                                &Params<Interval>::d,     &Params<Interval>::v0,
+                                                &Params<Interval>::x0,    &Params<Interval>::y0};
+
+double parse_hex(const nlohmann::json& j) {
+  if (!j.is_string()) throw std::invalid_argument("expected a hexadecimal double, got " + j.dump());
+  const std::string s = j.get<std::string>();
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0' || !std::isfinite(x)) {
+    throw std::invalid_argument("not a finite hexadecimal double: \"" + s + "\"");
+  }
+  return x;
+}
+
+nlohmann::json claim_json(const Claim& c, const std::string& part) {
+  nlohmann::json j = {{"id", c.id}, {"part", part}, {"verdict", to_string(c.verdict)}};
+  j["margin"] = c.margin ? interval_json(*c.margin) : nlohmann::json();
+  if (!c.witness.is_null()) j["witness"] = c.witness;
+  return j;
+}
+
+// E:digammaclaim on a piece: sup digamma over the danger region by branch and bound with a
+// budget of boxes (the top of the queue bounds the sup whenever the budget runs out).
+Certificate region_part(const Box& b, const Options& o) {
+  const Region2dMaximum m = certify_digamma_max(params_of(b), o.region_boxes);
+  Certificate c;
+  c.proof = "region";
+  Claim cl;
+  cl.id = "E:digammaclaim";
+  cl.statement = "digamma <= 0 on the danger region";
+  cl.verdict = verdict_le(m.value, Interval(0.0));
+  cl.margin = -m.value;
+  if (cl.verdict == Verdict::refuted) cl.witness = {{"x", m.argmax_x}, {"y", m.argmax_y}};
+  c.claims.push_back(cl);
+  c.constants.push_back({"digamma_max", m.value, "sup digamma over the danger region"});
+  return c;
+}
+
+}  // namespace
+
+Box box_of(const Params<Interval>& p) {
+  Box b;
+  for (int i = 0; i < 6; ++i) b[i] = p.*kFields[i];
+  return b;
+}
+
+Params<Interval> params_of(const Box& b) {
+  return make_params(b[0], b[1], b[2], b[3], b[4], b[5]);
+}
+
+std::string exact_decimal(double x) {
+  // A double has at most 767 significant decimal digits; glibc prints them exactly.
+  std::vector<char> buf(1100);
+  std::snprintf(buf.data(), buf.size(), "%.767e", x);
+  std::string s(buf.data());
+  const std::size_t e = s.find('e');
+  std::string mant = s.substr(0, e);
+  const std::string expo = s.substr(e);
+  while (!mant.empty() && mant.back() == '0') mant.pop_back();
+  if (!mant.empty() && mant.back() == '.') mant.pop_back();
+  return mant + expo;
+}
+
+Scenario scenario_of(const Box& b, const std::string& name) {
+  Scenario s;
+  s.name = name;
+  ParamText* fields[] = {&s.alpha, &s.beta, &s.d, &s.v0, &s.x0, &s.y0};
+  for (int i = 0; i < 6; ++i) {
+    fields[i]->lo = exact_decimal(b[i].lo());
+    fields[i]->hi = b[i].is_point() ? fields[i]->lo : exact_decimal(b[i].hi());
+  }
+  s.raw = s.to_json();
+  return s;
+}
+
+nlohmann::json box_json(const Box& b) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const Interval& x : b) j.push_back({hex(x.lo()), hex(x.hi())});
+  return j;
+}
+
+Box box_from_json(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 6) throw std::invalid_argument("a box is 6 [lo, hi] pairs");
+  Box b;
+  for (int i = 0; i < 6; ++i) {
+    if (!j[i].is_array() || j[i].size() != 2) {
+      throw std::invalid_argument("a box is 6 [lo, hi] pairs");
+    }
+    const double lo = parse_hex(j[i][0]), hi = parse_hex(j[i][1]);
+    if (!(lo <= hi)) throw std::invalid_argument("a box side has lo > hi");
+    b[i] = Interval(lo, hi);
+  }
+  return b;
+}
+
+Box reduce_d(const Box& b) {
+  Box r = b;
+  r[0] = b[0] * b[2];
+  r[1] = b[1] / b[2];
+  r[2] = Interval(1.0);
+  r[4] = b[4] / b[2];
+  return r;
+}
+
+const std::vector<std::string>& part_names() {
+  static const std::vector<std::string> names = {"constants", "barrier", "region"};
+  return names;
+}
+
+std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann::json& nodes) {
+  static const std::vector<std::pair<std::string, std::string>> fixed = {
+      {"constants", "E:equil"},
+      {"constants", "R:Pstructure"},
+      {"constants", "E:xbar"},
+      {"constants", "P:explicitformula"},
+      {"constants", "E:levelsetscompact"},
+      {"constants", "E:fbound"},
+      {"constants", "E:fprimebound"},
+      {"barrier", "E:stochasticbarrier"},
+      {"barrier", "L:stochasticbarrier"},
+      {"barrier", "E:philowerbound"},
+      {"barrier", "E:lowerbarrier"},
+      {"barrier", "E:barrierbounds"},
+      {"barrier", "L:phiprops"},
+      {"barrier", "E:phibarder"},
+      {"barrier", "E:phibds"},
+      {"region", "E:digammaclaim"}};
+  std::vector<std::pair<std::string, std::string>> keys = fixed;
+  for (const std::string& part : part_names()) {
+    for (const auto& n : nodes) {
+      if (!n.contains("result")) continue;
+      const nlohmann::json& r = n.at("result");
+      if (r.is_null() || !r.at("parts").contains(part)) continue;
+      for (const auto& cl : r["parts"][part]["claims"]) {
+        const std::pair<std::string, std::string> k{part, cl.at("id").get<std::string>()};
+        if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+      }
+    }
+  }
+  return keys;
+}
+
+nlohmann::json Options::to_json() const {
+  return {{"max_depth", max_depth},
+          {"max_pieces", max_pieces},
+          {"region_boxes", region_boxes},
+          {"reduce_d", reduce_d}};
+}
+
+nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& parts,
+                              const Options& o) {
+  const auto start = Clock::now();
+  const Scenario s = scenario_of(b, "piece");
+  nlohmann::json out = nlohmann::json::object();
+  for (const std::string& part : parts) {
+    nlohmann::json r = {{"claims", nlohmann::json::array()},
+                        {"constants", nlohmann::json::object()}};
+    try {
+      const Certificate c = part == "constants" ? certify_constants(s)
+                            : part == "barrier" ? certify_barrier(s)
+                                                : region_part(b, o);
+      for (const Claim& cl : c.claims) r["claims"].push_back(claim_json(cl, part));
+      for (const Constant& k : c.constants) r["constants"][k.name] = interval_json(k.value);
+    } catch (const std::exception& e) {
+      // A domain error (an enclosure too wide for a formula) leaves the part undecided here.
+      r["error"] = e.what();
+    }
+    out[part] = r;
+  }
+  return {{"parts", out}, {"seconds", since(start)}};
+}
+
+std::string task_string(const std::string& path, const Box& b,
+                        const std::vector<std::string>& parts, const Options& o) {
+  return nlohmann::json{
+      {"path", path}, {"box", box_json(b)}, {"parts", parts}, {"region_boxes", o.region_boxes}}
+      .dump();
+}
+
+std::string evaluate_task(const std::string& task) {
+  const nlohmann::json t = nlohmann::json::parse(task);
+  Options o;
+  o.region_boxes = t.at("region_boxes").get<long>();
+  const nlohmann::json r =
+      evaluate_piece(box_from_json(t.at("box")), t.at("parts").get<std::vector<std::string>>(), o);
+  return nlohmann::json{{"path", t.at("path")}, {"result", r}}.dump();
+}
+
+// ---- the tree ---------------------------------------------------------------------------
+
+namespace {
+
+std::string parent_of(const std::string& path) {
+  return path.substr(0, path.size() - 1);
+}
+
+// Per part of node `path`: "proved" (every claim, here or at an ancestor), "refuted", or
+// "open"; and the parts its children must run.
+std::map<std::string, std::string> part_states(const Atlas& a, const std::string& path) {
+  std::map<std::string, std::string> st;
+  if (!path.empty()) st = part_states(a, parent_of(path));
+  const Node& n = a.nodes.at(path);
+  if (!n.result) return st;
+  for (const std::string& part : part_names()) {
+    if (st[part] == "proved") continue;
+    const nlohmann::json& parts = (*n.result)["parts"];
+    if (!parts.contains(part)) continue;
+    const nlohmann::json& r = parts[part];
+    std::string s = r.contains("error") ? "open" : "proved";
+    for (const auto& c : r["claims"]) {
+      const std::string v = c["verdict"].get<std::string>();
+      if (v == "refuted") s = "refuted";
+      if (v != "proved" && s == "proved") s = "open";
+    }
+    st[part] = s;
+  }
+  return st;
+}
+
+}  // namespace
+
+std::pair<Box, Box> split_box(const Box& b, int k, double m) {
+  Box l = b, r = b;
+  l[k] = Interval(b[k].lo(), m);
+  r[k] = Interval(m, b[k].hi());
+  return {l, r};
+}
+
+int split_choice(const Box& root, const Box& b, double* at) {
+  int best = -1;
+  double best_rel = 0;
+  for (int k = 0; k < 6; ++k) {
+    if (root[k].is_point()) continue;
+    const double m = b[k].lo() + (b[k].hi() - b[k].lo()) / 2;
+    if (!(m > b[k].lo() && m < b[k].hi())) continue;
+    const double rel = (b[k].hi() - b[k].lo()) / (root[k].hi() - root[k].lo());
+    if (rel > best_rel) {
+      best_rel = rel;
+      best = k;
+      *at = m;
+    }
+  }
+  return best;
+}
+
+std::string fate(const Atlas& a, const std::string& path) {
+  const Node& n = a.nodes.at(path);
+  if (!n.result) return "pending";
+  const auto st = part_states(a, path);
+  bool all = true;
+  for (const std::string& part : part_names()) {
+    const auto it = st.find(part);
+    if (it == st.end()) return "inconclusive";  // a part no evaluation covers
+    if (it->second == "refuted") return "refuted";
+    all = all && it->second == "proved";
+  }
+  if (all) return "proved";
+  double at = 0;
+  if (static_cast<int>(path.size()) < a.options.max_depth &&
+      split_choice(a.root, n.box, &at) >= 0) {
+    return "split";
+  }
+  return "inconclusive";
+}
+
+namespace {
+
+std::vector<std::string> parts_to_run(const Atlas& a, const std::string& path) {
+  if (path.empty()) return part_names();
+  const auto st = part_states(a, parent_of(path));
+  std::vector<std::string> out;
+  for (const std::string& part : part_names()) {
+    const auto it = st.find(part);
+    if (it == st.end() || it->second != "proved") out.push_back(part);
+  }
+  return out;
+}
+
+nlohmann::json checkpoint_key(const Atlas& a) {
+  return {{"root", box_json(a.root)},
+          {"region_boxes", a.options.region_boxes},
+          {"reduce_d", a.options.reduce_d},
+          {"samples", a.options.samples},
+          {"git", build_info::git}};
+}
+
+struct Task {
+  std::string path;
+  Box box;
+  std::vector<std::string> parts;
+};
+
+// Evaluates the tasks on the local threads and the remote workers; `done` runs on the calling
+// thread for each result. Stops handing out tasks when `stop` says so, and waits for those
+// under way.
+class Dispatcher {
+ public:
+  Dispatcher(const Options& o, const RunControl& c) : o_(o), c_(c) {}
+
+  void run(const std::vector<Task>& tasks,
+           const std::function<void(std::size_t, nlohmann::json)>& done,
+           const std::function<bool()>& stop) {
+    std::size_t next = 0, finished = 0, in_flight = 0;
+    std::deque<std::pair<std::size_t, nlohmann::json>> results;
+    std::mutex m;
+    std::condition_variable cv;
+    bool stopping = false;
+    const int nthreads = std::max(1, o_.threads);
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nthreads; ++t) {
+      pool.emplace_back([&] {
+        for (;;) {
+          std::size_t i;
+          {
+            std::unique_lock<std::mutex> lk(m);
+            if (stopping || next >= tasks.size()) return;
+            i = next++;
+            ++in_flight;
+          }
+          nlohmann::json r = evaluate_piece(tasks[i].box, tasks[i].parts, o_);
+          std::lock_guard<std::mutex> lk(m);
+          results.emplace_back(i, std::move(r));
+          cv.notify_all();
+        }
+      });
+    }
+    Remote* remote = c_.remote;
+    std::map<int, std::size_t> busy;  // remote worker -> task
+    std::map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < tasks.size(); ++i) index[tasks[i].path] = i;
+    for (;;) {
+      std::vector<std::pair<std::size_t, nlohmann::json>> got;
+      {
+        std::unique_lock<std::mutex> lk(m);
+        if (!stopping && stop()) stopping = true;
+        if (remote != nullptr && !stopping) {
+          for (int w = 0; w < remote->workers() && next < tasks.size(); ++w) {
+            if (busy.count(w) != 0) continue;
+            busy[w] = next;
+            remote->send(w, task_string(tasks[next].path, tasks[next].box, tasks[next].parts, o_));
+            ++next;
+            ++in_flight;
+          }
+        }
+        if (results.empty()) {
+          cv.wait_for(lk, std::chrono::milliseconds(remote != nullptr ? 2 : 100));
+        }
+        while (!results.empty()) {
+          got.push_back(std::move(results.front()));
+          results.pop_front();
+        }
+      }
+      if (remote != nullptr) {
+        while (auto r = remote->poll()) {
+          const nlohmann::json j = nlohmann::json::parse(r->second);
+          busy.erase(r->first);
+          got.emplace_back(index.at(j.at("path").get<std::string>()), j.at("result"));
+        }
+      }
+      for (auto& [i, r] : got) done(i, std::move(r));
+      std::lock_guard<std::mutex> lk(m);
+      in_flight -= got.size();
+      finished += got.size();
+      if (in_flight == 0 && (finished == tasks.size() || stopping)) break;
+    }
+    for (auto& t : pool) t.join();
+  }
+
+ private:
+  const Options& o_;
+  const RunControl& c_;
+};
+
+std::string fmt_eta(double s) {
+  char buf[32];
+  if (s < 60) {
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  } else if (s < 3600) {
+    std::snprintf(buf, sizeof buf, "%.0fm%02.0fs", std::floor(s / 60), std::fmod(s, 60));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.0fh%02.0fm", std::floor(s / 3600), std::fmod(s / 60, 60));
+  }
+  return buf;
+}
+
+// The sampled points of the overestimation table: the centre, then a Halton sequence over
+// the sides that are boxes; each a double inside the box.
+std::vector<Box> sample_points(const Box& root, int n) {
+  static const int primes[6] = {2, 3, 5, 7, 11, 13};
+  std::vector<Box> out;
+  for (int k = 0; k < n; ++k) {
+    Box p = root;
+    for (int i = 0; i < 6; ++i) {
+      double h = 0.5;
+      if (k > 0) {
+        h = 0;
+        double f = 1.0 / primes[i];
+        for (int q = k + 1; q > 0; q /= primes[i], f /= primes[i]) h += f * (q % primes[i]);
+      }
+      const double x = root[i].lo() + h * (root[i].hi() - root[i].lo());
+      p[i] = Interval(std::fmin(std::fmax(x, root[i].lo()), root[i].hi()));
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+}  // namespace
+
+Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) {
+  const auto start = Clock::now();
+  Atlas a;
+  a.scenario = s;
+  a.root = o.reduce_d ? reduce_d(box_of(s.enclosure())) : box_of(s.enclosure());
+  a.options = o;
+  a.nodes[""] = Node{a.root, std::nullopt, -1, 0};
+  // Finished evaluations from an earlier run of the same box (a checkpoint).
+  std::map<std::string, nlohmann::json> saved;
+  if (!control.checkpoint.empty() && std::filesystem::exists(control.checkpoint)) {
+    std::ifstream in(control.checkpoint);
+    std::stringstream buf;
+    buf << in.rdbuf();
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(buf.str());
+    } catch (const nlohmann::json::parse_error& e) {
+      throw BadInput("checkpoint " + control.checkpoint.string() +
+                     " is not valid JSON; remove it to start afresh");
+    }
+    if (j.value("key", nlohmann::json()) != checkpoint_key(a)) {
+      throw BadInput("checkpoint " + control.checkpoint.string() +
+                     " belongs to another box, --region-boxes, --samples or build; remove it "
+                     "(or pass another --checkpoint) to start afresh");
+    }
+    for (auto it = j["results"].begin(); it != j["results"].end(); ++it) {
+      saved[it.key()] = it.value();
+    }
+    progress_note("certify-atlas: resuming from " + control.checkpoint.string() + " (" +
+                  std::to_string(saved.size()) + " finished evaluations)");
+  }
+  std::map<std::string, nlohmann::json> results = saved;
+  // Rewritten whole (atomically) at most once a second, and at most 5% of the time when the
+  // file grows large; always at the end of a depth and at a stop.
+  auto last_write = Clock::now();
+  double write_cost = 0;
+  auto write_checkpoint = [&](bool force) {
+    if (control.checkpoint.empty()) return;
+    if (!force && since(last_write) < std::max(1.0, 20 * write_cost)) return;
+    const auto t = Clock::now();
+    nlohmann::json j = {
+        {"schema", "ovmcert/atlas-checkpoint/1"}, {"key", checkpoint_key(a)}, {"results", results}};
+    write_file_atomic(control.checkpoint, j.dump());
+    write_cost = since(t);
+    last_write = Clock::now();
+  };
+  const bool tty = ::isatty(2) != 0;
+  double eval_seconds = 0;
+  long evaluated_now = 0;
+  const int workers =
+      std::max(1, o.threads) + (control.remote != nullptr ? control.remote->workers() : 0);
+  auto last_progress = Clock::now();
+  auto progress = [&](long done_total, std::size_t left, std::size_t depth, bool force) {
+    if (ovm::quiet() || (!force && since(last_progress) < (tty ? 0.5 : 10.0))) return;
+    last_progress = Clock::now();
+    const double per = evaluated_now > 0 ? eval_seconds / evaluated_now : 0;
+    progress_redraw("certify-atlas: " + std::to_string(done_total) + " pieces done, " +
+                    std::to_string(left) + " pending at depth " + std::to_string(depth) +
+                    ", ETA of this depth " + fmt_eta(per * static_cast<double>(left) / workers));
+  };
+  auto stop = [&] {
+    return (control.stop != nullptr && control.stop->load()) ||
+           (o.time_limit > 0 && since(start) > o.time_limit);
+  };
+  Dispatcher dispatch(o, control);
+  auto evaluate_all = [&](std::vector<Task> tasks, std::size_t depth, long* done_total,
+                          const std::function<void(const std::string&, nlohmann::json)>& store) {
+    std::vector<Task> todo;
+    for (Task& t : tasks) {
+      const auto it = results.find(t.path);
+      if (it != results.end()) {
+        store(t.path, it->second);
+      } else {
+        todo.push_back(std::move(t));
+      }
+    }
+    std::size_t left = todo.size();
+    dispatch.run(
+        todo,
+        [&](std::size_t i, nlohmann::json r) {
+          eval_seconds += r.value("seconds", 0.0);
+          ++evaluated_now;
+          ++*done_total;
+          --left;
+          results[todo[i].path] = r;
+          store(todo[i].path, std::move(r));
+          write_checkpoint(false);
+          progress(*done_total, left, depth, false);
+        },
+        stop);
+    write_checkpoint(true);
+  };
+
+  // The sampled points first, so that the overestimation table has them however the run
+  // ends.
+  {
+    std::vector<Task> tasks;
+    bool point = true;
+    for (const Interval& x : a.root) point = point && x.is_point();
+    const std::vector<Box> pts = sample_points(a.root, point ? 0 : o.samples);
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
+    }
+    long done_total = 0;
+    a.samples.resize(pts.size());
+    evaluate_all(tasks, 0, &done_total, [&](const std::string& p, nlohmann::json r) {
+      const std::size_t k = std::stoul(p.substr(7));
+      a.samples[k] = {{"point", box_json(pts[k])}, {"result", std::move(r)}};
+    });
+    for (const auto& smp : a.samples) a.stopped = a.stopped || smp.is_null();
+  }
+  long evaluations = 0;
+  std::vector<std::string> level = {""};
+  for (std::size_t depth = 0; !level.empty() && !a.stopped; ++depth) {
+    std::vector<Task> tasks;
+    for (const std::string& p : level) {
+      if (evaluations + static_cast<long>(tasks.size()) >= o.max_pieces) break;
+      tasks.push_back({p, a.nodes.at(p).box, parts_to_run(a, p)});
+    }
+    evaluations += static_cast<long>(tasks.size());
+    long done_total = evaluations - static_cast<long>(tasks.size());
+    evaluate_all(tasks, depth, &done_total,
+                 [&](const std::string& p, nlohmann::json r) { a.nodes.at(p).result = r; });
+    std::vector<std::string> next;
+    for (const std::string& p : level) {
+      Node& n = a.nodes.at(p);
+      if (!n.result) {
+        a.stopped = a.stopped || stop();
+        continue;
+      }
+      if (fate(a, p) != "split") continue;
+      n.split_param = split_choice(a.root, n.box, &n.split_at);
+      const auto [l, r] = split_box(n.box, n.split_param, n.split_at);
+      a.nodes[p + "0"] = Node{l, std::nullopt, -1, 0};
+      a.nodes[p + "1"] = Node{r, std::nullopt, -1, 0};
+      next.push_back(p + "0");
+      next.push_back(p + "1");
+    }
+    if (stop()) a.stopped = true;
+    level = a.stopped ? std::vector<std::string>{} : next;
+  }
+  progress(evaluations, 0, 0, true);
+  progress_done();
+  a.seconds = since(start);
+  return a;
+}
+
+}  // namespace ovm::atlas

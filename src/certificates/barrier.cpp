@@ -1,0 +1,580 @@
+#include "ovm/certificates/barrier.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <queue>
+#include <sstream>
+
+#include "ovm/certificates/guard.hpp"
+#include "ovm/io/figure.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/provers/prover.hpp"
+
+namespace ovm {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool finite(const Interval& x) {
+  return std::isfinite(x.lo()) && std::isfinite(x.hi());
+}
+
+// a / b for a report (the paper's bound against the certified value), or null / "undefined"
+// where the enclosure of b contains 0 (e.g. a sup whose attained lower end underflows).
+bool divides(const Interval& b) {
+  return b.lo() > 0 || b.hi() < 0;
+}
+nlohmann::json ratio_pair(const Interval& a, const Interval& b) {
+  return divides(b) ? interval_pair(a / b) : nlohmann::json();
+}
+std::string fmt_ratio(const Interval& a, const Interval& b) {
+  return divides(b) ? fmt_interval(a / b)
+                    : std::string("undefined (0 in the denominator's enclosure)");
+}
+
+// sup of phi_dagger'' = f'(phi) f(phi) >= 0 over the values phi in [lo, hi] of phi_dagger;
+// the lower end is evaluated at a point of [inner_lo, inner_hi], a range phi_dagger attains.
+Interval sup_second_over_values(const Params<Interval>& p, double lo, double hi, double inner_lo,
+                                double inner_hi, double* argmax) {
+  auto g = [&](const auto& x) { return phi_dagger_second(p, x); };
+  const MaximumResult m = maximize(g, Interval(lo, hi), 1e-15, 100000);
+  double at = std::fmin(std::fmax(m.argmax, inner_lo), inner_hi);
+  double lb = 0.0;
+  if (inner_lo <= inner_hi) {
+    for (double x : {at, inner_lo, inner_hi}) {
+      const double v = g(Interval(x)).lo();
+      if (v > lb) {
+        lb = v;
+        at = x;
+      }
+    }
+  }
+  if (argmax) *argmax = at;
+  return Interval(std::fmin(std::fmax(lb, 0.0), m.value.hi()), m.value.hi());
+}
+
+}  // namespace
+
+BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierConstants<Interval>& b,
+                                    int split, const ode::Options& options) {
+  BarrierEnclosure e;
+  ode::Options opt = options;
+  opt.positive = {0, 1, 2};
+  opt.names = {"phi_dagger", "alpha", "beta"};
+  // E:stochasticbarrier in s = y + ybar: phi' = f(phi) (E:barrierODE), phi(0) = x_dagger,
+  // with the model's f evaluated on the parameters (alpha, beta) carried as states.
+  const ode::Integrator<3> integ(
+      [&](const auto& u) {
+        Params<ode::Var> q{u[1],
+                           u[2],
+                           ode::constant(u[0], p.d),
+                           ode::constant(u[0], p.v0),
+                           ode::constant(u[0], p.x0),
+                           ode::constant(u[0], p.y0),
+                           ode::constant(u[0], p.tanh2)};
+        return std::array{f(q, u[0]), 0.0 * u[1], 0.0 * u[2]};
+      },
+      opt);
+  const Interval two_ybar = 2.0 * b.ybar;
+  e.closed_at_ybar = phi_dagger(p, b.K1, two_ybar);
+  auto pieces = [&](const Interval& x) {
+    std::vector<Interval> out;
+    const int n = x.is_point() ? 1 : split;
+    double lo = x.lo();
+    for (int i = 1; i <= n; ++i) {
+      const double hi = i == n ? x.hi() : x.lo() + (x.hi() - x.lo()) * i / n;
+      out.emplace_back(lo, std::fmax(lo, hi));
+      lo = hi;
+    }
+    return out;
+  };
+  bool first = true;
+  for (const Interval& x0 : pieces(b.x_dagger)) {
+    for (const Interval& a : pieces(p.alpha)) {
+      for (const Interval& be : pieces(p.beta)) {
+        const int piece = e.pieces++;
+        const ode::Result<3> r = integ.integrate({x0, a, be}, 0.0, two_ybar.lo());
+        for (const auto& st : r.steps) {
+          // phi_dagger(y) = closed form in w = K0 - y = K1 - s.
+          BarrierStep bs{piece,
+                         st.t,
+                         st.enclosure[0],
+                         st.end[0],
+                         phi_dagger(p, b.K1, st.t),
+                         phi_dagger(p, b.K1, Interval(st.t.hi()))};
+          e.overlap =
+              e.overlap && bs.enclosure.overlaps(bs.closed_over) && bs.end.overlaps(bs.closed_end);
+          e.max_width_ode = std::fmax(e.max_width_ode, bs.end.width());
+          e.max_width_closed = std::fmax(e.max_width_closed, bs.closed_end.width());
+          e.steps.push_back(bs);
+        }
+        Interval at = r.end[0];
+        bool ok = r.ok;
+        std::string why = r.diagnostic;
+        if (ok && two_ybar.hi() > two_ybar.lo()) {
+          const ode::Result<3> rest = integ.integrate(r.end, two_ybar.lo(), two_ybar.hi());
+          for (const auto& st : rest.steps) at = Interval::hull(at, st.enclosure[0]);
+          ok = rest.ok;
+          why = rest.diagnostic;
+        }
+        if (!ok && e.ok) {
+          e.ok = false;
+          e.diagnostic = "piece " + std::to_string(piece) + ": " + why;
+        }
+        e.at_ybar = first ? at : Interval::hull(e.at_ybar, at);
+        first = false;
+      }
+    }
+  }
+  if (!e.ok) {
+    e.overlap = false;
+    e.at_ybar = Interval(0.0, kInf);
+    return e;
+  }
+  e.overlap = e.overlap && e.at_ybar.overlaps(e.closed_at_ybar);
+  return e;
+}
+
+Verdict verdict_inf_phi_dagger_ge(const Params<Interval>& p, const BarrierEnclosure& e,
+                                  const Interval& bound) {
+  if (!e.ok) return Verdict::inconclusive;
+  for (const auto& st : e.steps) {
+    if (!(st.enclosure.lo() > 0 && f(p, st.enclosure).hi() < 0)) return Verdict::inconclusive;
+  }
+  Interval at = e.closed_at_ybar;
+  if (e.at_ybar.overlaps(at)) at = intersect(e.at_ybar, at);
+  return verdict_le(bound, at);
+}
+
+SupResult sup_abs(const std::function<Interval(const Interval&)>& enclose, double lo, double hi,
+                  double lb_max, double rel_tol, long max_boxes, double min_width) {
+  auto upper = [&](const Interval& X) { return enclose(X).mag(); };
+  auto lower = [&](double m) {
+    return m > lb_max ? -std::numeric_limits<double>::infinity() : enclose(Interval(m)).mig();
+  };
+  return branch_and_bound(upper, lower, Interval(lo, hi), rel_tol, max_boxes, min_width, 0.0);
+}
+
+SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Interval>& b,
+                         int derivative, double rel_tol) {
+  const Interval ratio = b.ybar / b.varpi;
+  const double t_max = std::fmin(1.0, ratio.hi());
+  const double lb_max = std::fmin(1.0, ratio.lo());
+  const double a = barrier_detail::kRhoTail;
+  const int k = derivative;
+  const double kfact = k == 1 ? 1.0 : 2.0;
+  const Interval scale = k == 1 ? b.varpi : sqr(b.varpi);
+  auto pick = [&](const Derivs& d) { return k == 1 ? d.d1 : d.d2; };
+  auto enclose = [&](const Interval& T) {
+    Interval g = pick(transition_enclosure(p, b, T, b.varpi * T));
+    if (T.lo() >= a && T.hi() <= 1 - a) {
+      // Phi^(k)(T) in k! c_k(m) + (k+1)! c_{k+1}(T) (T - m); phi^(k) = Phi^(k) / varpi^k.
+      const double m = T.mid();
+      const Jet<Interval> jm = phi_transition(p, b, Jet<Interval>::variable(Interval(m), k));
+      const Jet<Interval> jt = phi_transition(p, b, Jet<Interval>::variable(T, k + 1));
+      const Interval natural = kfact * jt[k] / scale;
+      const Interval mv = (kfact * jm[k] + (kfact * (k + 1)) * jt[k + 1] * (T - m)) / scale;
+      g = intersect(g, intersect(natural, mv));
+    }
+    return g;
+  };
+  // Over a parameter box the enclosures keep the width of the box: stop splitting at 2^-14.
+  const bool box = !p.alpha.is_point() || !p.beta.is_point() || !p.x0.is_point() ||
+                   !p.y0.is_point() || !p.v0.is_point() || !p.d.is_point();
+  return sup_abs(enclose, 0.0, t_max, lb_max, rel_tol, 200000, box ? 0x1p-14 : 0.0);
+}
+
+Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
+  const Params<Interval> p = s.enclosure();
+  // The constants over the whole box, or over pieces of it where a formula's domain needs;
+  // [-inf, inf] where even that fails (every claim is then inconclusive).
+  std::string constants_why;
+  const BarrierConstants<Interval> b =
+      enclose_over_pieces(
+          p, [](const Params<Interval>& q) { return barrier_constants(q); },
+          [](const auto& x, const auto& y) { return hull(x, y); }, &constants_why)
+          .value_or(BarrierConstants<Interval>{
+              Interval::whole(), Interval::whole(), Interval::whole(), Interval::whole(),
+              Interval::whole(), Interval::whole(), Interval::whole()});
+  Certificate c;
+  c.proof = "barrier";
+  c.scenario = s;
+
+  BarrierEnclosure e;  // not ok unless the claim below encloses phi_dagger
+  e.ok = false;
+  e.diagnostic = "phi_dagger was not enclosed";
+  e.at_ybar = e.closed_at_ybar = Interval(0.0, kInf);
+  Claim cross = guarded_claim("E:stochasticbarrier", [&] {
+    e = enclose_phi_dagger(p, b, 4, options);
+    Claim cl;
+    cl.id = "E:stochasticbarrier";
+    cl.method =
+        "validated Taylor integration (ode.hpp: order " +
+        std::to_string(options.effective_order()) +
+        ", high-order a-priori enclosure, Lohner QR) of phi' = f(phi), phi(-ybar) = x_dagger, "
+        "in s = y + ybar, driven by the model's f; independently the closed form "
+        "((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) on every step";
+    cl.statement =
+        "the integrator's enclosure of phi_dagger and the closed form intersect on every step "
+        "of [-ybar, ybar] (over the step and at its end)";
+    cl.details = {{"steps", e.steps.size()},
+                  {"pieces", e.pieces},
+                  {"max_width_integrator", e.max_width_ode},
+                  {"max_width_closed_form", e.max_width_closed},
+                  {"integrator_diagnostic", e.diagnostic}};
+    if (!e.ok) {
+      cl.verdict = Verdict::inconclusive;
+    } else if (!e.overlap) {
+      cl.verdict = Verdict::refuted;
+    } else {
+      cl.verdict = Verdict::proved;
+      cl.statement += "; largest width at a step end: integrator " + fmt_short(e.max_width_ode) +
+                      ", closed form " + fmt_short(e.max_width_closed);
+    }
+    return cl;
+  });
+
+  // phi_dagger(ybar), the minimum on [-ybar, ybar]: both enclosures are valid.
+  Interval phi_min = e.closed_at_ybar;
+  if (e.ok && e.at_ybar.overlaps(e.closed_at_ybar)) phi_min = intersect(e.at_ybar, phi_min);
+  const Interval phi_at_0 = enclosure_or_whole([&] { return phi_dagger(p, b.K1, b.ybar); });
+
+  Claim defined = guarded_claim("L:stochasticbarrier", [&] {
+    Claim cl;
+    cl.id = "L:stochasticbarrier";
+    cl.statement = "phi_dagger is defined on all of R and decreasing";
+    cl.method =
+        "alpha, beta > 0 on the whole parameter box, so (K0 - y)^2 + 4 alpha beta > 0 and the "
+        "closed form is a positive smooth solution on R, unique since f is Lipschitz "
+        "(E:fprimebound), with phi_dagger' = -1/(alpha + beta/phi^2) < 0; on [-ybar, ybar] "
+        "every validated step enclosure has phi > 0 and f(phi) < 0";
+    bool ok = p.alpha.lo() > 0 && p.beta.lo() > 0 && e.ok;
+    double sup_f = -kInf;
+    double inf_phi = kInf;
+    for (const auto& st : e.steps) {
+      sup_f = std::fmax(sup_f, f(p, st.enclosure).hi());
+      inf_phi = std::fmin(inf_phi, st.enclosure.lo());
+    }
+    ok = ok && sup_f < 0 && inf_phi > 0;
+    cl.margin = Interval(-sup_f);
+    cl.details = {{"sup_phi_dagger_prime_over_steps", sup_f},
+                  {"inf_phi_dagger_over_steps", inf_phi}};
+    cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+    return cl;
+  });
+  const bool decreasing = defined.verdict == Verdict::proved;
+
+  Claim lowerbarrier = guarded_claim("E:lowerbarrier", [&] {
+    Claim cl;
+    cl.id = "E:lowerbarrier";
+    cl.statement =
+        "phi_dagger(y) > (1/x_dagger + (y + ybar)/beta)^-1 for y in (-ybar, ybar], with "
+        "equality at y = -ybar";
+    cl.method =
+        "G(s) = 1/phi_dagger - 1/x_dagger - s/beta (s = y + ybar) has G(0) = 0 and G'(s) = "
+        "-alpha phi^2/(beta (alpha phi^2 + beta)), enclosed over every validated step: "
+        "G' < 0 on [0, 2 ybar], so G < 0 for s > 0";
+    bool ok = e.ok && decreasing;
+    double sup_g = -kInf;
+    double min_gap = kInf;
+    bool refuted = false;
+    for (const auto& st : e.steps) {
+      const Interval ph = st.enclosure;
+      const Interval gp = -p.alpha * sqr(ph) / (p.beta * (p.alpha * sqr(ph) + p.beta));
+      sup_g = std::fmax(sup_g, gp.hi());
+      const Interval bound = 1.0 / (1.0 / b.x_dagger + Interval(st.s.hi()) / p.beta);
+      const Interval end =
+          st.end.overlaps(st.closed_end) ? intersect(st.end, st.closed_end) : st.end;
+      const Interval gap = end - bound;
+      min_gap = std::fmin(min_gap, gap.lo());
+      refuted = refuted || gap.hi() < 0;
+    }
+    ok = ok && sup_g < 0;
+    cl.margin = phi_min - b.phi_lower;  // the gap at y = ybar
+    cl.details = {{"sup_G_prime", sup_g}, {"min_gap_at_step_ends", min_gap}};
+    cl.verdict = refuted ? Verdict::refuted : ok ? Verdict::proved : Verdict::inconclusive;
+    return cl;
+  });
+
+  Claim lowerbound = guarded_claim("E:philowerbound", [&] {
+    Claim cl;
+    cl.id = "E:philowerbound";
+    cl.statement = "inf_{abs(y) <= ybar} phi_dagger(y) = phi_dagger(ybar) >= phi_lower";
+    cl.method =
+        "phi_dagger decreasing (L:stochasticbarrier), so the inf is phi_dagger(ybar), enclosed "
+        "by the integrator and by the closed form (intersection) and compared with phi_lower; "
+        "or E:lowerbarrier at y = ybar, whose right-hand side is exactly phi_lower (this holds "
+        "for every parameter of a box)";
+    cl.margin = phi_min - b.phi_lower;
+    cl.details = {{"phi_dagger_at_ybar_integrator", interval_pair(e.at_ybar)},
+                  {"phi_dagger_at_ybar_closed_form", interval_pair(e.closed_at_ybar)},
+                  {"phi_lower", interval_pair(b.phi_lower)}};
+    const Verdict direct = verdict_inf_phi_dagger_ge(p, e, b.phi_lower);
+    const bool via_barrier = lowerbarrier.verdict == Verdict::proved;
+    cl.verdict = direct == Verdict::refuted ? direct
+                 : (decreasing && (direct == Verdict::proved || via_barrier))
+                     ? Verdict::proved
+                     : Verdict::inconclusive;
+    if (cl.verdict == Verdict::refuted) cl.witness = {{"y", "ybar"}};
+    return cl;
+  });
+
+  // E:barrierbounds: K_phi_dagger_0 = x_dagger (decreasing, positive), K_phi_dagger_1 =
+  // abs(f(x_dagger)) (|f| increasing on (0, inf)), K_phi_dagger_2 by branch and bound over values.
+  const Interval K0d = b.x_dagger;
+  const Interval K1d = -f(p, b.x_dagger);
+  double arg2 = 0;
+  const Interval K2d = enclosure_or_whole([&] {
+    return sup_second_over_values(p, phi_min.lo(), b.x_dagger.hi(), phi_min.hi(), b.x_dagger.lo(),
+                                  &arg2);
+  });
+  const Interval fpb = fprime_bound_paper(p);
+  const Interval K0p = b.x_dagger + 2.0 * b.ybar / p.alpha;
+  const Interval K1p = 1.0 / p.alpha;
+  const Interval K2p = fpb / p.alpha;
+  Claim bounds = guarded_claim("E:barrierbounds", [&] {
+    Claim cl;
+    cl.id = "E:barrierbounds";
+    cl.statement =
+        "on [-ybar, ybar]: abs(phi_dagger) <= K_phi_dagger_0, abs(phi_dagger') <= K_phi_dagger_1, "
+        "abs(phi_dagger'') <= K_phi_dagger_2 (hi ends: " +
+        fmt_short(K0d.hi()) + ", " + fmt_short(K1d.hi()) + ", " + fmt_short(K2d.hi()) +
+        "), each below the paper's x_dagger + 2 ybar/alpha, 1/alpha, "
+        "fprime_bound_paper/alpha (" +
+        fmt_short(K0p.hi()) + ", " + fmt_short(K1p.hi()) + ", " + fmt_short(K2p.hi()) + ")";
+    cl.method =
+        "sup abs(phi_dagger) = phi_dagger(-ybar) = x_dagger (decreasing and positive); sup "
+        "abs(f(phi)) "
+        "at phi = x_dagger, since d abs(f)/dphi = 2 beta phi/(alpha phi^2 + beta)^2 > 0 (checked "
+        "on "
+        "the value range); sup f'(phi) f(phi) over the value range [phi_dagger(ybar), x_dagger] "
+        "by branch and bound (mean-value form)";
+    const Interval range(phi_min.lo(), b.x_dagger.hi());
+    const Interval slope = 2.0 * p.beta * range / sqr(p.alpha * sqr(range) + p.beta);
+    const bool mono = slope.lo() > 0;
+    const Verdict v0 = verdict_le(K0d, K0p), v1 = verdict_le(K1d, K1p), v2 = verdict_le(K2d, K2p);
+    cl.margin = K2p - K2d;
+    cl.details = {{"K_paper", {interval_pair(K0p), interval_pair(K1p), interval_pair(K2p)}},
+                  {"ratio_paper_to_certified",
+                   {ratio_pair(K0p, K0d), ratio_pair(K1p, K1d), ratio_pair(K2p, K2d)}},
+                  {"argmax_phi_second_value", arg2}};
+    if (v0 == Verdict::refuted || v1 == Verdict::refuted || v2 == Verdict::refuted) {
+      cl.verdict = Verdict::refuted;
+    } else {
+      const bool all = decreasing && mono && finite(K2d) && v0 == Verdict::proved &&
+                       v1 == Verdict::proved && v2 == Verdict::proved;
+      cl.verdict = all ? Verdict::proved : Verdict::inconclusive;
+    }
+    return cl;
+  });
+
+  // L:phiprops: rho' <= 0 on a cover of [0, 1] (with rho in [0, 1] by definition).
+  bool rho_nonincreasing = true;
+  double sup_rho_prime = -kInf;
+  for (int i = 0; i < 512; ++i) {
+    const Interval T(i / 512.0, (i + 1) / 512.0);
+    const Derivs r = rho_enclosure(T);
+    sup_rho_prime = std::fmax(sup_rho_prime, r.d1.hi());
+    rho_nonincreasing = rho_nonincreasing && r.d1.hi() <= 0;
+  }
+  const bool flat_inside = b.varpi.hi() <= b.ybar.lo();
+  const Interval inf_phi =
+      flat_inside ? b.phi_varpi
+                  : enclosure_or_whole([&] { return phi_enclosure(p, b, b.ybar).value; });
+  Claim phiprops = guarded_claim("L:phiprops", [&] {
+    Claim cl;
+    cl.id = "L:phiprops";
+    cl.statement = "phi is nonincreasing and inf_{abs(y) <= ybar} phi(y) = phi(ybar) >= phi_lower";
+    cl.method =
+        "phi' = rho phi_dagger' + (rho'/varpi)(phi_dagger - phi_dagger(varpi)) "
+        "(E:barrierderivatives) with rho in [0, 1], rho' <= 0 (enclosed on 512 boxes covering "
+        "[0, 1], tails by explicit bounds), phi_dagger' < 0 and phi_dagger - phi_dagger(varpi) "
+        ">= 0 on [0, varpi] (phi_dagger decreasing); phi(ybar) enclosed";
+    cl.margin = inf_phi - b.phi_lower;
+    cl.details = {{"sup_rho_prime_over_cover", sup_rho_prime},
+                  {"phi_at_ybar", interval_pair(inf_phi)},
+                  {"varpi_below_ybar", flat_inside}};
+    // With varpi <= ybar: inf phi = phi_dagger(varpi) >= phi_dagger(ybar) >= phi_lower
+    // (E:philowerbound), for every parameter; otherwise phi(ybar) is compared directly.
+    const Verdict v = verdict_le(b.phi_lower, inf_phi);
+    const bool structural = flat_inside && lowerbound.verdict == Verdict::proved;
+    cl.verdict = v == Verdict::refuted                ? v
+                 : !(decreasing && rho_nonincreasing) ? Verdict::inconclusive
+                 : structural                         ? Verdict::proved
+                                                      : v;
+    return cl;
+  });
+
+  Claim phibarder = guarded_claim("E:phibarder", [&] {
+    Claim cl;
+    cl.id = "E:phibarder";
+    cl.statement = std::string("phi'(y) = -1/(alpha + beta/phi(y)^2) on [-ybar, 0] and ") +
+                   (flat_inside ? "phi'(y) = 0 on [varpi_dagger, ybar]"
+                                : "the flat part [varpi_dagger, ybar] may be empty");
+    cl.method =
+        "rho = 1 on (-inf, 0] and rho = 0 on [1, inf) by definition, so phi = phi_dagger on "
+        "[-ybar, 0], where phi_dagger' = f(phi_dagger) = -1/(alpha + beta/phi^2) since phi > 0 "
+        "(L:stochasticbarrier), and phi = phi_dagger(varpi) on [varpi, inf); checked: both sides "
+        "of the formula intersect on every validated step of [-ybar, 0]";
+    bool ok = decreasing;
+    for (const auto& st : e.steps) {
+      if (st.s.lo() > b.ybar.hi()) continue;  // s = y + ybar > ybar: y > 0
+      const Interval ph = st.enclosure;
+      ok = ok && f(p, ph).overlaps(-1.0 / (p.alpha + p.beta / sqr(ph)));
+    }
+    const Derivs left = rho_enclosure(Interval(-1.0, 0.0));
+    const Derivs right = rho_enclosure(Interval(1.0, 2.0));
+    ok = ok && left.value.is_point() && left.value.lo() == 1 && left.d1.mag() == 0 &&
+         right.value.mag() == 0 && right.d1.mag() == 0;
+    cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+    return cl;
+  });
+
+  // E:phibds.
+  SupResult s1, s2;
+  Interval K1phi = Interval::whole(), K2phi = Interval::whole(), K2left;  // unless enclosed
+  double argleft = 0;
+  Claim phibds = guarded_claim("E:phibds", [&] {
+    s1 = sup_transition(p, b, 1);
+    s2 = sup_transition(p, b, 2);
+    K2left = sup_second_over_values(p, phi_at_0.lo(), b.x_dagger.hi(), phi_at_0.hi(),
+                                    b.x_dagger.lo(), &argleft);
+    K1phi = Interval(std::fmax(K1d.lo(), s1.value.lo()), std::fmax(K1d.hi(), s1.value.hi()));
+    K2phi = Interval(std::fmax(K2left.lo(), s2.value.lo()), std::fmax(K2left.hi(), s2.value.hi()));
+    Claim cl;
+    cl.id = "E:phibds";
+    cl.statement =
+        "on [-ybar, ybar]: abs(phi) <= K_phi_0 = x_dagger, abs(phi') <= K_phi_1, abs(phi'') <= "
+        "K_phi_2 (hi ends: " +
+        fmt_short(b.x_dagger.hi()) + ", " + fmt_short(K1phi.hi()) + ", " + fmt_short(K2phi.hi()) +
+        ")";
+    cl.method =
+        "abs(phi) <= phi(-ybar) = x_dagger (L:phiprops); on [-ybar, 0] phi = phi_dagger "
+        "(E:barrierbounds, branch and bound over the values [phi_dagger(0), x_dagger]); on the "
+        "transition [0, varpi] branch and bound in t = y/varpi with the mean-value form from "
+        "order-3 jets of phi_transition, intersected with E:barrierderivatives evaluated with "
+        "rigorous rho, rho', rho'' (tails near t = 0, 1 by explicit bounds); 0 on [varpi, ybar]. " +
+        std::to_string(s1.boxes + s2.boxes) + " boxes";
+    cl.details = {{"sup_abs_phi_prime_transition", interval_pair(s1.value)},
+                  {"argmax_t_phi_prime", s1.argmax},
+                  {"sup_abs_phi_second_transition", interval_pair(s2.value)},
+                  {"argmax_t_phi_second", s2.argmax},
+                  {"sup_abs_phi_second_left", interval_pair(K2left)},
+                  {"converged", s1.converged && s2.converged}};
+    const bool ok = decreasing && rho_nonincreasing && finite(K1phi) && finite(K2phi);
+    cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+    return cl;
+  });
+
+  c.claims = {cross, defined, lowerbound, lowerbarrier, bounds, phiprops, phibarder, phibds};
+  if (!constants_why.empty()) {
+    for (Claim& cl : c.claims) cl.details["constants_not_enclosed"] = constants_why;
+  }
+
+  c.constants = {
+      {"phi_dagger_min", phi_min, "sharp min of phi_dagger on [-ybar, ybar] = phi_dagger(ybar)"},
+      {"K_phi_dagger_0", K0d, "sup abs(phi_dagger) on [-ybar, ybar] = x_dagger (E:barrierbounds)"},
+      {"K_phi_dagger_1", K1d, "sup abs(phi_dagger') = abs(f(x_dagger)) (E:barrierbounds)"},
+      {"K_phi_dagger_2", K2d, "sup abs(phi_dagger'') (E:barrierbounds), branch and bound"},
+      {"K_phi_0", b.x_dagger, "sup abs(phi) on [-ybar, ybar] = x_dagger (E:phibds)"},
+      {"K_phi_1", K1phi, "sup abs(phi') on [-ybar, ybar] (E:phibds)"},
+      {"K_phi_2", K2phi, "sup abs(phi'') on [-ybar, ybar] (E:phibds), branch and bound"},
+  };
+  c.findings.push_back("Sharpness of E:philowerbound: phi_dagger_min = " + fmt_interval(phi_min) +
+                       " against phi_lower = " + fmt_interval(b.phi_lower) + ", ratio " +
+                       fmt_ratio(phi_min, b.phi_lower) + ".");
+  c.findings.push_back(
+      "E:lowerbarrier holds with equality at y = -ybar (both sides equal x_dagger); the strict "
+      "inequality holds on (-ybar, ybar], which is what the proof of L:stochasticbarrier uses.");
+  c.findings.push_back(
+      "E:barrierbounds: the paper's bounds x_dagger + 2 ybar/alpha, 1/alpha, "
+      "fprime_bound_paper/alpha are " +
+      fmt_ratio(K0p, K0d) + ", " + fmt_ratio(K1p, K1d) + ", " + fmt_ratio(K2p, K2d) +
+      " times the certified sups.");
+  c.findings.push_back("E:phibds: the transition of phi has width varpi_dagger = " +
+                       fmt_interval(b.varpi) + ", so phi'' reaches " + fmt_interval(K2phi) +
+                       " there (sup abs(phi_dagger'') is only " + fmt_interval(K2d) + ").");
+
+  // The steps of the first piece (the only one for a point scenario): JSON, table, figure.
+  nlohmann::json steps = nlohmann::json::array();
+  std::ostringstream md;
+  md << "## phi_dagger: validated integrator against the closed form\n\n"
+     << e.steps.size() << " steps over s = y + ybar in [0, 2 ybar] (" << e.pieces
+     << " piece(s) of the parameter box); largest width at a step end: integrator "
+     << fmt_short(e.max_width_ode) << ", closed form " << fmt_short(e.max_width_closed)
+     << "; every step's enclosures intersect: " << (e.overlap ? "yes" : "**no**") << ".\n\n";
+  md << "| y at step end | integrator | closed form |\n|---|---|---|\n";
+  for (const auto& st : e.steps) {
+    if (st.piece != 0) break;
+    steps.push_back({{"s", interval_pair(st.s)},
+                     {"enclosure", interval_pair(st.enclosure)},
+                     {"end", interval_pair(st.end)},
+                     {"closed_form_end", interval_pair(st.closed_end)}});
+    md << "| " << fmt_short((Interval(st.s.hi()) - b.ybar).mid()) << " | " << fmt_interval(st.end)
+       << " | " << fmt_interval(st.closed_end) << " |\n";
+  }
+  md << "\n";
+  c.extra["integrator_steps"] = steps;
+  c.extra["max_width_integrator"] = e.max_width_ode;
+  c.extra["max_width_closed_form"] = e.max_width_closed;
+  c.markdown_extra = md.str();
+  return c;
+}
+
+void write_barrier(const Certificate& c, const std::filesystem::path& dir) {
+  Certificate out = c;
+  const Params<double> p = midpoint(out.scenario.enclosure());
+  const BarrierConstants<double> b = barrier_constants(p);
+  {
+    std::ostringstream d;
+    d.precision(17);
+    d << "# y phi_dagger phi phi_lower lower_barrier (midpoint parameters, double)\n";
+    const int n = 2000;
+    for (int i = 0; i <= n; ++i) {
+      const double y = -b.ybar + 2 * b.ybar * i / n;
+      d << y << " " << phi_dagger(p, b.K0, y) << " " << phi(p, b, y) << " " << b.phi_lower << " "
+        << 1.0 / (1.0 / b.x_dagger + (y + b.ybar) / p.beta) << "\n";
+    }
+    write_file_atomic(dir / "barrier-curves.dat", d.str());
+  }
+  {
+    std::ostringstream d;
+    d.precision(17);
+    d << "# y width_integrator width_closed_form (at the step ends)\n";
+    for (const auto& st : c.extra.value("integrator_steps", nlohmann::json::array())) {
+      const double s_end = st["s"][1].get<double>();
+      const double wi = st["end"][1].get<double>() - st["end"][0].get<double>();
+      const double wc =
+          st["closed_form_end"][1].get<double>() - st["closed_form_end"][0].get<double>();
+      d << s_end - b.ybar << " " << std::fmax(wi, 1e-18) << " " << std::fmax(wc, 1e-18) << "\n";
+    }
+    write_file_atomic(dir / "barrier-widths.dat", d.str());
+  }
+  const std::string script =
+      "set terminal pngcairo size 900,900 noenhanced\n"
+      "set output 'barrier.png'\n"
+      "set multiplot layout 2,1\n"
+      "set title 'Barrier: phi_dagger, flattened phi and the lower bounds'\n"
+      "set xlabel 'y'\nset key top right\nset yrange [0:*]\n"
+      "plot 'barrier-curves.dat' u 1:2 w l lw 2 t 'phi_dagger', '' u 1:3 w l lw 2 dt 2 t 'phi', "
+      "'' u 1:5 w l t 'E:lowerbarrier bound', '' u 1:4 w l t 'phi_lower'\n"
+      "set title 'Enclosure widths of phi_dagger at the step ends'\n"
+      "set logscale y\nset format y '%.0e'\nset yrange [*:*]\n"
+      "plot 'barrier-widths.dat' u 1:2 w lp t 'validated integrator', '' u 1:3 w lp t 'closed "
+      "form'\n"
+      "unset multiplot\n";
+  write_file_atomic(dir / "barrier.gp", script);
+  const FigureOutcome fig = run_gnuplot(dir, "barrier.gp", "barrier.png");
+  out.markdown_extra +=
+      "## Figure\n\n" +
+      (fig.drawn
+           ? std::string(
+                 "![phi_dagger, phi, the lower bounds and the enclosure widths](barrier.png)\n\n")
+           : "Not drawn: " + fig.note + "\n\n") +
+      "Data: `barrier-curves.dat`, `barrier-widths.dat`; script: `barrier.gp`.\n\n";
+  write_certificate(out, dir);
+}
+
+}  // namespace ovm

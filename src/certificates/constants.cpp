@@ -1,0 +1,391 @@
+#include "ovm/certificates/constants.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ovm/certificates/guard.hpp"
+#include "ovm/certificates/identities.hpp"
+#include "ovm/model/model.hpp"
+#include "ovm/provers/quadrature.hpp"
+
+namespace ovm {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// No zero of g on [lo, box.lo] and on [box.hi, inf), for a Krawczyk box `box` (nothing to do
+// on the left when the box reaches below lo).
+template <class G>
+std::pair<ExclusionResult, ExclusionResult> exclude_outside(G&& g, double lo, const Interval& box) {
+  ExclusionResult left;
+  left.proved = true;
+  if (box.lo() > lo) left = excludes_zero(g, Interval(lo, box.lo()));
+  return {left, excludes_zero(g, Interval(box.hi(), kInf))};
+}
+
+// A floating-point root of P(x) = target on (x_inf, inf): P is convex and increasing there,
+// so Newton from the right of the root converges monotonically.
+double xbar_guess(const Params<double>& p, double target) {
+  const double xi = x_inf(p);
+  double x = xi + p.d;
+  for (int i = 0; i < 200 && potential(p, x) < target; ++i) x = xi + 2 * (x - xi);
+  for (int i = 0; i < 100; ++i) {
+    const double step = (potential(p, x) - target) / potential_prime(p, x);
+    x -= step;
+    if (std::fabs(step) <= 1e-16 * std::fabs(x)) break;
+  }
+  return x;
+}
+
+Claim claim_equil(const Params<Interval>& p, const Interval& xi_closed) {
+  Claim c;
+  c.id = "E:equil";
+  c.method =
+      "Krawczyk test on g(x) = V(x/d) - v0 (the model's V); zero exclusion by bisection with "
+      "monotone endpoint tests on [0, X.lo] and [X.hi, inf]";
+  auto g = [&](const auto& x) { return V(p, x / p.d) - p.v0; };
+  const KrawczykResult k = krawczyk(g, xi_closed.mid());
+  if (!k.proved) {
+    c.statement = "V(x/d) = v0 has a unique solution x_inf in (0, inf)";
+    c.verdict = Verdict::inconclusive;
+    c.details = {{"why", k.why}};
+    return c;
+  }
+  const auto [left, right] = exclude_outside(g, 0.0, k.box);
+  c.statement = "V(x/d) = v0 has exactly one solution x_inf in (0, inf); it lies in " +
+                fmt_interval(k.root) +
+                ", which the closed form d V^-1(v0) = " + fmt_interval(xi_closed) + " meets";
+  c.details = {{"krawczyk_box", interval_pair(k.box)},
+               {"krawczyk_image", interval_pair(k.root)},
+               {"exclusion_boxes", left.boxes + right.boxes}};
+  if (!left.proved || !right.proved) {
+    c.verdict = Verdict::inconclusive;
+    c.witness = interval_pair(left.proved ? *right.undecided : *left.undecided);
+  } else if (!k.root.overlaps(xi_closed)) {
+    c.verdict = Verdict::refuted;
+    c.witness = {{"closed_form", interval_pair(xi_closed)}, {"root", interval_pair(k.root)}};
+  } else {
+    c.verdict = Verdict::proved;
+  }
+  return c;
+}
+
+Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
+  Claim c;
+  c.id = "R:Pstructure";
+  c.method =
+      "Krawczyk box X around the unique zero of P' = alpha (V(x/d) - v0); no zero of P' on "
+      "(0, X.lo] or [X.hi, inf) (bisection), signs from one point each; P(x_inf) enclosed; "
+      "inf of P' over [X.hi + d, inf) > 0 gives P -> inf";
+  auto dP = [&](const auto& x) { return potential_prime(p, x); };
+  const KrawczykResult k = krawczyk(dP, xi.mid());
+  c.statement =
+      "P' < 0 on (0, x_inf), P' > 0 on (x_inf, inf), so P decreases, then increases, with "
+      "minimum P(x_inf) = 0, and P(x) -> inf";
+  if (!k.proved) {
+    c.verdict = Verdict::inconclusive;
+    c.details = {{"why", k.why}};
+    return c;
+  }
+  const auto [left, right] = exclude_outside(dP, 0.0, k.box);
+  const bool neg_left = dP(Interval(k.box.lo())).hi() < 0;
+  const bool pos_right = dP(Interval(k.box.hi())).lo() > 0;
+  const Interval p_at_min = potential(p, xi);
+  const double x1 = (Interval(k.box.hi()) + p.d.hi()).hi();
+  const Interval slope_far = dP(Interval(x1, kInf));
+  c.margin = slope_far;
+  c.details = {{"zero_of_Pprime", interval_pair(k.root)},
+               {"P_at_x_inf", interval_pair(p_at_min)},
+               {"inf_Pprime_beyond", x1},
+               {"Pprime_beyond", interval_pair(slope_far)}};
+  const bool ok = left.proved && right.proved && neg_left && pos_right && p_at_min.contains(0.0) &&
+                  slope_far.lo() > 0;
+  c.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+  return c;
+}
+
+Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
+                             const std::vector<double>& points) {
+  Claim c;
+  c.id = "P:explicitformula";
+  c.method =
+      "validated Taylor quadrature (order 12, 16 pieces, jets of the model's P') of alpha int "
+      "(V(s/d) - v0) ds from x_inf, against the explicit log-cosh formula, at each point";
+  auto dP = [&](const auto& x) { return potential_prime(p, x); };
+  const double m = xi.mid();
+  // int_{x_inf}^{m} P' = (m - x_inf) P'(xi) for some xi between them.
+  const Interval head = (Interval(m) - xi) * dP(Interval::hull(xi, Interval(m)));
+  double worst = 0;
+  nlohmann::json rows = nlohmann::json::array();
+  c.verdict = Verdict::proved;
+  for (double x : points) {
+    const Interval body = x >= m ? integrate(dP, m, x) : -integrate(dP, x, m);
+    const Interval quad = head + body;
+    const Interval formula = potential(p, Interval(x));
+    rows.push_back(
+        {{"x", x}, {"quadrature", interval_pair(quad)}, {"formula", interval_pair(formula)}});
+    if (!quad.overlaps(formula)) {
+      c.verdict = Verdict::refuted;
+      c.witness = rows.back();
+    }
+    worst = std::fmax(worst, Interval::hull(quad, formula).width());
+  }
+  c.statement = "at " + std::to_string(points.size()) + " points x in [" +
+                fmt_short(points.front()) + ", " + fmt_short(points.back()) +
+                "], |P_formula(x) - alpha int_{x_inf}^x (V(s/d) - v0) ds| <= " + fmt_short(worst);
+  if (c.verdict == Verdict::refuted) {
+    c.statement = "the explicit formula for P equals its defining integral";
+  }
+  c.details = {{"points", rows}};
+  return c;
+}
+
+}  // namespace
+
+XbarResult certify_xbar(const Params<Interval>& p) {
+  XbarResult r;
+  const Interval target = h0(p) + 1.0;
+  auto g = [&](const auto& x) { return potential(p, x) - target; };
+  r.krawczyk = krawczyk(g, xbar_guess(midpoint(p), target.mid()));
+  if (!r.krawczyk.proved) return r;
+  std::tie(r.left, r.right) = exclude_outside(g, x_inf(p).lo(), r.krawczyk.box);
+  return r;
+}
+
+MaximumResult certify_fprime_sup(const Params<Interval>& p) {
+  // sup |f'| = sqrt(sup f'^2) over [-Y, Y], and for |y| >= Y the tail bound
+  // |f'(y)| = 2 beta |y| / (alpha y^2 + beta)^2 <= 2 beta / (alpha^2 |y|^3).
+  const double Y = (sqrt(p.beta / p.alpha) * 0x1p20).hi();
+  auto F = [&](const auto& y) { return sqr(f_prime(p, y)); };
+  MaximumResult m = maximize(F, Interval(-Y, Y), 1e-13, 60000);
+  const Interval tail = 2.0 * p.beta / (sqr(p.alpha) * Interval(Y) * Interval(Y) * Interval(Y));
+  const Interval sup = sqrt(m.value);
+  m.value = Interval(sup.lo(), std::fmax(sup.hi(), tail.hi()));
+  return m;
+}
+
+Certificate certify_constants(const Scenario& s) {
+  const Params<Interval> p = s.enclosure();
+  Certificate c;
+  c.proof = "constants";
+  c.scenario = s;
+
+  // Each constant over the whole box, or over pieces of it where a formula's domain needs.
+  const auto k_xi = constant_over_pieces("x_inf", "equilibrium gap d V^-1(v0) (E:equil)", p,
+                                         [](const auto& q) { return x_inf(q); });
+  const auto k_h = constant_over_pieces("h0", "initial energy H(x0, y0) (E:hcircdef)", p,
+                                        [](const auto& q) { return h0(q); });
+  const auto k_yb =
+      constant_over_pieces("ybar", "sqrt(2 (h0 + 1))", p, [](const auto& q) { return ybar(q); });
+  const auto k_xd = constant_over_pieces("x_dagger", "min{x0, d V^-1(v0/2)} (E:xdaggerdef)", p,
+                                         [](const auto& q) { return x_dagger(q); });
+  const auto k_pl = constant_over_pieces("phi_lower", "(1/x_dagger + 2 ybar/beta)^-1 (E:uphidef)",
+                                         p, [](const auto& q) { return phi_lower(q); });
+  const auto k_vp =
+      constant_over_pieces("varpi_dagger", "(alpha v0/2)/(alpha + 4 beta/phi_lower^2) (E:varpidef)",
+                           p, [](const auto& q) { return varpi_dagger(q); });
+  const auto k_db =
+      constant_over_pieces("delta_bar", "min{1/(2 ybar), phi_lower/4} (E:bardeltadef)", p,
+                           [](const auto& q) { return delta_bar(q); });
+  const auto k_fpb =
+      constant_over_pieces("fprime_bound_paper", "the paper's bound on |f'| (E:fprimebound)", p,
+                           [](const auto& q) { return fprime_bound_paper(q); });
+  const Interval xi = k_xi.value, h = k_h.value, yb = k_yb.value, xd = k_xd.value;
+  const Interval fpb = k_fpb.value;
+
+  c.claims.push_back(guarded_claim("E:equil", [&] { return claim_equil(p, xi); }));
+  c.claims.push_back(guarded_claim("R:Pstructure", [&] { return claim_pstructure(p, xi); }));
+
+  XbarResult xb;
+  c.claims.push_back(guarded_claim("E:xbar", [&] {
+    xb = certify_xbar(p);
+    Claim cl;
+    cl.id = "E:xbar";
+    cl.method =
+        "Krawczyk test on P(x) - (h0 + 1) (the model's explicit P) in a box X; no root on "
+        "[x_inf, X.lo] or [X.hi, inf) by bisection with monotone endpoint tests";
+    cl.statement = "P(x) = h0 + 1 has exactly one solution xbar in (x_inf, inf)";
+    cl.verdict = xb.proved() ? Verdict::proved : Verdict::inconclusive;
+    if (xb.krawczyk.proved) {
+      cl.statement += "; xbar in " + fmt_interval(xb.krawczyk.root);
+      cl.details = {{"krawczyk_box", interval_pair(xb.krawczyk.box)},
+                    {"exclusion_boxes", xb.left.boxes + xb.right.boxes}};
+    } else {
+      cl.details = {{"why", xb.krawczyk.why}};
+    }
+    return cl;
+  }));
+  const Interval xbar = xb.krawczyk.proved ? xb.krawczyk.root : Interval(xi.lo(), kInf);
+
+  c.claims.push_back(guarded_claim("P:explicitformula", [&] {
+    std::vector<double> pts;
+    const double lo = (xd * 0.25).mid();
+    const double hi = xb.krawczyk.proved ? xbar.mid() : 2 * xi.mid();
+    for (int i = 0; i <= 8; ++i) pts.push_back(lo + (hi - lo) * i / 8.0);
+    return claim_explicit_formula(p, xi, pts);
+  }));
+  // Item 13 of issue 11: the identities behind P and phi_dagger on a whole cover of their
+  // domain. Only for a point: over a parameter box the two sides of an identity do not cancel
+  // in interval arithmetic, so the parameters would need a cover of their own.
+  if (!s.is_box()) {
+    c.claims.push_back(timed_claim([&] { return claim_potential_derivative(p, xbar.hi()); }));
+    c.claims.push_back(timed_claim([&] { return claim_barrier_closed_form(p); }));
+  }
+
+  c.claims.push_back(guarded_claim("E:levelsetscompact", [&] {
+    Claim cl;
+    cl.id = "E:levelsetscompact";
+    cl.statement = "{H <= h0} subset {H <= h0 + 1} subset (0, xbar] x [-ybar, ybar]";
+    cl.method =
+        "P >= P(x_inf) = 0 (R:Pstructure) gives y^2/2 <= h0 + 1 = ybar^2/2; P increasing on "
+        "(x_inf, inf) crossing h0 + 1 only at xbar (E:xbar) gives x <= xbar; x_inf < xbar";
+    const bool structure = c.claims[1].verdict == Verdict::proved;
+    const Interval ybar_check = sqr(yb) / 2.0 - (h + 1.0);
+    const bool ordered = xb.krawczyk.proved && xi.hi() < xbar.lo();
+    cl.margin = xbar - xi;
+    cl.details = {{"ybar_sq_half_minus_h0_plus_1", interval_pair(ybar_check)}};
+    cl.verdict = structure && xb.proved() && ordered && ybar_check.contains(0.0)
+                     ? Verdict::proved
+                     : Verdict::inconclusive;
+    return cl;
+  }));
+
+  // sup |f| = 1/alpha: for y != 0, |f(y)| = 1/(alpha + beta u) with u = 1/y^2 in (0, inf).
+  const Interval u_all(0.0, kInf);
+  const Interval f_abs_all = 1.0 / (p.alpha + p.beta * u_all);
+  const double y_far = (sqrt(p.beta / p.alpha) * 0x1p26).hi();
+  const Interval f_at_far = abs(f(p, Interval(y_far)));
+  const Interval f_sup(f_at_far.lo(), f_abs_all.hi());
+  c.claims.push_back(guarded_claim("E:fbound", [&] {
+    Claim cl;
+    cl.id = "E:fbound";
+    cl.statement = "|f(y)| <= 1/alpha for all real y (the paper's bound; it is the sharp sup)";
+    // alpha |f(y)| = 1/(1 + (beta/alpha) u) with u = 1/y^2, for every parameter in the box.
+    const Interval scaled = 1.0 / (1.0 + (p.beta / p.alpha) * u_all);
+    cl.method =
+        "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
+        "0) gives " +
+        fmt_interval(scaled) + "; the sup is approached: |f(" + fmt_short(y_far) +
+        ")| >= " + fmt_double(f_at_far.lo());
+    cl.verdict = verdict_le(scaled, Interval(1.0));
+    cl.margin = 1.0 - scaled;
+    return cl;
+  }));
+
+  MaximumResult fps;
+  fps.value = Interval::whole();  // unless the claim encloses it
+  c.claims.push_back(guarded_claim("E:fprimebound", [&] {
+    fps = certify_fprime_sup(p);
+    Claim cl;
+    cl.id = "E:fprimebound";
+    cl.statement = "|f'(y)| <= 1/sqrt(alpha beta) + (alpha/8) sqrt(27/(alpha^3 beta)) for all y";
+    cl.method =
+        "branch and bound on f'^2 (mean-value form with order-1 jets of the model's f') "
+        "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); " +
+        std::to_string(fps.boxes) + " boxes";
+    cl.verdict = verdict_le(fps.value, fpb);
+    cl.margin = fpb - fps.value;
+    cl.details = {{"sup_fprime", interval_pair(fps.value)},
+                  {"argmax", fps.argmax},
+                  {"ratio_paper_to_sharp", interval_pair(fpb / fps.value)}};
+    if (cl.verdict == Verdict::refuted) cl.witness = {{"y", fps.argmax}};
+    return cl;
+  }));
+
+  c.constants = {
+      k_xi,
+      k_h,
+      k_yb,
+      {"xbar", xbar, "root of P(x) = h0 + 1 on (x_inf, inf), Krawczyk"},
+      k_xd,
+      k_pl,
+      k_vp,
+      k_db,
+      {"f_sup", f_sup, "sup |f| over R (paper: 1/alpha, E:fbound)"},
+      k_fpb,
+      {"fprime_sup", fps.value, "sharp sup |f'| over R, branch and bound"},
+  };
+
+  add_finding(c, [&] {
+    return "E:fprimebound is valid but loose: the paper's bound is " +
+           fmt_interval(fpb / fps.value) +
+           " times the sharp sup |f'| = " + fmt_interval(fps.value) +
+           " (attained near y = " + fmt_short(fps.argmax) +
+           "; by calculus 3 sqrt(3)/(8 sqrt(alpha beta)) at y = sqrt(beta/(3 alpha))).";
+  });
+  // Erratum in the proof of L:collision_avoid: V(phi^2(y)/d) where V(phi(y)/d) is meant. The
+  // two differ wherever phi != 1, e.g. at phi = x_dagger/2.
+  add_finding(c, [&] {
+    const Interval phi_w = xd / 2.0;
+    return "Erratum (proof of L:collision_avoid, the display for xi'(y)): V(phi^2(y)/d) is "
+           "written where the substitution of E:localpara gives V(phi(y)/d); they differ, e.g. "
+           "at phi = x_dagger/2: V(phi/d) - v0 = " +
+           fmt_interval(V(p, phi_w / p.d) - p.v0) +
+           " but V(phi^2/d) - v0 = " + fmt_interval(V(p, sqr(phi_w) / p.d) - p.v0) +
+           "; the next inequality of the proof uses V(phi/d) again, so only the display is "
+           "affected.";
+  });
+  c.findings.push_back(
+      "E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
+      "but the sup is not attained.");
+  return c;
+}
+
+const std::vector<std::string>& constant_names() {
+  static const std::vector<std::string> names = {
+      "x_inf",     "h0",           "ybar",      "xbar",  "x_dagger",
+      "phi_lower", "varpi_dagger", "delta_bar", "f_sup", "fprime_bound_paper",
+      "fprime_sup"};
+  return names;
+}
+
+BoundClaim parse_bound_claim(const std::string& text) {
+  static const char* ops[] = {"<=", ">=", "<", ">"};
+  for (const char* op : ops) {
+    const std::size_t at = text.find(op);
+    if (at == std::string::npos) continue;
+    auto trim = [](std::string x) {
+      const auto b = x.find_first_not_of(" \t");
+      const auto e = x.find_last_not_of(" \t");
+      return b == std::string::npos ? std::string() : x.substr(b, e - b + 1);
+    };
+    BoundClaim c{trim(text.substr(0, at)), op, trim(text.substr(at + std::string(op).size()))};
+    const auto& names = constant_names();
+    if (std::find(names.begin(), names.end(), c.name) == names.end()) {
+      std::string all;
+      for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+      throw BadInput("--claim \"" + text + "\": unknown constant \"" + c.name + "\" (one of " +
+                     all + ")");
+    }
+    try {
+      (void)Interval::from_decimal(c.bound);
+    } catch (const std::invalid_argument& e) {
+      throw BadInput("--claim \"" + text + "\": the bound must be a decimal: " + e.what());
+    }
+    return c;
+  }
+  throw BadInput("--claim \"" + text + "\": expected NAME < DECIMAL (or <=, >, >=)");
+}
+
+Claim check_bound_claim(const Certificate& c, const BoundClaim& claim) {
+  const Constant* k = c.constant(claim.name);
+  if (k == nullptr) throw BadInput("--claim: no constant " + claim.name + " in this certificate");
+  const Interval b = Interval::from_decimal(claim.bound);
+  Claim cl;
+  cl.id = "user:" + claim.text();
+  cl.statement = claim.text() + " (the constant's exact value against the exact decimal)";
+  cl.method = "comparison of the certified enclosure " + fmt_interval(k->value) +
+              " with the enclosure of the decimal";
+  if (claim.op == "<") cl.verdict = verdict_lt(k->value, b);
+  if (claim.op == "<=") cl.verdict = verdict_le(k->value, b);
+  if (claim.op == ">") cl.verdict = verdict_lt(b, k->value);
+  if (claim.op == ">=") cl.verdict = verdict_le(b, k->value);
+  const bool upper = claim.op[0] == '<';
+  cl.margin = upper ? b - k->value : k->value - b;
+  if (cl.verdict == Verdict::refuted) cl.witness = interval_json(k->value);
+  return cl;
+}
+
+}  // namespace ovm

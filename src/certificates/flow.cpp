@@ -1,0 +1,540 @@
+#include "ovm/certificates/flow.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+#include <queue>
+#include <sstream>
+
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/model/flow_model.hpp"
+#include "ovm/model/model.hpp"
+
+namespace ovm {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// P''(X) = alpha V'(X/d)/d enclosed over X, from the model's P' by an order-1 jet.
+Interval potential_second(const Params<Interval>& p, const Interval& X) {
+  return potential_prime(p, Jet<Interval>::variable(X, 1))[1];
+}
+
+// The parameters as constants of a recorded vector field.
+Params<ode::Var> tape_params(const ode::Var& like, const Params<Interval>& p) {
+  auto c = [&](const Interval& v) { return ode::constant(like, v); };
+  return Params<ode::Var>{c(p.alpha), c(p.beta), c(p.d), c(p.v0), c(p.x0), c(p.y0), c(p.tanh2)};
+}
+
+// Over a box of initial data the Taylor coefficients of high order are overestimated (their
+// enclosures over the box grow with the order), which feeds Lohner's wrapping: boxes get a low
+// order and a tighter local error against the width.
+ode::Integrator<2> make_integrator(const Params<Interval>& p, FlowCoordinates coords,
+                                   const FlowOptions& options) {
+  ode::Options opt = options.ode;
+  const bool box = p.x0.width() > 1e-10 * p.x0.mag() || p.y0.width() > 1e-10 * p.y0.mag();
+  if (box && opt.order == 0) {
+    opt.order = options.box_order;
+    opt.width_tol = std::fmin(opt.width_tol, 1e-8);
+  }
+  opt.positive = {0};
+  opt.max_steps = options.max_steps;
+  if (coords == FlowCoordinates::xU) {
+    opt.names = {"x", "U"};
+    return ode::Integrator<2>([&](const auto& u) { return B_xU(tape_params(u[0], p), u[0], u[1]); },
+                              opt);
+  }
+  opt.names = {"x", "y"};
+  return ode::Integrator<2>([&](const auto& u) { return B(tape_params(u[0], p), u[0], u[1]); },
+                            opt);
+}
+
+// The definiteness of -dW/dt on the strip X (flow_model.hpp, lyapunov_W): with
+// g in P''(hull(X, x_inf)), b = alpha + beta/x^2, a = b - kappa: g > 0, a > 0, 4 a g > kappa b^2.
+bool definite_on(const Params<Interval>& p, double kappa, const Interval& X, const Interval& xi) {
+  const Interval g = potential_second(p, Interval::hull(X, xi));
+  const Interval b = p.alpha + p.beta / sqr(X);
+  const Interval a = b - kappa;
+  return g.lo() > 0 && a.lo() > 0 && (4.0 * a * g - kappa * sqr(b)).lo() > 0;
+}
+
+bool definite_on_strip(const Params<Interval>& p, double kappa, double xa, double xb,
+                       const Interval& xi, long& boxes) {
+  std::vector<Interval> stack{Interval(xa, xb)};
+  while (!stack.empty()) {
+    const Interval X = stack.back();
+    stack.pop_back();
+    if (++boxes > 20000) return false;
+    if (definite_on(p, kappa, X, xi)) continue;
+    const double m = X.mid();
+    if (!(m > X.lo() && m < X.hi()) || X.width() < 1e-9 * std::fmax(1.0, X.mag())) return false;
+    stack.emplace_back(X.lo(), m);
+    stack.emplace_back(m, X.hi());
+  }
+  return true;
+}
+
+// The lowest (or highest) x of [a, b] that the predicate `excluded(X)` cannot rule out, found
+// by bisection from that end: every x beyond the returned bound is excluded.
+template <class Excluded>
+double first_not_excluded(Excluded&& excluded, double a, double b, bool from_low) {
+  double lo = a, hi = b;
+  // Invariant: [a, lo] (from_low) or [hi, b] (from the top) is excluded.
+  for (int it = 0; it < 40; ++it) {
+    const double m = 0.5 * (lo + hi);
+    if (!(m > lo && m < hi)) break;
+    if (from_low ? excluded(Interval(a, m)) : excluded(Interval(m, b))) {
+      (from_low ? lo : hi) = m;
+    } else {
+      (from_low ? hi : lo) = m;
+    }
+  }
+  return from_low ? lo : hi;
+}
+
+}  // namespace
+
+bool CaptureSet::contains(const Params<Interval>& p, const Interval& x, const Interval& y) const {
+  return contains(p, x, y, level);
+}
+bool CaptureSet::contains(const Params<Interval>& p, const Interval& x, const Interval& y,
+                          double w) const {
+  if (!proved || !(w <= level) || !(x.lo() >= xa && x.hi() <= xb)) return false;
+  // S_w lies in the box x_range x y_range: a test without elementary functions first.
+  if (!(x_range.contains(x) && y_range.contains(y))) return false;
+  try {
+    return lyapunov_W(p, kappa, x, y).hi() <= w;
+  } catch (const DomainError&) {
+    return false;
+  }
+}
+
+Interval CaptureSet::x_range_at(const Params<Interval>& p, double w) const {
+  const Interval xi = x_inf(p);
+  // Where min_y W = P - kappa^2 u^2/2 > w, x is outside S_w.
+  auto excluded = [&](const Interval& X) { return lyapunov_W_min_over_y(p, kappa, X).lo() > w; };
+  return Interval(first_not_excluded(excluded, xa, xi.lo(), true),
+                  first_not_excluded(excluded, xi.hi(), xb, false));
+}
+
+Interval CaptureSet::y_range_at(const Params<Interval>& p, double w,
+                                const Interval& x_range) const {
+  // (y + kappa u)^2 <= 2 (w - P) + kappa^2 u^2 <= 2 w + kappa^2 u^2 (P >= 0).
+  const Interval xi = x_inf(p);
+  const Interval u(std::fmax((xi - x_range.lo()).hi(), (x_range.hi() - xi).hi()));
+  const Interval ymax = kappa * u + sqrt(2.0 * Interval(w) + kappa * kappa * sqr(u));
+  return Interval(-ymax.hi(), ymax.hi());
+}
+
+CaptureSet verify_capture_set(const Params<Interval>& p, double kappa, double xa, double xb,
+                              double level) {
+  CaptureSet s;
+  s.kappa = kappa;
+  s.level = level;
+  s.xa = xa;
+  s.xb = xb;
+  try {
+    const Interval xi = x_inf(p);
+    if (!(kappa > 0 && xa > 0 && xa < xi.lo() && xi.hi() < xb && level > 0)) {
+      s.why = "needs kappa > 0, 0 < xa < x_inf < xb and level > 0";
+      return s;
+    }
+    const double side = std::fmin(lyapunov_W_min_over_y(p, kappa, Interval(xa)).lo(),
+                                  lyapunov_W_min_over_y(p, kappa, Interval(xb)).lo());
+    if (!(side > level)) {
+      s.why = "min_y W on a side of the strip is not above the level (" + fmt_short(side) + ")";
+      return s;
+    }
+    if (!definite_on_strip(p, kappa, xa, xb, xi, s.boxes)) {
+      s.why = "-dW/dt is not proved definite on the strip";
+      return s;
+    }
+    s.proved = true;
+    s.x_range = s.x_range_at(p, level);
+    s.y_range = s.y_range_at(p, level, s.x_range);
+  } catch (const DomainError& e) {
+    s.why = std::string("capture set: ") + e.what();
+  }
+  return s;
+}
+
+CaptureSet capture_set(const Params<Interval>& p) {
+  CaptureSet s;
+  long boxes = 0;
+  try {
+    const Interval xi = x_inf(p);
+    const Interval k = potential_second(p, xi);
+    const Interval b = p.alpha + p.beta / sqr(xi);
+    // kappa from the linearisation: -dW/dt is definite at the equilibrium iff
+    // kappa < 4 b k / (b^2 + 4 k); the strip is then as wide as the definiteness allows.
+    const double kappa_lin = (2.0 * b * k / (sqr(b) + 4.0 * k)).mid();
+    for (double frac : {0.9, 0.75, 0.6, 0.5, 0.4, 0.3, 0.22, 0.15, 0.1, 0.06, 0.03, 0.015}) {
+      for (double scale : {1.0, 0.5, 0.25}) {
+        const double kappa = kappa_lin * scale;
+        const double w = frac * xi.lo();
+        const double xa = (xi - w).lo(), xb = (xi + w).hi();
+        if (!(xa > 0)) continue;
+        const double level = 0.95 * std::fmin(lyapunov_W_min_over_y(p, kappa, Interval(xa)).lo(),
+                                              lyapunov_W_min_over_y(p, kappa, Interval(xb)).lo());
+        s = verify_capture_set(p, kappa, xa, xb, level);
+        boxes += s.boxes;
+        s.boxes = boxes;
+        if (s.proved) return s;
+      }
+    }
+    s.why = "no strip around x_inf on which -dW/dt is proved definite";
+  } catch (const DomainError& e) {
+    s.why = std::string("capture set: ") + e.what();
+  }
+  return s;
+}
+
+ode::Box<2> FlowPiece::xy(const ode::Box<2>& u) const {
+  if (coordinates == FlowCoordinates::xU) return {u[0], y_of_U(p, u[0], u[1])};
+  return u;
+}
+
+namespace {
+
+// One piece: from the box `start` at t = 0 until capture (and the sublevel set that does not
+// loosen min_gap), or until the enclosure is too wide (the caller splits the start box: the
+// Lohner set keeps the thin image of a small box, a box restarted from a hull would not), or
+// failure.
+using Clock = std::chrono::steady_clock;
+
+bool past(Clock::time_point deadline) {
+  return Clock::now() > deadline;
+}
+
+FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
+                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
+                        bool& out_of_time) {
+  FlowPiece piece;
+  piece.p = p;
+  piece.capture = S;
+  piece.coordinates = coords;
+  piece.start = start;
+  if (!S.proved) {
+    piece.diagnostic = S.why;
+    return piece;
+  }
+  try {
+    const ode::Integrator<2> integ = make_integrator(p, coords, o);
+    const double start_width = std::fmax(start[0].width(), start[1].width());
+    const double too_wide = std::fmax(16.0 * start_width, 1e-3 * S.x_range.width());
+    bool captured = false, done = false, wide = false;
+    double seen = p.x0.hi();  // an upper bound of the gaps seen so far
+    long count = 0;
+    const ode::Result<2> r = integ.integrate(start, 0.0, o.t_max, [&](const ode::Step<2>& st) {
+      if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
+      const ode::Box<2> z = piece.xy(st.end);
+      seen = std::fmin(seen, z[0].hi());
+      if (!captured && S.contains(p, z[0], z[1])) {
+        captured = true;
+        piece.capture_time = st.t.hi();
+        piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
+      }
+      if (captured) {
+        // The smallest sublevel set holding the end box; done when it lies right of the gaps
+        // seen (or after a long time).
+        const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
+        if (S.contains(p, z[0], z[1], w) &&
+            (lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w ||
+             st.t.hi() > piece.capture_time + 1000.0)) {
+          const Interval xr = S.x_range_at(p, w);
+          if (xr.lo() > seen || st.t.hi() > piece.capture_time + 1000.0) {
+            piece.final_time = st.t.hi();
+            piece.final_level = w;
+            piece.final_x_range = xr;
+            piece.final_y_range = S.y_range_at(p, w, xr);
+            return done = true;
+          }
+        }
+        return false;
+      }
+      return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
+    });
+    piece.steps = r.steps;
+    if (captured && !done && r.ok) {
+      // t_max reached after capture: the capture set itself.
+      piece.final_time = r.t_reached;
+      piece.final_level = S.level;
+      piece.final_x_range = S.x_range;
+      piece.final_y_range = S.y_range;
+      done = true;
+    }
+    if (done) {
+      piece.captured = true;
+    } else if (out_of_time) {
+      piece.diagnostic = "the time budget of " + fmt_short(o.max_seconds) +
+                         " s (--max-seconds) was spent at t = " + fmt_short(r.t_reached);
+    } else if (wide) {
+      piece.diagnostic = "the enclosure grew wider than " + fmt_short(too_wide) +
+                         " at t = " + fmt_short(r.t_reached) + " before capture";
+    } else if (!r.ok) {
+      piece.diagnostic = r.diagnostic;
+    } else {
+      piece.diagnostic = "not captured by t_max = " + fmt_short(o.t_max);
+    }
+  } catch (const DomainError& e) {
+    piece.diagnostic = e.what();
+  }
+  return piece;
+}
+
+// Bisects a box of initial data across its relatively widest component.
+bool split_box(const ode::Box<2>& z, ode::Box<2>& a, ode::Box<2>& b) {
+  const double rx = z[0].width() / z[0].mag(), ry = z[1].width() / std::fmax(z[1].mag(), 1.0);
+  const int i = rx >= ry ? 0 : 1;
+  const double m = z[i].mid();
+  if (!(m > z[i].lo() && m < z[i].hi())) return false;
+  a = z;
+  b = z;
+  a[i] = Interval(z[i].lo(), m);
+  b[i] = Interval(m, z[i].hi());
+  return true;
+}
+
+// The whole flow for one parameter box: the box of initial data split where a piece fails.
+// `leaves` counts the pieces of all parameter boxes together.
+bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOptions& o,
+                  std::vector<FlowPiece>& out, std::string& why, int& leaves,
+                  Clock::time_point deadline) {
+  const FlowCoordinates coords = o.coordinates;
+  std::vector<ode::Box<2>> work{{p.x0, p.y0}};
+  while (!work.empty()) {
+    const ode::Box<2> z = work.back();
+    work.pop_back();
+    Params<Interval> q = p;
+    q.x0 = z[0];
+    q.y0 = z[1];
+    const ode::Box<2> start =
+        coords == FlowCoordinates::xU ? ode::Box<2>{q.x0, U_of(q, q.x0, q.y0)} : z;
+    bool out_of_time = false;
+    FlowPiece piece = enclose_piece(q, S, coords, start, o, deadline, out_of_time);
+    if (piece.captured) {
+      out.push_back(std::move(piece));
+      continue;
+    }
+    ode::Box<2> a, b;
+    if (out_of_time || leaves + 1 > o.max_pieces || !split_box(z, a, b)) {
+      why = piece.diagnostic + (leaves + 1 > o.max_pieces
+                                    ? " (more than " + std::to_string(o.max_pieces) + " pieces)"
+                                    : "");
+      return false;
+    }
+    ++leaves;
+    work.push_back(b);
+    work.push_back(a);
+  }
+  return true;
+}
+
+bool model_is_point(const Params<Interval>& q) {
+  return q.alpha.is_point() && q.beta.is_point() && q.d.is_point() && q.v0.is_point();
+}
+
+}  // namespace
+
+FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(o.max_seconds));
+  FlowEnclosure e;
+  e.captured = true;
+  // Parameter boxes are split (from t = 0) only where a whole run fails.
+  std::deque<Params<Interval>> queue{p};
+  int roots = 1, leaves = 0;
+  while (!queue.empty()) {
+    const Params<Interval> q = queue.front();
+    queue.pop_front();
+    const CaptureSet S = capture_set(q);
+    std::vector<FlowPiece> pieces;
+    std::string why;
+    ++leaves;
+    const bool ok = enclose_root(q, S, o, pieces, why, leaves, deadline);
+    Params<Interval> a, b;
+    if (!ok && !model_is_point(q) && leaves + 2 <= o.max_pieces && !past(deadline) &&
+        bisect_widest(q, a, b)) {
+      queue.push_back(a);
+      queue.push_back(b);
+      ++roots;
+      continue;
+    }
+    if (!ok && e.captured) {
+      e.captured = false;
+      e.diagnostic = why;
+    }
+    for (auto& pc : pieces) e.pieces.push_back(std::move(pc));
+  }
+  e.roots = roots;
+  e.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return e;
+}
+
+ode::Box<2> StepTaylorForm::at(const Interval& s) const {
+  ode::Box<2> v;
+  Interval sp(1.0);
+  for (int k = 0; k <= n; ++k) sp = sp * s;  // s^{n+1}
+  for (int i = 0; i < 2; ++i) {
+    Interval acc = c[n][i];
+    for (int k = n - 1; k >= 0; --k) acc = acc * s + c[k][i];
+    v[i] = acc + r[i] * sp;
+  }
+  return v;
+}
+
+double StepTaylorForm::lower(int i, const Interval& S) const {
+  const double m = S.mid();
+  Interval q = c[n][i], dq = n * c[n][i];
+  for (int k = n - 1; k >= 0; --k) q = q * m + c[k][i];
+  for (int k = n - 1; k >= 1; --k) dq = dq * S + k * c[k][i];
+  Interval sp(1.0);
+  for (int k = 0; k <= n; ++k) sp = sp * S;
+  const double mv = (q + dq * (S - m) + r[i] * sp).lo();
+  return std::fmax(mv, at(S)[i].lo());
+}
+
+namespace {
+
+StepTaylorForm taylor_form(const ode::Integrator<2>& integ, const ode::Box<2>& start,
+                           const ode::Step<2>& st) {
+  StepTaylorForm f;
+  f.n = st.order;
+  f.c = integ.taylor(start, f.n);
+  f.r = integ.taylor(st.enclosure, f.n + 1)[f.n + 1];
+  f.t0 = st.t.lo();
+  f.h = (Interval(st.t.hi()) - Interval(st.t.lo())).hi();
+  return f;
+}
+
+}  // namespace
+
+StepTaylorForm step_taylor_form(const FlowPiece& pc, std::size_t j, const FlowOptions& o) {
+  return taylor_form(make_integrator(pc.p, pc.coordinates, o),
+                     j == 0 ? pc.start : pc.steps[j - 1].end, pc.steps[j]);
+}
+
+EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const FlowOptions& o) {
+  EntryVelocity r;
+  const ode::Integrator<2> integ = make_integrator(pc.p, pc.coordinates, o);
+  for (std::size_t j = 0; j < pc.steps.size(); ++j) {
+    const ode::Step<2>& st = pc.steps[j];
+    const ode::Box<2> over = pc.xy(st.enclosure);
+    if (over[0].lo() > level.hi() || over[0].hi() < level.lo() || over[1].lo() >= 0) continue;
+    const StepTaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
+    // Bisection in time: keep the parts where x can equal the level with y < 0.
+    std::vector<std::pair<Interval, int>> stack{{Interval(0.0, f.h), 0}};
+    while (!stack.empty()) {
+      const auto [S, depth] = stack.back();
+      stack.pop_back();
+      ode::Box<2> z = pc.xy(f.at(S));
+      z[0] = intersect(z[0], over[0]);
+      z[1] = intersect(z[1], over[1]);
+      if (z[0].lo() > level.hi() || z[0].hi() < level.lo() || z[1].lo() >= 0) continue;
+      const double m = S.mid();
+      if (depth >= 40 || !(m > S.lo() && m < S.hi())) {
+        const Interval y(z[1].lo(), std::fmin(z[1].hi(), 0.0));
+        r.y = r.entered ? Interval::hull(r.y, y) : y;
+        r.entered = true;
+        continue;
+      }
+      stack.push_back({Interval(S.lo(), m), depth + 1});
+      stack.push_back({Interval(m, S.hi()), depth + 1});
+    }
+  }
+  return r;
+}
+
+MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+  MinGap g;
+  struct Entry {
+    double lower;
+    int piece, step;  // step -1: the capture set after capture
+    Interval S;
+    bool operator<(const Entry& other) const { return lower > other.lower; }
+  };
+  std::priority_queue<Entry> queue;
+  double ub = kInf;
+  std::vector<ode::Integrator<2>> integs;
+  std::map<std::pair<int, int>, StepTaylorForm> forms;
+  for (int i = 0; i < static_cast<int>(e.pieces.size()); ++i) {
+    const FlowPiece& pc = e.pieces[i];
+    integs.push_back(make_integrator(pc.p, pc.coordinates, o));
+    if (pc.p.x0.hi() < ub) {
+      ub = pc.p.x0.hi();
+      g.t_at = 0;
+    }
+    for (int j = 0; j < static_cast<int>(pc.steps.size()); ++j) {
+      const ode::Step<2>& st = pc.steps[j];
+      queue.push({st.enclosure[0].lo(), i, j, Interval(0.0, kInf)});
+      if (st.end[0].hi() < ub) {
+        ub = st.end[0].hi();
+        g.t_at = st.t.hi();
+      }
+    }
+    if (pc.captured) queue.push({pc.final_x_range.lo(), i, -1, Interval(0.0)});
+  }
+  long pops = 0;
+  while (!queue.empty()) {
+    const Entry top = queue.top();
+    if (top.step < 0) break;
+    // Tight to the rounding, or to the width of the enclosure (a box of initial data).
+    const ode::Box<2>& end = e.pieces[top.piece].steps[top.step].end;
+    const double tol = 1e-14 * std::fabs(ub) + std::fmax(end[0].width(), end[1].width());
+    if (ub - top.lower <= tol || ++pops > 40000) break;
+    queue.pop();
+    const FlowPiece& pc = e.pieces[top.piece];
+    const auto key = std::make_pair(top.piece, top.step);
+    auto it = forms.find(key);
+    if (it == forms.end()) {
+      const ode::Box<2> start = top.step == 0 ? pc.start : pc.steps[top.step - 1].end;
+      it = forms.emplace(key, taylor_form(integs[top.piece], start, pc.steps[top.step])).first;
+    }
+    const StepTaylorForm& f = it->second;
+    const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
+    const double m = S.mid();
+    if (!(m > S.lo() && m < S.hi())) {
+      queue.push({std::fmax(top.lower, f.lower(0, S)), top.piece, top.step, S});
+      break;  // cannot split further
+    }
+    for (const Interval& half : {Interval(S.lo(), m), Interval(m, S.hi())}) {
+      const double at = f.at(Interval(half.mid()))[0].hi();
+      if (at < ub) {
+        ub = at;
+        g.t_at = f.t0 + half.mid();
+      }
+      queue.push({std::fmax(top.lower, f.lower(0, half)), top.piece, top.step, half});
+    }
+  }
+  g.boxes = pops;
+  const double lb = queue.empty() ? ub : queue.top().lower;
+  g.value = Interval(std::fmin(lb, ub), ub);
+  // The times where x can still be below ub.
+  double t_lo = kInf, t_hi = -kInf;
+  while (!queue.empty()) {
+    const Entry en = queue.top();
+    queue.pop();
+    if (en.lower > ub) break;
+    if (en.step < 0) {
+      t_lo = std::fmin(t_lo, e.pieces[en.piece].final_time);
+      t_hi = kInf;
+      continue;
+    }
+    const ode::Step<2>& st = e.pieces[en.piece].steps[en.step];
+    if (en.S.hi() == kInf) {
+      t_lo = std::fmin(t_lo, st.t.lo());
+      t_hi = std::fmax(t_hi, st.t.hi());
+    } else {
+      t_lo = std::fmin(t_lo, (st.t.lo() + en.S).lo());
+      t_hi = std::fmax(t_hi, std::fmin((st.t.lo() + en.S).hi(), st.t.hi()));
+    }
+  }
+  g.t_range = t_lo <= t_hi ? Interval(t_lo, t_hi) : Interval(g.t_at);
+  return g;
+}
+
+}  // namespace ovm

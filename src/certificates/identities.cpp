@@ -1,0 +1,84 @@
+#include "ovm/certificates/identities.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "ovm/arithmetic/jet.hpp"
+#include "ovm/model/barrier_model.hpp"
+#include "ovm/model/model.hpp"
+
+namespace ovm {
+
+namespace {
+
+Claim cover_claim(Claim cl, const CoverResult& r, const std::string& domain) {
+  cl.verdict = r.complete ? Verdict::proved : Verdict::inconclusive;
+  cl.statement +=
+      " (|residual| <= " + fmt_short(r.tol) + " on every box of a cover of " + domain + ")";
+  cl.margin = Interval(0.0, r.worst);
+  cl.details = {{"boxes", r.boxes}, {"max_abs_residual", r.worst}, {"tolerance", r.tol}};
+  if (!r.complete) {
+    cl.witness = {{"undecided_box", {r.undecided_lo, r.undecided_hi}}};
+    cl.method += "; the cover stopped at a box whose residual bound stayed above the tolerance";
+  }
+  return cl;
+}
+
+}  // namespace
+
+Claim claim_potential_derivative(const Params<Interval>& p, double x_hi) {
+  Claim cl;
+  cl.id = "P:explicitformula/derivative";
+  cl.statement = "d/dx of the explicit formula of P equals alpha (V(x/d) - v0) on (0, xbar]";
+  cl.method =
+      "adaptive cover of [0, " + fmt_short(x_hi) +
+      "] by interval boxes; on each, the residual d/dx P_formula - P' and its derivative from "
+      "jets (order 2 of the model's potential, order 1 of potential_prime), plain and "
+      "mean-value enclosures intersected";
+  auto residual = [&](const Interval& X) {
+    using J = Jet<Interval>;
+    const J P2 = potential(p, J::variable(X, 2));
+    const J Q1 = potential_prime(p, J::variable(X, 1));
+    return std::pair<Interval, Interval>{P2[1] - Q1[0], 2.0 * P2[2] - Q1[1]};
+  };
+  if (!std::isfinite(x_hi)) {
+    cl.details = {{"why", "xbar is not enclosed, so the domain (0, xbar] is unknown"}};
+    return cl;  // inconclusive
+  }
+  try {
+    return cover_claim(cl, cover_residual(residual, 0.0, x_hi, 1e-6), "[0, xbar]");
+  } catch (const DomainError& e) {
+    cl.verdict = Verdict::inconclusive;
+    cl.details = {{"why", e.what()}};
+    return cl;
+  }
+}
+
+Claim claim_barrier_closed_form(const Params<Interval>& p) {
+  Claim cl;
+  cl.id = "E:stochasticbarrier/closed-form";
+  cl.statement =
+      "phi(y) = ((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) solves phi' = "
+      "-phi^2/(alpha phi^2 + beta) on [-ybar, ybar]";
+  cl.method =
+      "adaptive cover of [-ybar, ybar] by interval boxes; on each, the residual phi' - f(phi) "
+      "and its derivative from jets of the model's phi_dagger and f, plain and mean-value "
+      "enclosures intersected (phi(-ybar) = x_dagger holds by the choice of K0)";
+  try {
+    const BarrierConstants<Interval> b = barrier_constants(p);
+    auto residual = [&](const Interval& Y) {
+      using J = Jet<Interval>;
+      const J phi2 = phi_dagger(p, b.K0, J::variable(Y, 2));
+      const J F1 = f(p, phi_dagger(p, b.K0, J::variable(Y, 1)));
+      return std::pair<Interval, Interval>{phi2[1] - F1[0], 2.0 * phi2[2] - F1[1]};
+    };
+    return cover_claim(cl, cover_residual(residual, -b.ybar.hi(), b.ybar.hi(), 1e-9),
+                       "[-ybar, ybar]");
+  } catch (const DomainError& e) {
+    cl.verdict = Verdict::inconclusive;
+    cl.details = {{"why", e.what()}};
+    return cl;
+  }
+}
+
+}  // namespace ovm

@@ -1,0 +1,133 @@
+#include "ovm/simulation/rng.hpp"
+
+#if defined(__x86_64__) && defined(__SSE2__)
+#include <immintrin.h>
+#define OVM_RNG_SSE2 1
+#if defined(__GNUC__)
+#define OVM_RNG_AVX2 1  // a function with the avx2 target, used where the CPU has it
+#endif
+#endif
+
+namespace ovm {
+
+namespace {
+
+#ifdef OVM_RNG_SSE2
+// Four 32 x 32 -> 64 bit products at once: the low and high halves, lane by lane.
+inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
+  const __m128i even = _mm_mul_epu32(a, m);                     // lanes 0 and 2
+  const __m128i odd = _mm_mul_epu32(_mm_srli_epi64(a, 32), m);  // lanes 1 and 3
+  const __m128i low32 = _mm_set_epi32(0, -1, 0, -1);
+  hi = _mm_or_si128(_mm_srli_epi64(even, 32), _mm_andnot_si128(low32, odd));
+  return _mm_or_si128(_mm_and_si128(even, low32), _mm_slli_epi64(odd, 32));
+}
+#endif
+
+#ifdef OVM_RNG_AVX2
+// The same on eight counters (only integer instructions: the words are identical).
+__attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __m256i& hi) {
+  const __m256i even = _mm256_mul_epu32(a, m);
+  const __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
+  hi = _mm256_blend_epi32(_mm256_srli_epi64(even, 32), odd, 0xaa);  // odd lanes from odd
+  return _mm256_mullo_epi32(a, m);
+}
+
+__attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2,
+                                            std::uint32_t c3, std::uint32_t key0,
+                                            std::uint32_t key1, int count, std::uint64_t* out) {
+  const __m256i m0 = _mm256_set1_epi32(static_cast<int>(0xD2511F53u));
+  const __m256i m1 = _mm256_set1_epi32(static_cast<int>(0xCD9E8D57u));
+  int i = 0;
+  for (; i + 8 <= count; i += 8) {
+    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
+    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)),
+                                  _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0));
+    __m256i x1 = _mm256_set1_epi32(static_cast<int>(c1));
+    __m256i x2 = _mm256_set1_epi32(static_cast<int>(c2));
+    __m256i x3 = _mm256_set1_epi32(static_cast<int>(c3));
+    std::uint32_t k0 = key0, k1 = key1;
+    for (int r = 0; r < 10; ++r) {
+      if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
+      __m256i hi0, hi1;
+      const __m256i lo0 = mulhilo8(x0, m0, hi0);
+      const __m256i lo1 = mulhilo8(x2, m1, hi1);
+      x0 = _mm256_xor_si256(_mm256_xor_si256(hi1, x1), _mm256_set1_epi32(static_cast<int>(k0)));
+      x1 = lo1;
+      x2 = _mm256_xor_si256(_mm256_xor_si256(hi0, x3), _mm256_set1_epi32(static_cast<int>(k1)));
+      x3 = lo0;
+    }
+    // Words (0, 1) and (2, 3) of each block as two 64-bit words, block after block (the
+    // unpacks work within 128-bit halves: blocks 0, 1, 4, 5 and 2, 3, 6, 7).
+    const __m256i e01 = _mm256_unpacklo_epi32(x0, x1), o01 = _mm256_unpacklo_epi32(x2, x3);
+    const __m256i e23 = _mm256_unpackhi_epi32(x0, x1), o23 = _mm256_unpackhi_epi32(x2, x3);
+    const __m256i blk[4] = {_mm256_unpacklo_epi64(e01, o01), _mm256_unpackhi_epi64(e01, o01),
+                            _mm256_unpacklo_epi64(e23, o23), _mm256_unpackhi_epi64(e23, o23)};
+    for (int k = 0; k < 4; ++k) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (i + k)),
+                       _mm256_castsi256_si128(blk[k]));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (i + k + 4)),
+                       _mm256_extracti128_si256(blk[k], 1));
+    }
+  }
+  return i;
+}
+
+bool has_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+#endif
+
+}  // namespace
+
+void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out) const {
+  int i = 0;
+#ifdef OVM_RNG_SSE2
+  // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on four counters at once;
+  // the counters differ in word 0 only, so word 0 must not wrap within the run.
+  if ((first & 0xffffffffu) + static_cast<std::uint64_t>(count) <= 0x100000000u) {
+    const __m128i m0 = _mm_set1_epi32(static_cast<int>(0xD2511F53u));
+    const __m128i m1 = _mm_set1_epi32(static_cast<int>(0xCD9E8D57u));
+    const std::uint32_t c1 = static_cast<std::uint32_t>((first >> 32) & 0x0fffffffu) |
+                             (static_cast<std::uint32_t>(tag) << 28);
+#ifdef OVM_RNG_AVX2
+    if (has_avx2()) {
+      i = philox8(static_cast<std::uint32_t>(first), c1, static_cast<std::uint32_t>(path_),
+                  static_cast<std::uint32_t>(path_ >> 32), key_[0], key_[1], count, out);
+    }
+#endif
+    for (; i + 4 <= count; i += 4) {
+      const std::uint32_t b = static_cast<std::uint32_t>(first) + static_cast<std::uint32_t>(i);
+      __m128i x0 = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(b)), _mm_set_epi32(3, 2, 1, 0));
+      __m128i x1 = _mm_set1_epi32(static_cast<int>(c1));
+      __m128i x2 = _mm_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(path_)));
+      __m128i x3 = _mm_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(path_ >> 32)));
+      std::uint32_t k0 = key_[0], k1 = key_[1];
+      for (int r = 0; r < 10; ++r) {
+        if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
+        __m128i hi0, hi1;
+        const __m128i lo0 = mulhilo(x0, m0, hi0);
+        const __m128i lo1 = mulhilo(x2, m1, hi1);
+        x0 = _mm_xor_si128(_mm_xor_si128(hi1, x1), _mm_set1_epi32(static_cast<int>(k0)));
+        x1 = lo1;
+        x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), _mm_set1_epi32(static_cast<int>(k1)));
+        x3 = lo0;
+      }
+      const __m128i e01 = _mm_unpacklo_epi32(x0, x1), o01 = _mm_unpacklo_epi32(x2, x3);
+      const __m128i e23 = _mm_unpackhi_epi32(x0, x1), o23 = _mm_unpackhi_epi32(x2, x3);
+      __m128i* const o = reinterpret_cast<__m128i*>(out + 2 * i);
+      _mm_storeu_si128(o, _mm_unpacklo_epi64(e01, o01));
+      _mm_storeu_si128(o + 1, _mm_unpackhi_epi64(e01, o01));
+      _mm_storeu_si128(o + 2, _mm_unpacklo_epi64(e23, o23));
+      _mm_storeu_si128(o + 3, _mm_unpackhi_epi64(e23, o23));
+    }
+  }
+#endif
+  for (; i < count; ++i) {
+    const std::array<std::uint32_t, 4> b = block(tag, first + static_cast<std::uint64_t>(i));
+    out[2 * i] = join(b[0], b[1]);
+    out[2 * i + 1] = join(b[2], b[3]);
+  }
+}
+
+}  // namespace ovm
