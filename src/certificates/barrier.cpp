@@ -340,10 +340,11 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
     cl.statement =
         "on [-ybar, ybar]: abs(phi_dagger) <= K_phi_dagger_0, abs(phi_dagger') <= K_phi_dagger_1, "
         "abs(phi_dagger'') <= K_phi_dagger_2 (hi ends: " +
-        fmt_short(K0d.hi()) + ", " + fmt_short(K1d.hi()) + ", " + fmt_short(K2d.hi()) +
+        fmt_upper(K0d.hi(), 6) + ", " + fmt_upper(K1d.hi(), 6) + ", " + fmt_upper(K2d.hi(), 6) +
         "), each below the paper's x_dagger + 2 ybar/alpha, 1/alpha, "
         "fprime_bound_paper/alpha (" +
-        fmt_short(K0p.hi()) + ", " + fmt_short(K1p.hi()) + ", " + fmt_short(K2p.hi()) + ")";
+        fmt_upper(K0p.hi(), 6) + ", " + fmt_upper(K1p.hi(), 6) + ", " + fmt_upper(K2p.hi(), 6) +
+        ")";
     cl.method =
         "sup abs(phi_dagger) = phi_dagger(-ybar) = x_dagger (decreasing and positive); sup "
         "abs(f(phi)) "
@@ -448,8 +449,8 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
     cl.statement =
         "on [-ybar, ybar]: abs(phi) <= K_phi_0 = x_dagger, abs(phi') <= K_phi_1, abs(phi'') <= "
         "K_phi_2 (hi ends: " +
-        fmt_short(b.x_dagger.hi()) + ", " + fmt_short(K1phi.hi()) + ", " + fmt_short(K2phi.hi()) +
-        ")";
+        fmt_upper(b.x_dagger.hi(), 6) + ", " + fmt_upper(K1phi.hi(), 6) + ", " +
+        fmt_upper(K2phi.hi(), 6) + ")";
     cl.method =
         "abs(phi) <= phi(-ybar) = x_dagger (L:phiprops); on [-ybar, 0] phi = phi_dagger "
         "(E:barrierbounds, branch and bound over the values [phi_dagger(0), x_dagger]); on the "

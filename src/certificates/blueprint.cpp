@@ -204,9 +204,12 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
       } else if (open) {
         status = "inconclusive";
         reason = "undecided: " + join(undecided, ", ");
-      } else if (empirical && l.coverage == "argument") {
-        status = "argument";  // true by the argument; the simulation is a check of it
-        reason = l.argument + " Also checked on simulated paths.";
+      } else if (l.coverage == "argument") {
+        // True by the argument; a computation never raises a label above what it is declared
+        // (a residual bound or a simulation only checks the argument).
+        status = "argument";
+        reason = l.argument + (empirical ? " Also checked on simulated paths."
+                                         : " Also checked by interval computation.");
       } else if (empirical) {
         status = "empirical";
         reason = "checked on simulated paths";
@@ -223,15 +226,16 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
                : l.coverage == "planned" ? "to be covered by the " + l.planned + " part"
                                          : "";
     }
-    if (status == "proved" || status == "argument") {
+    if (status == "proved" || status == "argument" || status == "definition") {
       std::vector<std::string> unsettled;
       for (const std::string& u : l.uses) {
         const std::string us = done.at(u)["status"].get<std::string>();
         if (!settled(us)) unsettled.push_back(u + " (" + us + ")");
       }
       if (!unsettled.empty()) {
-        reason = (status == "proved" ? "its claims are proved, but it uses "
-                                     : "argued (" + l.argument + "), but it uses ") +
+        reason = (status == "proved"       ? "its claims are proved, but it uses "
+                  : status == "definition" ? "a definition, but it uses "
+                                           : "argued (" + l.argument + "), but it uses ") +
                  join(unsettled, ", ");
         status = "conditional";
       }
@@ -318,7 +322,8 @@ std::string blueprint_markdown(const nlohmann::json& bp, const std::string& figu
   md << "# ovmcert blueprint\n\nEvery `\\label` of the paper: its kind, what it says (in our "
         "words), how ovmcert covers it and which labels its proof uses. Statuses: **proved** "
         "(every claim named is proved by interval computation and every label used is "
-        "settled), **conditional** (proved or argued, but a label it uses is not settled), "
+        "settled), **conditional** (proved, argued or a definition, but a label it uses is not "
+        "settled), "
         "**argument** (true by the argument given), **empirical** (checked on simulated "
         "paths), **definition**, **structural** (a section or figure), **planned** (a part "
         "that is to cover it), **not covered**, **inconclusive**, **refuted**.\n\n";

@@ -102,16 +102,6 @@ std::string md_cell(const std::string& text) {
   return out;
 }
 
-std::string fmt_interval(const Interval& x) {
-  // Appending (rather than "[" + ...) avoids a GCC 12 -Wrestrict false positive.
-  std::string s("[");
-  s += fmt_double(x.lo());
-  s += ", ";
-  s += fmt_double(x.hi());
-  s += "]";
-  return s;
-}
-
 namespace {
 
 // |x| truncated to `digits` significant decimal digits: the digit string and the exponent.
@@ -142,6 +132,8 @@ bool exact_in_digits(double x, int digits) {
 // x rounded in direction `rnd` to `digits` significant decimal digits, as "d.ddde-N".
 std::string decimal_directed_string(double x, int digits, mpfr_rnd_t rnd) {
   if (x == 0) return "0";
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x < 0 ? "-inf" : "inf";
   mpfr_t v;
   mpfr_init2(v, 53);
   mpfr_set_d(v, x, MPFR_RNDN);
@@ -173,10 +165,32 @@ std::string decimal_directed_string(double x, int digits, mpfr_rnd_t rnd) {
 
 }  // namespace
 
+std::string fmt_lower(double x, int digits) {
+  return decimal_directed_string(x, digits, MPFR_RNDD);
+}
+std::string fmt_upper(double x, int digits) {
+  return decimal_directed_string(x, digits, MPFR_RNDU);
+}
+
+std::string fmt_interval(const Interval& x) {
+  // Appending (rather than "[" + ...) avoids a GCC 12 -Wrestrict false positive.
+  std::string s("[");
+  s += fmt_lower(x.lo());
+  s += ", ";
+  s += fmt_upper(x.hi());
+  s += "]";
+  return s;
+}
+
 ShortBounds short_bounds(const Interval& x, int digits) {
   ShortBounds b;
   b.lo = decimal_directed_string(x.lo(), digits, MPFR_RNDD);
   b.hi = decimal_directed_string(x.hi(), digits, MPFR_RNDU);
+  if (!std::isfinite(x.lo()) || !std::isfinite(x.hi())) {
+    b.mid = "0";  // an unbounded enclosure: no finite radius contains it
+    b.rad = "inf";
+    return b;
+  }
   // mid +- rad: mid is the decimal midpoint to `digits` digits; rad the larger distance to an
   // endpoint, computed exactly and rounded up to two digits, so [mid - rad, mid + rad]
   // contains [lo, hi].
@@ -204,6 +218,9 @@ ShortBounds short_bounds(const Interval& x, int digits) {
 }
 
 std::string latex_number(const std::string& decimal) {
+  if (decimal == "inf") return "\\infty";
+  if (decimal == "-inf") return "-\\infty";
+  if (decimal == "nan") return "\\text{undefined}";
   const std::size_t e = decimal.find('e');
   if (e == std::string::npos) return decimal;
   return decimal.substr(0, e) + "\\times 10^{" + decimal.substr(e + 1) + "}";
@@ -338,9 +355,8 @@ std::string Certificate::to_markdown() const {
           "rigorously evaluated point and `hi` a proved bound.\n\n";
     md << "| constant | lo | hi | certain digits | what |\n|---|---|---|---|---|\n";
     for (const Constant& c : constants) {
-      md << "| `" << c.name << "` | " << fmt_double(c.value.lo()) << " | "
-         << fmt_double(c.value.hi()) << " | $" << certain_digits_latex(c.value) << "$ | "
-         << md_cell(c.note) << " |\n";
+      md << "| `" << c.name << "` | " << fmt_lower(c.value.lo()) << " | " << fmt_upper(c.value.hi())
+         << " | $" << certain_digits_latex(c.value) << "$ | " << md_cell(c.note) << " |\n";
     }
     md << "\n";
   }

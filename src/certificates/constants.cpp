@@ -111,18 +111,40 @@ Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
   Claim c;
   c.id = "P:explicitformula";
   c.method =
-      "validated Taylor quadrature (order 12, 16 pieces, jets of the model's P') of alpha int "
+      "validated Taylor quadrature (order 12, pieces no wider than d/4, jets of the model's P') of "
+      "alpha int "
       "(V(s/d) - v0) ds from x_inf, against the explicit log-cosh formula, at each point";
   auto dP = [&](const auto& x) { return potential_prime(p, x); };
   const double m = xi.mid();
   // int_{x_inf}^{m} P' = (m - x_inf) P'(xi) for some xi between them.
   const Interval head = (Interval(m) - xi) * dP(Interval::hull(xi, Interval(m)));
-  double worst = 0;
+  // scale: max(1, max |P|) over the points; spread: the widest enclosure of the formula (over a
+  // parameter box the formula's own range, which no comparison can beat)
+  double worst = 0, scale = 1, spread = 0;
   nlohmann::json rows = nlohmann::json::array();
   c.verdict = Verdict::proved;
-  for (double x : points) {
-    const Interval body = x >= m ? integrate(dP, m, x) : -integrate(dP, x, m);
-    const Interval quad = head + body;
+  // Pieces no wider than d/4 (tanh's Taylor series about a point converges within pi d/2), so
+  // the Taylor quadrature stays tight however far xbar lies; the integral is accumulated from
+  // m outward through the sorted points, each stretch integrated once.
+  auto stretch = [&](double a, double b) {
+    const double n = std::ceil((Interval(b) - Interval(a)).hi() / (p.d.lo() * 0.25));
+    return integrate(dP, a, b, static_cast<int>(std::clamp(n, 16.0, 5000.0)));
+  };
+  std::vector<double> sorted = points;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<Interval> body(sorted.size(), Interval(0.0));
+  const auto first_up = std::lower_bound(sorted.begin(), sorted.end(), m) - sorted.begin();
+  for (auto i = first_up, prev = i; i < static_cast<long>(sorted.size()); prev = i++) {
+    body[i] = (i == first_up ? Interval(0.0) : body[prev]) +
+              stretch(i == first_up ? m : sorted[prev], sorted[i]);
+  }
+  for (auto i = first_up - 1; i >= 0; --i) {
+    body[i] = (i == first_up - 1 ? Interval(0.0) : body[i + 1]) -
+              stretch(sorted[i], i == first_up - 1 ? m : sorted[i + 1]);
+  }
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    const double x = sorted[k];
+    const Interval quad = head + body[k];
     const Interval formula = potential(p, Interval(x));
     rows.push_back(
         {{"x", x}, {"quadrature", interval_pair(quad)}, {"formula", interval_pair(formula)}});
@@ -131,14 +153,27 @@ Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
       c.witness = rows.back();
     }
     worst = std::fmax(worst, Interval::hull(quad, formula).width());
+    scale = std::fmax(scale, formula.mag());
+    spread = std::fmax(spread, formula.width());
   }
-  c.statement = "at " + std::to_string(points.size()) + " points x in [" +
-                fmt_short(points.front()) + ", " + fmt_short(points.back()) +
-                "], |P_formula(x) - alpha int_{x_inf}^x (V(s/d) - v0) ds| <= " + fmt_short(worst);
+  // A bound far above the rounding level (at a point) or the formula's own spread (on a box)
+  // says nothing about the formula: it is no confirmation (issue: 9e19 at y0 = -50).
+  constexpr double kRelativeTolerance = 1e-9;
+  const bool informative = worst <= kRelativeTolerance * scale + 2 * spread;
+  c.statement =
+      "at " + std::to_string(points.size()) + " points x in [" + fmt_short(points.front()) + ", " +
+      fmt_short(points.back()) +
+      "], |P_formula(x) - alpha int_{x_inf}^x (V(s/d) - v0) ds| <= " + fmt_upper(worst, 6);
   if (c.verdict == Verdict::refuted) {
     c.statement = "the explicit formula for P equals its defining integral";
   }
   c.details = {{"points", rows}};
+  if (c.verdict == Verdict::proved && !informative) {
+    c.verdict = Verdict::inconclusive;
+    c.details["why"] = "the enclosures differ by up to " + fmt_upper(worst, 3) + ", above " +
+                       fmt_short(kRelativeTolerance) +
+                       " max(1, |P|) + twice the formula's own spread: too wide to confirm it";
+  }
   return c;
 }
 
@@ -217,12 +252,13 @@ Certificate certify_constants(const Scenario& s) {
     }
     return cl;
   }));
-  const Interval xbar = xb.krawczyk.proved ? xb.krawczyk.root : Interval(xi.lo(), kInf);
+  // xbar is the Krawczyk root only when the exclusions make it the unique root.
+  const Interval xbar = xb.proved() ? xb.krawczyk.root : Interval(xi.lo(), kInf);
 
   c.claims.push_back(guarded_claim("P:explicitformula", [&] {
     std::vector<double> pts;
     const double lo = (xd * 0.25).mid();
-    const double hi = xb.krawczyk.proved ? xbar.mid() : 2 * xi.mid();
+    const double hi = xb.proved() ? xbar.mid() : 2 * xi.mid();
     for (int i = 0; i <= 8; ++i) pts.push_back(lo + (hi - lo) * i / 8.0);
     return claim_explicit_formula(p, xi, pts);
   }));
@@ -268,7 +304,7 @@ Certificate certify_constants(const Scenario& s) {
         "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
         "0) gives " +
         fmt_interval(scaled) + "; the sup is approached: |f(" + fmt_short(y_far) +
-        ")| >= " + fmt_double(f_at_far.lo());
+        ")| >= " + fmt_lower(f_at_far.lo());
     cl.verdict = verdict_le(scaled, Interval(1.0));
     cl.margin = 1.0 - scaled;
     return cl;

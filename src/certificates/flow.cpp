@@ -152,9 +152,9 @@ CaptureSet verify_capture_set(const Params<Interval>& p, double kappa, double xa
       s.why = "-dW/dt is not proved definite on the strip";
       return s;
     }
-    s.proved = true;
     s.x_range = s.x_range_at(p, level);
     s.y_range = s.y_range_at(p, level, s.x_range);
+    s.proved = true;  // last: a DomainError above leaves the set unproved
   } catch (const DomainError& e) {
     s.why = std::string("capture set: ") + e.what();
   }

@@ -181,7 +181,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         "both contain 0 are counted in the details); equilibria: B(x, y) = 0 iff y = 0 and P'(x) = "
         "0, and P' is strictly increasing "
         "(V' > 0), so x = x_inf";
-    long bad_identity = 0, bad_order = 0, not_isolated = 0, steps = 0;
+    long bad_identity = 0, bad_order = 0, not_isolated = 0, steps = 0, undecided = 0;
     double sup_dh = -kInf;
     for (const FlowPiece& pc : checked) {
       double running = hz.hi();
@@ -200,7 +200,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
           if (h.lo() > running) ++bad_order;
           running = std::fmin(running, h.hi());
         } catch (const DomainError&) {
-          ++bad_identity;
+          ++undecided;  // an enclosure outside a formula's domain decides nothing
         }
       }
     }
@@ -209,9 +209,13 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
                   {"sup_dH_dt_over_steps", sup_dh},
                   {"identity_mismatches", bad_identity},
                   {"order_violations", bad_order},
+                  {"steps_undecided", undecided},
                   {"steps_without_isolated_zero", not_isolated}};
     if (bad_order > 0 || bad_identity > 0) {
       cl.verdict = Verdict::refuted;
+    } else if (undecided > 0) {
+      cl.verdict = Verdict::inconclusive;
+      cl.details["why"] = "steps whose enclosure left a formula's domain";
     } else {
       cl.verdict = (captured && sup_dh <= 0) ? Verdict::proved : Verdict::inconclusive;
     }
@@ -264,7 +268,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     cl.statement =
         "dy/dt > 0 on (0, x_-/2) x {0} for every parameter of the box (so Upper = (0, x_-/2) x "
         "[0, inf) is forward invariant while x < x_-/2): dy/dt >= " +
-        fmt_short(m_upper.lo()) + " there";
+        fmt_lower(m_upper.lo(), 6) + " there";
     cl.method =
         "dy/dt = B_2(x, 0) = -P'(x) (the model's B at y = 0, checked at x = x_-/2), P'' = alpha "
         "V'(x/d)/d > 0 on [0, x_-/2] (order-1 jet of P'), so the inf is -P'(x_-/2) with x_-/2 "
@@ -298,7 +302,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     cl.id = "L:yinc";
     cl.statement =
         "dy/dt > 0 on Lower = (0, x_-/2) x (-inf, 0) for every parameter of the box: dy/dt >= " +
-        fmt_short(m_upper.lo());
+        fmt_lower(m_upper.lo(), 6);
     cl.method =
         "B_2(x, y) = B_2(x, 0) - (alpha + beta/x^2) y is affine in y with slope -(alpha + "
         "beta/x^2) <= -alpha.lo < 0 (the model's B differentiated in y by an order-1 jet over "
@@ -360,7 +364,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         "xi'(y) = -1/beta - ff(y, varphi)/varphi^2 < 0 wherever varphi < x_-/2 and y < 0, "
         "proved on [x_-/8, x_-/2] x [-ybar, 0] by interval bisection (each box's upper bound "
         "is < 0; the largest is " +
-        fmt_short(xi_sign.sup) + ")";
+        fmt_upper(xi_sign.sup, 6) + ")";
     cl.method =
         "bisection of the widest side; on each box the intersection of the natural enclosures "
         "of the model's xi_prime (-1/beta - varphi_rhs/varphi^2, E:phi_dynamic_deterministic) "
@@ -459,7 +463,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         "on every step: the chain rule B_2 + (alpha + beta/x^2) B_1 intersects -P'(x) (the model's "
         "B, U_of, potential_prime); the integral as the sum of h_j (-P'(x over step j)); max -U "
         "over the step enclosures and the final sublevel set's box";
-    long bad = 0;
+    long bad = 0, undecided = 0;
     double max_minus_u = -kInf;
     for (const FlowPiece& pc : checked) {
       const ode::Box<2> z0 = pc.xy(pc.start);
@@ -477,7 +481,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
           if (!(U_of(p, end[0], end[1]) - U0).overlaps(integral)) ++bad;
           max_minus_u = std::fmax(max_minus_u, (-U_of(p, z[0], z[1])).hi());
         } catch (const DomainError&) {
-          ++bad;
+          ++undecided;  // max -U is then unknown on this step: no floor
         }
       }
       if (pc.captured) {
@@ -485,19 +489,21 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
         max_minus_u = std::fmax(max_minus_u, mu.hi());
       }
     }
-    if (captured) {
+    if (captured && undecided == 0) {
       floor = min(p.x0, pathwise_floor_root(p, Interval(max_minus_u)));
     }
     cl.details = {{"mismatches", bad},
+                  {"steps_undecided", undecided},
                   {"max_minus_U", max_minus_u},
                   {"pathwise_floor", interval_pair(floor)}};
     if (bad > 0) {
       cl.verdict = Verdict::refuted;
-    } else if (!have_gap) {
+    } else if (undecided > 0 || !have_gap) {
       cl.verdict = Verdict::inconclusive;
     } else {
       cl.verdict = verdict_le(floor, gap.value);
-      cl.statement += ": floor " + fmt_short(floor.lo()) + " <= min_gap " + fmt_interval(gap.value);
+      cl.statement +=
+          ": floor " + fmt_lower(floor.lo(), 6) + " <= min_gap " + fmt_interval(gap.value);
       cl.margin = gap.value - floor;
     }
     return cl;
@@ -537,7 +543,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     f << "Certified minimum gap: min_gap = " << fmt_interval(gap.value) << " at t in "
       << fmt_interval(gap.t_range) << " (" << e.pieces.size() << " piece(s), branch and bound "
       << "in time on the Taylor form of every step: " << gap.boxes << " boxes); the pathwise "
-      << "floor min{x0, r(max -U)} gives " << fmt_short(floor.lo()) << " independently.";
+      << "floor min{x0, r(max -U)} gives " << fmt_lower(floor.lo(), 6) << " independently.";
     c.findings.push_back(f.str());
     if (entered) {
       c.findings.push_back(

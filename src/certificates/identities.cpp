@@ -29,7 +29,11 @@ Claim cover_claim(Claim cl, const CoverResult& r, const std::string& domain) {
 Claim claim_potential_derivative(const Params<Interval>& p, double x_hi) {
   Claim cl;
   cl.id = "P:explicitformula/derivative";
-  cl.statement = "d/dx of the explicit formula of P equals alpha (V(x/d) - v0) on (0, xbar]";
+  // What interval computation proves is a bound on the residual; that it is exactly 0 is the
+  // symbolic argument (differentiating the log-cosh formula), which this check corroborates.
+  cl.statement =
+      "d/dx of the explicit formula of P agrees with alpha (V(x/d) - v0) on (0, xbar] up to the "
+      "tolerance";
   cl.method =
       "adaptive cover of [0, " + fmt_short(x_hi) +
       "] by interval boxes; on each, the residual d/dx P_formula - P' and its derivative from "
@@ -58,8 +62,9 @@ Claim claim_barrier_closed_form(const Params<Interval>& p) {
   Claim cl;
   cl.id = "E:stochasticbarrier/closed-form";
   cl.statement =
-      "phi(y) = ((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) solves phi' = "
-      "-phi^2/(alpha phi^2 + beta) on [-ybar, ybar]";
+      "phi(y) = ((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) satisfies phi' = "
+      "-phi^2/(alpha phi^2 + beta) on [-ybar, ybar] up to the tolerance (exactly, by the "
+      "algebra of alpha phi^2 - (K0 - y) phi - beta = 0)";
   cl.method =
       "adaptive cover of [-ybar, ybar] by interval boxes; on each, the residual phi' - f(phi) "
       "and its derivative from jets of the model's phi_dagger and f, plain and mean-value "

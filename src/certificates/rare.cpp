@@ -283,7 +283,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
         if (cell.event != e || cell.r != c.r || !(r.a.mean > 0)) continue;
         obs += num(cell.eps) + ": " + num(cell.eps * cell.eps * std::log(r.a.mean), 4) + "; ";
       }
-      rates_md << "| " << ams::event_name(e) << " | " << rr.second << " | " << num(lower, 5)
+      rates_md << "| " << ams::event_name(e) << " | " << rr.second << " | " << fmt_lower(lower, 5)
                << " | " << num(a.action, 5) << " | " << num(a.T, 3) << " | " << obs << " |\n";
       jrates.push_back({{"event", ams::event_name(e)},
                         {"r", c.r},
@@ -388,7 +388,7 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
        << " | [" << num(r.a.lo, 3) << ", " << num(r.a.hi, 3) << "] | "
        << (std::isfinite(r.a.rel_halfwidth) ? num(r.a.rel_halfwidth, 3) : "inf") << " | "
        << (r.a.mean > 0 ? num(c.eps * c.eps * std::log(r.a.mean), 4) : "-inf") << " | "
-       << num(r.bound) << " | " << num(c.eps * c.eps * std::log(r.bound), 4) << " | "
+       << fmt_upper(r.bound, 4) << " | " << num(c.eps * c.eps * std::log(r.bound), 4) << " | "
        << (r.mc ? std::to_string(r.mc_events) + "/" + std::to_string(r.mc_paths) + ", [" +
                       num(r.mc_ci.lo, 3) + ", " + num(r.mc_ci.hi, 3) + "]"
                 : "-")

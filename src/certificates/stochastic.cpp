@@ -575,7 +575,7 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
         count_rows("T:Hbounded", [](const Row& r) { return r.bound && *r.bound < 1; });
     const auto seen = count_rows("T:Hbounded", [](const Row& r) { return r.events > 0; });
     c.statement =
-        "P(tau^H < L) <= 4 eps^2 ybar^2 L where eps^2 L <= 1 (ybar <= " + num(ybar_hi, 17) +
+        "P(tau^H < L) <= 4 eps^2 ybar^2 L where eps^2 L <= 1 (ybar <= " + fmt_upper(ybar_hi) +
         "); the bound applies in " + std::to_string(applicable) + " cells (below 1 in " +
         std::to_string(nonvacuous) + "); events seen in " + std::to_string(seen) +
         " cells, elsewhere the interval is an upper confidence bound only";
@@ -732,7 +732,7 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
       "Delta >= phi_lower^2/4 (not >).");
   cert.findings.push_back(
       "The K bounds of phi used in the P:longcollision bound: " + k_source +
-      ": K_phi_1 <= " + num(K1, 17) + ", K_phi_2 <= " + num(K2, 17) +
+      ": K_phi_1 <= " + fmt_upper(K1) + ", K_phi_2 <= " + fmt_upper(K2) +
       ". A floating-point cross-check (the barrier model's phi in double, grid maxima refined "
       "by golden-section search) gives K_phi_0 = " +
       num(K.K0, 12) + ", K_phi_1 = " + num(K.K1, 12) + ", K_phi_2 = " + num(K.K2, 12) +

@@ -192,6 +192,40 @@ TEST(Blueprint, StatusFollowsTheClaimsAndTheLabelsUsed) {
   EXPECT_EQ(status(bp, "E:levelsetscompact"), "inconclusive");
 }
 
+// A computation never raises a label above its declared coverage: an argued label whose claims
+// are all proved stays argued (a residual bound checks the argument, it is not the identity).
+TEST(Blueprint, AnArguedLabelStaysArguedWhenItsClaimsAreProved) {
+  const auto& labels = ovm::blueprint_labels();
+  const nlohmann::json bp = ovm::blueprint_json(labels, all_claims(ovm::Verdict::proved));
+  int argued_with_claims = 0;
+  for (const auto& l : labels) {
+    if (l.coverage != "argument" || l.claims.empty()) continue;
+    ++argued_with_claims;
+    const std::string st = status(bp, l.id);
+    EXPECT_TRUE(st == "argument" || st == "conditional") << l.id << ": " << st;
+  }
+  EXPECT_GT(argued_with_claims, 0);
+}
+
+// A definition rests on the labels it uses: when one of them is refuted, the definition and
+// everything proved through it are no longer settled.
+TEST(Blueprint, ADefinitionUsingARefutedLabelIsNotSettled) {
+  const auto& labels = ovm::blueprint_labels();
+  std::vector<ovm::Claim> claims = all_claims(ovm::Verdict::proved);
+  EXPECT_EQ(status(ovm::blueprint_json(labels, claims), "E:philowerbound"), "proved");
+  set_verdict(claims, "R:Pstructure", ovm::Verdict::refuted);
+  const nlohmann::json bp = ovm::blueprint_json(labels, claims);
+  EXPECT_EQ(status(bp, "R:Pstructure"), "refuted");
+  bool some_definition_conditional = false;
+  for (const auto& l : labels) {
+    if (l.coverage == "definition" && status(bp, l.id) == "conditional") {
+      some_definition_conditional = true;
+    }
+  }
+  EXPECT_TRUE(some_definition_conditional);
+  EXPECT_NE(status(bp, "E:philowerbound"), "proved");
+}
+
 TEST(Blueprint, ErrataAreKeyedByLabelAndEscapedForLatex) {
   ovm::Certificate part;
   part.proof = "constants";

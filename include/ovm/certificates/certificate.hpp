@@ -89,10 +89,15 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
 void write_certificate(const Certificate& c, const std::filesystem::path& dir);
 
 // Markdown helpers shared by the reports.
-std::string fmt_interval(const Interval& x);  // "[lo, hi]" with 17 significant digits
+// "[lo, hi]" with 17 significant digits, rounded outward: the printed interval contains x.
+std::string fmt_interval(const Interval& x);
+// A bound as a reader may cite it: rounded down (fmt_lower) or up (fmt_upper) to `digits`
+// significant digits, so "<= fmt_upper(b)" is implied by "<= b". Non-finite: "inf", "-inf", "nan".
+std::string fmt_lower(double x, int digits = 17);
+std::string fmt_upper(double x, int digits = 17);
 std::string fmt_double(double x);
 std::string fmt_seconds(double s);
-std::string fmt_short(double x);  // 6 significant digits, for statements             // "0.00312"
+std::string fmt_short(double x);  // 6 significant digits, rounded to nearest: estimates only
 std::string md_cell(const std::string& text);  // escapes | for a Markdown table cell
 
 }  // namespace ovm
