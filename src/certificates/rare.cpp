@@ -69,10 +69,10 @@ Outcome run_cell(const Params<double>& p, const SmallNoiseConstants& snk, const 
   const ams::Config a = ams_config(p, o, c);
   out.a = ams::estimate(a, o.threads, o.level);
   for (const ams::Replica& r : out.a.replicas) {
-    out.capped += r.capped;
     out.extinct += r.extinct;
     out.iterations += static_cast<double>(r.iterations) / static_cast<double>(o.replicas);
   }
+  out.capped = out.a.capped;
   out.bound = c.event == ams::Event::exceedance
                   ? exceedance_bound(snk, c.eps, o.L)
                   : near_collision_bound(snk, c.r_bound, c.eps, o.L, false);
@@ -129,6 +129,8 @@ json row_json(const Cell& c, const Outcome& r, const RareOptions& o) {
             {"cpu_seconds", r.a.cpu_seconds},
             {"extinct_replicas", r.extinct},
             {"capped_replicas", r.capped},
+            {"lower_only", r.a.lower_only},
+            {"largest_replica_share", r.a.largest_share},
             {"bound", r.bound},
             {"eps2_log_bound", c.eps * c.eps * std::log(r.bound)},
             {"bound_verdict", to_string(r.bound_verdict)}};
@@ -384,7 +386,12 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
   auto line = [&](const Cell& c, const Outcome& r, bool with_dt) {
     md << "| " << ams::event_name(c.event) << " | "
        << (c.event == ams::Event::near_collision ? num(c.r) + " (" + c.r_name + ")" : "-") << " | "
-       << num(c.eps) << (with_dt ? " | " + num(c.dt) : std::string()) << " | " << num(r.a.mean)
+       << num(c.eps) << (with_dt ? " | " + num(c.dt) : std::string()) << " | "
+       << (r.a.lower_only ? ">= " : "") << num(r.a.mean)
+       << (r.a.lower_only ? " (" + std::to_string(r.a.capped) + " capped replicas)" : "")
+       << (r.a.largest_share > 0.5 ? " (one replica carries " + num(100 * r.a.largest_share, 2) +
+                                         "%: heavy tail, interval unreliable)"
+                                   : "")
        << " | [" << num(r.a.lo, 3) << ", " << num(r.a.hi, 3) << "] | "
        << (std::isfinite(r.a.rel_halfwidth) ? num(r.a.rel_halfwidth, 3) : "inf") << " | "
        << (r.a.mean > 0 ? num(c.eps * c.eps * std::log(r.a.mean), 4) : "-inf") << " | "

@@ -9,6 +9,7 @@
 #include <limits>
 #include <thread>
 
+#include "ovm/arithmetic/simd_scalar.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/normals.hpp"
@@ -45,12 +46,9 @@ void validate(const Config& c) {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+using simd::Scalar;
 
-// The stream of a particle segment: path ids with the top bit set never meet check-stochastic's
-// (path indices below 2^63); bit 62 marks the survivor draws of a replica.
-std::uint64_t segment_id(std::uint64_t replica, std::uint64_t branch) {
-  return (std::uint64_t{1} << 63) | (replica << 32) | branch;
-}
+// Bit 62 marks the survivor draws of a replica.
 std::uint64_t selection_id(std::uint64_t replica) {
   return (std::uint64_t{3} << 62) | (replica << 32);
 }
@@ -75,12 +73,13 @@ class Simulator {
         zig_(Ziggurat::instance()),
         sdw_(std::sqrt(c.dt)),
         qa_(1.0 + c.p.alpha * c.dt),
+        inv_2qa_(1.0 / (2.0 * qa_)),
         u_star_(c.r > 0 ? c.p.beta / c.r - c.p.alpha * c.r : 0.0) {}
 
   Record start() const {
     const Params<double>& p = c_.p;
-    Record r{0,  p.x0, sde::U_of(p, p.x0, p.y0), p.y0, potential_prime(p, p.x0), H(p, p.x0, p.y0),
-             0.0};
+    const Scalar x0(p.x0), y0(p.y0);
+    Record r{0, p.x0, sde::U_of(p, x0, y0).v, p.y0, potential_prime(p, x0).v, H(p, x0, y0).v, 0.0};
     // The start is below every level (-inf): scores are maxima over the grid points n >= 1,
     // which carry noise, so that the start's value does not tie the whole population.
     r.score = -kInf;
@@ -88,8 +87,8 @@ class Simulator {
   }
 
   // Continues `out` from its last record with the segment stream `id` up to the horizon or the
-  // event. Returns the steps simulated.
-  std::uint64_t run(Particle& out, std::uint64_t id) const {
+  // event; `trace` (optional) gets every grid point. Returns the steps simulated.
+  std::uint64_t run(Particle& out, std::uint64_t id, std::vector<Record>* trace = nullptr) const {
     Record cur = out.records.back();
     if (cur.score == kInf) return 0;  // a copy cut at the event itself
     const Params<double>& p = c_.p;
@@ -107,15 +106,18 @@ class Simulator {
       const std::uint64_t w =
           n % 2 == 0 ? PhiloxStream::join(blk[0], blk[1]) : PhiloxStream::join(blk[2], blk[3]);
       const double dW = sdw_ * zig_.sample(w, s, static_cast<std::uint64_t>(n));
-      // The (X, U) step of sde.hpp: explicit in U, X the positive root of the quadratic.
+      // The (X, U) step of sde.hpp: explicit in U, X the positive root of the quadratic, with
+      // the packet kernel's operations in its order (the same bits as its lane of this path).
       const double un = cur.u - dt * cur.pp - eps * dW;
       const double b = cur.x + dt * un;
       const double sq = std::sqrt(b * b + 4.0 * qa_ * p.beta * dt);
-      const double xn = b >= 0 ? (b + sq) / (2.0 * qa_) : 2.0 * p.beta * dt / (sq - b);
-      Record nx{n + 1, xn, un, un - sde::U_of(p, xn, 0.0), potential_prime(p, xn), 0.0, 0.0};
+      const double xn = b < 0 ? 2.0 * p.beta * dt / (sq - b) : (b + sq) * inv_2qa_;
+      const Scalar x(xn);
+      Record nx{n + 1, xn, un, un - sde::U_of(p, x, Scalar(0.0)).v, potential_prime(p, x).v,
+                0.0,   0.0};
       bool hit = false;
       if (c_.event == Event::exceedance) {
-        nx.h = H(p, xn, nx.y);
+        nx.h = H(p, x, Scalar(nx.y)).v;
         hit = nx.h > c_.h_exceed;
         if (!hit && c_.bridge) {
           // The Brownian-bridge crossing of sde.cpp, H's diffusion coefficient being -eps Y.
@@ -123,7 +125,7 @@ class Simulator {
               bridge_scale * (c_.h_exceed - cur.h) * (c_.h_exceed - nx.h) / (cur.y * cur.y);
           if (arg < 40.0) {
             const auto u = s.uniforms(StreamTag::bridge, static_cast<std::uint64_t>(n / 2));
-            hit = u[n % 2] < std::exp(-arg);
+            hit = u[n % 2] < simd::exp_lanes(-arg);
           }
         }
       } else {
@@ -133,6 +135,7 @@ class Simulator {
       const double prev = out.records.back().score;
       nx.score = hit ? kInf : std::max(prev, xi(nx));
       if (nx.score > prev) out.records.push_back(nx);
+      if (trace) trace->push_back(nx);
       if (hit) break;
       cur = nx;
     }
@@ -157,11 +160,27 @@ class Simulator {
  private:
   const Config& c_;
   const Ziggurat& zig_;
-  double sdw_, qa_;
+  double sdw_, qa_, inv_2qa_;
   double u_star_;  // beta/r - alpha r: -U must reach it before X reaches r
 };
 
 }  // namespace
+
+std::uint64_t segment_id(std::uint64_t replica, std::uint64_t branch) {
+  return (std::uint64_t{1} << 63) | (replica << 32) | branch;
+}
+
+std::vector<GridPoint> segment_path(const Config& c, std::uint64_t id) {
+  validate(c);
+  const Simulator sim(c);
+  Particle q;
+  q.records.assign(1, sim.start());
+  std::vector<Record> trace(1, q.records[0]);
+  sim.run(q, id, &trace);
+  std::vector<GridPoint> out;
+  for (const Record& r : trace) out.push_back({r.n, r.x, r.y});
+  return out;
+}
 
 Replica run_replica(const Config& c, std::uint64_t replica) {
   const Simulator sim(c);
@@ -240,8 +259,15 @@ Estimate estimate(const Config& c, int threads, double level) {
   // The mean and a Student t interval over the replicas (in replica order: the same sums for
   // any thread count).
   const double R = static_cast<double>(c.replicas);
-  double sum = 0;
-  for (const Replica& r : e.replicas) sum += r.estimate, e.path_steps += r.path_steps;
+  double sum = 0, largest = 0;
+  for (const Replica& r : e.replicas) {
+    sum += r.estimate;
+    largest = std::max(largest, r.estimate);
+    e.path_steps += r.path_steps;
+    e.capped += r.capped;
+  }
+  e.lower_only = e.capped > 0;
+  e.largest_share = sum > 0 ? largest / sum : 0.0;
   e.mean = sum / R;
   double ss = 0;
   for (const Replica& r : e.replicas) ss += (r.estimate - e.mean) * (r.estimate - e.mean);
@@ -250,8 +276,8 @@ Estimate estimate(const Config& c, int threads, double level) {
   const double q = boost::math::quantile(dist, 1.0 - (1.0 - level) / 2.0);
   const double half = q * e.sd / std::sqrt(R);
   e.lo = std::max(0.0, e.mean - half);
-  e.hi = e.mean + half;
-  e.rel_halfwidth = e.mean > 0 ? half / e.mean : kInf;
+  e.hi = e.lower_only ? kInf : e.mean + half;
+  e.rel_halfwidth = e.mean > 0 && !e.lower_only ? half / e.mean : kInf;
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   e.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   return e;

@@ -97,6 +97,56 @@ TEST(Ams, BitIdenticalForOneAndTwoThreads) {
   EXPECT_NE(ovm::ams::run_replica(c, 3).estimate, one.replicas[3].estimate);
 }
 
+// The AMS step (one lane at a time, simd_scalar.hpp) gives a path the bits the packet kernel
+// gives it on the same stream: no C library tanh or exp in either, and the same operations.
+TEST(Ams, StepHasTheBitsOfThePacketKernel) {
+  for (double eps : {0.5, 1.5}) {
+    ovm::ams::Config a = config(ovm::ams::Event::near_collision, eps, 1e-3, 2.0);
+    a.r = 1e-3;  // not reached: the whole horizon is compared
+    ovm::sde::Config c;
+    c.p = a.p;
+    c.eps = a.eps;
+    c.dt = a.dt;
+    c.steps = a.steps;
+    c.seed = a.seed;
+    c.levels = ovm::sde::default_levels(a.p);
+    for (std::uint64_t branch : {0, 5}) {
+      const std::uint64_t id = ovm::ams::segment_id(3, branch);
+      const std::vector<ovm::ams::GridPoint> s = ovm::ams::segment_path(a, id);
+      const std::vector<ovm::sde::Trajectory> t = ovm::sde::trajectories(c, id, 1);
+      ASSERT_EQ(s.size(), t[0].x.size());
+      for (std::size_t n = 0; n < s.size(); ++n) {
+        ASSERT_EQ(s[n].x, t[0].x[n]) << "step " << n;
+        ASSERT_EQ(s[n].y, t[0].y[n]) << "step " << n;
+      }
+    }
+  }
+}
+
+// A replica stopped at the iteration cap has no estimate: the result says so (a lower estimate,
+// hi = inf), instead of counting it as 0 inside an interval that looks informative.
+TEST(Ams, CappedReplicasGiveOnlyALowerEstimate) {
+  ovm::ams::Config c = config(ovm::ams::Event::near_collision, 0.5, 2e-3, 1.0);
+  c.replicas = 4;
+  c.particles = 10;
+  const ovm::ams::Estimate full = ovm::ams::estimate(c, 2);
+  EXPECT_EQ(full.capped, 0u);
+  EXPECT_FALSE(full.lower_only);
+  EXPECT_TRUE(std::isfinite(full.hi));
+  EXPECT_GT(full.largest_share, 0.0);
+  EXPECT_LE(full.largest_share, 1.0);
+  std::uint64_t most = 0;
+  for (const ovm::ams::Replica& r : full.replicas) most = std::max(most, r.iterations);
+  ASSERT_GT(most, 2u);
+  c.max_iterations = most - 1;  // at least the longest replica is cut
+  const ovm::ams::Estimate cut = ovm::ams::estimate(c, 2);
+  EXPECT_GE(cut.capped, 1u);
+  EXPECT_TRUE(cut.lower_only);
+  EXPECT_EQ(cut.hi, INFINITY);
+  EXPECT_EQ(cut.rel_halfwidth, INFINITY);
+  EXPECT_LE(cut.mean, full.mean);
+}
+
 TEST(Ams, RefusesBadConfigurations) {
   const ovm::ams::Config good = config(ovm::ams::Event::near_collision, 0.5, 1e-3, 1.0);
   EXPECT_NO_THROW(ovm::ams::validate(good));

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "ovm/arithmetic/simd_math.hpp"
+#include "ovm/arithmetic/simd_model.hpp"
 #include "ovm/arithmetic/simd_pair.hpp"
 
 namespace ovm::simd {
@@ -130,16 +131,11 @@ inline Vec exp(const Vec& a) {
 inline Vec log(const Vec& a) {
   return map(a, [](Pair x) { return log_lanes(x); });
 }
-// tanh z = 1 - 2/(1 + exp(2z)): absolute error a few 1e-16 (all the model needs: V adds
-// tanh 2), exact limits +-1, and faster than a vector tanh.
 inline Vec tanh(const Vec& z) {
-  return 1.0 - 2.0 / (1.0 + exp(2.0 * z));
+  return tanh_by_exp(z);
 }
-// log cosh x = |x| + log(1 + exp(-2|x|)) - log 2: the formula of the double version, with
-// log(1 + e) for log1p(e) (e in (0, 1]: absolute error a few 1e-16, and log is faster).
 inline Vec log_cosh(const Vec& x) {
-  const Vec a = abs(x);
-  return a + log(1.0 + exp(-2.0 * a)) - std::numbers::ln2;
+  return log_cosh_by_exp(x);
 }
 
 // Masks and selection.

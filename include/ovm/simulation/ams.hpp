@@ -59,12 +59,20 @@ struct Replica {
   bool capped = false;           // max_iterations reached (not an estimate)
 };
 
+// A capped replica has no estimate: counting it as 0 would bias the mean down without saying
+// so. With capped replicas the mean and lo (capped ones as 0) are only lower estimates, hi is
+// +inf and lower_only is set: the interval [lo, inf) is the honest statement.
 struct Estimate {
   std::vector<Replica> replicas;
   double mean = 0, sd = 0;  // of the replica estimates
   double lo = 0, hi = 0;    // Student t interval for the mean, at `level`
   double level = 0.95;
-  double rel_halfwidth = 0;  // (hi - lo)/(2 mean), inf when mean = 0
+  double rel_halfwidth = 0;  // (hi - lo)/(2 mean), inf when mean = 0 or lower_only
+  std::uint64_t capped = 0;  // replicas that reached max_iterations
+  bool lower_only = false;   // capped > 0
+  // The largest replica estimate over their sum: near 1, one replica carries the mean (a
+  // heavy-tailed replica law), and the Student t interval is not to be trusted.
+  double largest_share = 0;
   std::uint64_t path_steps = 0;
   double seconds = 0;      // wall time
   double cpu_seconds = 0;  // processor time of the process meanwhile (all threads)
@@ -75,5 +83,18 @@ Estimate estimate(const Config& c, int threads, double level = 0.95);
 
 // One replica, alone (the estimate is a pure function of (c, replica)).
 Replica run_replica(const Config& c, std::uint64_t replica);
+
+// The Philox stream of segment `branch` of a replica (the initial particles are branches
+// 0 .. N-1): path ids with the top bit set never meet check-stochastic's (below 2^63).
+std::uint64_t segment_id(std::uint64_t replica, std::uint64_t branch);
+
+// The grid points of a particle from the start on the stream `id`, up to the horizon or the
+// event, by the step the replicas use (one lane at a time, simd_scalar.hpp): the packet kernel
+// of sde.hpp on the same stream gives the same bits (tested).
+struct GridPoint {
+  std::int64_t n;
+  double x, y;
+};
+std::vector<GridPoint> segment_path(const Config& c, std::uint64_t id);
 
 }  // namespace ovm::ams
