@@ -33,13 +33,13 @@ Claim claim_potential_derivative(const Params<Interval>& p, double x_hi) {
   cl.method =
       "adaptive cover of [0, " + fmt_short(x_hi) +
       "] by interval boxes; on each, the residual d/dx P_formula - P' and its derivative from "
-      "jets (order 2 of the model's potential, order 1 of potential_prime), plain and "
-      "mean-value enclosures intersected";
+      "jets (order 3 of the model's potential, order 2 of potential_prime), plain and "
+      "second-order Taylor enclosures intersected";
   auto residual = [&](const Interval& X) {
     using J = Jet<Interval>;
-    const J P2 = potential(p, J::variable(X, 2));
-    const J Q1 = potential_prime(p, J::variable(X, 1));
-    return std::pair<Interval, Interval>{P2[1] - Q1[0], 2.0 * P2[2] - Q1[1]};
+    const J P3 = potential(p, J::variable(X, 3));
+    const J Q2 = potential_prime(p, J::variable(X, 2));
+    return ResidualDerivs{P3[1] - Q2[0], 2.0 * P3[2] - Q2[1], 6.0 * P3[3] - 2.0 * Q2[2]};
   };
   if (!std::isfinite(x_hi)) {
     cl.details = {{"why", "xbar is not enclosed, so the domain (0, xbar] is unknown"}};
@@ -62,15 +62,16 @@ Claim claim_barrier_closed_form(const Params<Interval>& p) {
       "-phi^2/(alpha phi^2 + beta) on [-ybar, ybar]";
   cl.method =
       "adaptive cover of [-ybar, ybar] by interval boxes; on each, the residual phi' - f(phi) "
-      "and its derivative from jets of the model's phi_dagger and f, plain and mean-value "
-      "enclosures intersected (phi(-ybar) = x_dagger holds by the choice of K0)";
+      "and its two derivatives from jets of the model's phi_dagger and f, plain and "
+      "second-order Taylor enclosures intersected (phi(-ybar) = x_dagger holds by the choice of "
+      "K0)";
   try {
     const BarrierConstants<Interval> b = barrier_constants(p);
     auto residual = [&](const Interval& Y) {
       using J = Jet<Interval>;
-      const J phi2 = phi_dagger(p, b.K0, J::variable(Y, 2));
-      const J F1 = f(p, phi_dagger(p, b.K0, J::variable(Y, 1)));
-      return std::pair<Interval, Interval>{phi2[1] - F1[0], 2.0 * phi2[2] - F1[1]};
+      const J phi3 = phi_dagger(p, b.K0, J::variable(Y, 3));
+      const J F2 = f(p, phi_dagger(p, b.K0, J::variable(Y, 2)));
+      return ResidualDerivs{phi3[1] - F2[0], 2.0 * phi3[2] - F2[1], 6.0 * phi3[3] - 2.0 * F2[2]};
     };
     return cover_claim(cl, cover_residual(residual, -b.ybar.hi(), b.ybar.hi(), 1e-9),
                        "[-ybar, ybar]");

@@ -19,9 +19,9 @@ ovm::Params<ovm::Interval> default_params() {
 auto potential_residual(const ovm::Params<ovm::Interval>& p, const ovm::Params<ovm::Interval>& q) {
   return [p, q](const ovm::Interval& X) {
     using J = ovm::Jet<ovm::Interval>;
-    const J P2 = ovm::potential(p, J::variable(X, 2));
-    const J Q1 = ovm::potential_prime(q, J::variable(X, 1));
-    return std::pair<ovm::Interval, ovm::Interval>{P2[1] - Q1[0], 2.0 * P2[2] - Q1[1]};
+    const J P3 = ovm::potential(p, J::variable(X, 3));
+    const J Q2 = ovm::potential_prime(q, J::variable(X, 2));
+    return ovm::ResidualDerivs{P3[1] - Q2[0], 2.0 * P3[2] - Q2[1], 6.0 * P3[3] - 2.0 * Q2[2]};
   };
 }
 
@@ -45,9 +45,9 @@ TEST(Identities, TheCoverRefusesAWrongFormula) {
   // A residual wrong only on a small part of the domain is caught there too.
   auto bump = [](const ovm::Interval& X) {
     using J = ovm::Jet<ovm::Interval>;
-    const J x = J::variable(X, 1);
+    const J x = J::variable(X, 2);
     const J g = ovm::exp(-1.0 * ovm::sqr(x - 3.0) * 1e4) * 1e-3;  // 1e-3 near x = 3 only
-    return std::pair<ovm::Interval, ovm::Interval>{g[0], g[1]};
+    return ovm::ResidualDerivs{g[0], g[1], 2.0 * g[2]};
   };
   const ovm::CoverResult rb = ovm::cover_residual(bump, 0.0, 4.0, 1e-6);
   EXPECT_FALSE(rb.complete);

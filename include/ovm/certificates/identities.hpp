@@ -1,10 +1,12 @@
 // Symbolic identities the certificates rely on, checked on a whole cover of their domain
 // (issue 11, item 13): a residual R that is identically 0 is bounded, |R| <= tol, on every box
-// of an adaptive cover, each box by the better of the plain and the mean-value enclosure (jets
-// of the model's own templates give R and R'). A wrong formula leaves a box above tol.
+// of an adaptive cover, each box by the better of the plain enclosure and a second-order Taylor
+// form (jets of the model's own templates give R, R' and R''). A wrong formula leaves a box
+// above tol.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <utility>
 #include <vector>
 
@@ -24,9 +26,15 @@ struct CoverResult {
   double undecided_lo = 0, undecided_hi = 0;  // the first box that stayed above tol
 };
 
-// Covers [a, b] adaptively until |R| <= tol on every box. `residual(X)` returns {an enclosure of
-// R over X, an enclosure of R' over X}; each box takes the plain enclosure intersected with the
-// mean-value form R(m) + R'(X)(X - m). Incomplete (with the box) after kMaxCoverBoxes boxes.
+// The derivatives {R, R', R''} of a residual, each enclosed over the same argument.
+using ResidualDerivs = std::array<Interval, 3>;
+
+// Covers [a, b] adaptively until |R| <= tol on every box. `residual(X)` returns enclosures of
+// {R, R', R''} over X. Each box takes the plain enclosure R(X) intersected with the second-order
+// Taylor form R(m) + R'(m)(X - m) + R''(X)(X - m)^2/2 about its centre m: for an identity the
+// three terms are rounding, rounding times |X| and O(|X|^3) (the dependency width of R''), so
+// the boxes needed grow like tol^(-1/3) instead of the mean-value form's tol^(-1/2). Incomplete
+// (with the box) after kMaxCoverBoxes boxes.
 template <class F>
 CoverResult cover_residual(F residual, double a, double b, double tol) {
   CoverResult r;
@@ -38,10 +46,12 @@ CoverResult cover_residual(F residual, double a, double b, double tol) {
     todo.pop_back();
     const Interval X(lo, hi);
     const double m = lo + (hi - lo) / 2;
-    const auto [value, slope] = residual(X);
-    Interval enc = value;
-    const Interval mv = residual(Interval(m)).first + slope * (X - Interval(m));
-    if (mv.overlaps(enc)) enc = intersect(enc, mv);
+    const ResidualDerivs over = residual(X);
+    const ResidualDerivs at = residual(Interval(m));
+    const Interval h = X - Interval(m);
+    Interval enc = over[0];
+    const Interval taylor = at[0] + at[1] * h + over[2] * sqr(h) / 2.0;
+    if (taylor.overlaps(enc)) enc = intersect(enc, taylor);
     ++evaluated;
     if (enc.mag() <= tol) {
       ++r.boxes;
