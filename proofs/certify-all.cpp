@@ -1,11 +1,13 @@
 // certify-all: the driver. Runs every registered proof on a scenario and writes each proof's
 // certificate plus report.md, report.json and constants.tex.
+#include <chrono>
 #include <iostream>
 
 #include "ovm/certificates/blueprint.hpp"
 #include "ovm/certificates/registry.hpp"
 #include "ovm/io/cli.hpp"
 #include "ovm/io/progress.hpp"
+#include "ovm/provers/parallel.hpp"
 
 int main(int argc, char** argv) {
   std::vector<ovm::Certificate> parts;
@@ -17,23 +19,43 @@ int main(int argc, char** argv) {
       "blueprint of the paper "
       "(OUT/blueprint.md, .dot) and its errata (OUT/errata.md, .tex).";
   std::string tex_prefix = "ovm";
+  int threads = 2;
   program.add_options = [&](CLI::App& app) {
     app.add_option("--tex-prefix", tex_prefix,
                    "first letters of every macro in constants.tex (default ovm), so that the "
                    "constants of two scenarios can be \\input into one paper");
+    app.add_option("--threads", threads,
+                   "parts run concurrently on this many threads (the report does not depend on "
+                   "it; default 2)");
   };
   program.validate = [&](const ovm::Scenario& s) {
     ovm::validate_tex_prefix(tex_prefix);
+    if (threads < 1 || threads > 64) {
+      throw ovm::BadInput("--threads must be in [1, 64], got " + std::to_string(threads));
+    }
     for (const ovm::RegisteredProof& p : ovm::registered_proofs()) p.validate(s);
   };
   program.run = [&](const ovm::Scenario& s) {
-    for (const ovm::RegisteredProof& p : ovm::registered_proofs()) {
+    // The parts are independent: they run concurrently, the longest (the simulation) first,
+    // each into its own slot, so the report does not depend on --threads.
+    const auto& proofs = ovm::registered_proofs();
+    const int n = static_cast<int>(proofs.size());
+    std::vector<int> order;
+    for (int i = 0; i < n; ++i) {
+      if (proofs[i].name == "stochastic")
+        order.insert(order.begin(), i);
+      else
+        order.push_back(i);
+    }
+    parts.assign(proofs.size(), ovm::Certificate{});
+    ovm::parallel_for(n, threads, [&](int k) {
+      const ovm::RegisteredProof& p = proofs[order[k]];
       ovm::progress_note("certify-all: running " + p.name + " ...");
       const auto start = std::chrono::steady_clock::now();
-      parts.push_back(p.run(s));
-      parts.back().seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    }
+      ovm::Certificate c = p.run(s);
+      c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      parts[order[k]] = std::move(c);
+    });
     return ovm::assemble_report(s, parts);
   };
   program.write = [&](const ovm::Certificate& report, const std::filesystem::path& out) {
