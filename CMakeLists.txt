@@ -72,14 +72,18 @@ foreach(src ${OVM_PROOFS})
   list(APPEND OVM_PROOF_TARGETS ${name})
 endforeach()
 
-# MPI is optional: certify-atlas --mpi shares its pieces over ranks where MPI is found.
+# MPI is optional: certify-atlas --mpi shares its pieces over ranks where MPI is found, and
+# check-stochastic --mpi its paths.
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   target_sources(certify-atlas PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/atlas_mpi.cpp)
-  target_link_libraries(certify-atlas PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(certify-atlas PRIVATE OVM_HAVE_MPI)
+  target_sources(check-stochastic PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/stochastic_mpi.cpp)
+  foreach(t certify-atlas check-stochastic)
+    target_link_libraries(${t} PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(${t} PRIVATE OVM_HAVE_MPI)
+  endforeach()
 else()
-  message(STATUS "MPI not found: certify-atlas is built without --mpi")
+  message(STATUS "MPI not found: certify-atlas and check-stochastic are built without --mpi")
 endif()
 
 # cmake --install: the library, its headers, the executables, a CMake package

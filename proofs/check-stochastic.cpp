@@ -1,13 +1,43 @@
 // check-stochastic: T:Hbounded, P:longcollision, T:main and P:consistency on simulated paths.
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+
 #include "ovm/certificates/stochastic.hpp"
 #include "ovm/io/cli.hpp"
+#ifdef OVM_HAVE_MPI
+#include "ovm/simulation/path_share_mpi.hpp"
+#endif
 
 int main(int argc, char** argv) {
+  bool use_mpi = false;
+  for (int i = 1; i < argc; ++i) use_mpi = use_mpi || std::strcmp(argv[i], "--mpi") == 0;
+  const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if (!use_mpi && ranks != nullptr && std::atoi(ranks) > 1) {
+    std::cerr << "check-stochastic: started as one of " << ranks
+              << " MPI ranks without --mpi: pass --mpi so that they share the paths\n";
+    return ovm::kExitBadInput;
+  }
+#ifdef OVM_HAVE_MPI
+  std::unique_ptr<ovm::sde::PathShare> share;
+  if (use_mpi) {
+    ovm::sde::mpi::init(&argc, &argv);
+    share = ovm::sde::mpi::share();
+    ovm::sde::set_path_share(share.get());
+  }
+#else
+  if (use_mpi) {
+    std::cerr << "check-stochastic: --mpi: this build has no MPI (install libopenmpi-dev and "
+                 "openmpi-bin, then configure again)\n";
+    return ovm::kExitBadInput;
+  }
+#endif
   std::string eps, L, scheme;
   long long paths = 0, threads = 2;
   double dt = 0, r = 0;
   std::string seed;
   CLI::App* app = nullptr;
+  bool mpi_flag = false, validated = false, ran = false;
   ovm::StochasticOptions options;
 
   ovm::ProofProgram program;
@@ -30,6 +60,9 @@ int main(int argc, char** argv) {
     a.add_option("--seed", seed, "seed of the Philox streams");
     a.add_option("--r", r, "also estimate P(first X < r before L), an estimate without a bound");
     a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
+    a.add_flag("--mpi", mpi_flag,
+               "share the paths of each cell with the other MPI ranks (run by mpirun; the "
+               "counts are those of one process; rank 0 writes the outputs)");
   };
   program.validate = [&](const ovm::Scenario& s) {
     options = ovm::stochastic_options(s);
@@ -49,8 +82,26 @@ int main(int argc, char** argv) {
     }
     options.progress = app->count("--quiet") == 0;
     ovm::validate_stochastic_options(options);
+    validated = true;
   };
-  program.run = [&](const ovm::Scenario& s) { return ovm::check_stochastic(s, options); };
+  program.run = [&](const ovm::Scenario& s) {
+    ran = true;
+    return ovm::check_stochastic(s, options);
+  };
   program.write = ovm::write_stochastic;
+#ifdef OVM_HAVE_MPI
+  program.follower = share && share->rank() > 0;
+  const int rc = ovm::proof_main(argc, argv, program);
+  if (share) {
+    // Rank 0 stopped between the validation and the run (its output folder was refused): the
+    // other ranks, which validated the same input, wait for its paths; stop them too.
+    if (share->rank() == 0 && validated && !ran) ovm::sde::mpi::abort(rc);
+    ovm::sde::set_path_share(nullptr);
+    share.reset();
+    ovm::sde::mpi::finish();
+  }
+  return rc;
+#else
   return ovm::proof_main(argc, argv, program);
+#endif
 }

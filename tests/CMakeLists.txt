@@ -21,7 +21,12 @@ foreach(kind unit slow)
 endforeach()
 
 if(MPIEXEC_EXECUTABLE AND MPI_CXX_FOUND)
-  target_compile_definitions(test_atlas PRIVATE OVM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  foreach(t test_atlas test_stochastic_mpi)
+    target_compile_definitions(${t} PRIVATE OVM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endforeach()
+endif()
+if(MPI_CXX_FOUND)
+  target_compile_definitions(test_stochastic_mpi PRIVATE OVM_BUILT_WITH_MPI)
 endif()
 
 # Every proof executable also runs on the default scenario (label "proof"). Extra arguments

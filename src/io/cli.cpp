@@ -64,6 +64,27 @@ std::string exit_status_help() {
          "I/O failure (the old output stays as it was); 130 interrupted.";
 }
 
+namespace {
+
+// A follower's run: the same validation and computation as the writing process, which reports
+// every outcome; here only the exit status.
+int follow(const ProofProgram& program, const std::string& scenario_path) {
+  try {
+    check_rounding();
+    const Scenario scenario = load_scenario(scenario_path);
+    if (program.validate) program.validate(scenario);
+    return passes(program.run(scenario).verdict()) ? kExitProved : kExitNotProved;
+  } catch (const BadInput&) {
+    return kExitBadInput;
+  } catch (const Interrupted&) {
+    return kExitInterrupted;
+  } catch (const std::exception&) {
+    return kExitInternal;
+  }
+}
+
+}  // namespace
+
 int proof_main(int argc, char** argv, const ProofProgram& program) {
   CLI::App app(program.description, program.name);
   std::string scenario_path;
@@ -92,7 +113,8 @@ int proof_main(int argc, char** argv, const ProofProgram& program) {
               << " --help for usage)\n";
     return kExitBadInput;
   }
-  set_quiet(quiet);
+  set_quiet(quiet || program.follower);
+  if (program.follower) return follow(program, scenario_path);
   try {
     check_rounding();
     const Scenario scenario = load_scenario(scenario_path);

@@ -12,6 +12,7 @@
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/normals.hpp"
+#include "ovm/simulation/path_share.hpp"
 #include "ovm/simulation/rng.hpp"
 
 namespace ovm::sde {
@@ -351,27 +352,49 @@ class PotentialBound {
 
 }  // namespace
 
+namespace {
+PathShare* g_share = nullptr;
+}  // namespace
+
+void set_path_share(PathShare* share) {
+  g_share = share;
+}
+PathShare* path_share() {
+  return g_share;
+}
+
 std::vector<PathResult> simulate(const Config& c, std::uint64_t paths, int threads,
                                  std::atomic<std::uint64_t>* done) {
   std::vector<PathResult> results(paths);
   const PotentialBound pbound(c.p);
   const std::uint64_t packets = (paths + kLanes - 1) / kLanes;
-  std::atomic<std::uint64_t> next{0};
+  // This process's packets: all of them, or its run of them under a share.
+  const int ranks = g_share ? g_share->size() : 1, rank = g_share ? g_share->rank() : 0;
+  std::vector<std::uint64_t> first(static_cast<std::size_t>(ranks) + 1);
+  for (int r = 0; r <= ranks; ++r) {
+    const std::uint64_t k =
+        packets * static_cast<std::uint64_t>(r) / static_cast<std::uint64_t>(ranks);
+    first[static_cast<std::size_t>(r)] = std::min<std::uint64_t>(k * kLanes, paths);
+  }
+  const std::uint64_t own_lo = first[static_cast<std::size_t>(rank)] / kLanes;
+  const std::uint64_t own_hi = (first[static_cast<std::size_t>(rank) + 1] + kLanes - 1) / kLanes;
+  std::atomic<std::uint64_t> next{own_lo};
   auto work = [&] {
     PathResult buf[kLanes];
-    for (std::uint64_t k = next++; k < packets; k = next++) {
-      const std::uint64_t first = k * kLanes;
-      run_packet(c, pbound, first, buf, nullptr);
-      const std::uint64_t n = std::min<std::uint64_t>(kLanes, paths - first);
-      std::copy(buf, buf + n, results.begin() + static_cast<std::ptrdiff_t>(first));
+    for (std::uint64_t k = next++; k < own_hi; k = next++) {
+      const std::uint64_t first_path = k * kLanes;
+      run_packet(c, pbound, first_path, buf, nullptr);
+      const std::uint64_t n = std::min<std::uint64_t>(kLanes, paths - first_path);
+      std::copy(buf, buf + n, results.begin() + static_cast<std::ptrdiff_t>(first_path));
       if (done) *done += n;
     }
   };
-  const int t = std::max(1, std::min<int>(threads, static_cast<int>(packets)));
+  const int t = std::max(1, std::min<int>(threads, static_cast<int>(own_hi - own_lo)));
   std::vector<std::thread> pool;
   for (int i = 1; i < t; ++i) pool.emplace_back(work);
   work();
   for (std::thread& th : pool) th.join();
+  if (ranks > 1) g_share->all_gather(results, first);
   return results;
 }
 

@@ -31,6 +31,9 @@ struct ProofProgram {
   std::function<Certificate(const Scenario&)> run;
   // Optional: writes the outputs (default: write_certificate). Runs only after `run`.
   std::function<void(const Certificate&, const std::filesystem::path&)> write;
+  // Another process writes the outputs (an MPI rank other than 0): validate and run only;
+  // nothing is written or printed, not even an error (that process reports it).
+  bool follower = false;
 };
 
 int proof_main(int argc, char** argv, const ProofProgram& program);
