@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "ovm/build_info.hpp"
+#include "ovm/certificates/atlas_check.hpp"
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/constants.hpp"
 #include "ovm/io/progress.hpp"
@@ -54,9 +55,12 @@ nlohmann::json claim_json(const Claim& c, const std::string& part) {
 }
 
 // E:digammaclaim on a piece: sup digamma over the danger region by branch and bound with a
-// budget of boxes (the top of the queue bounds the sup whenever the budget runs out).
+// budget of boxes (the top of the queue bounds the sup whenever the budget runs out). Where
+// it is proved, the cover the search ended with goes with it (extra "cover"), so that
+// check-atlas re-verifies the bound leaf by leaf instead of searching again.
 Certificate region_part(const Box& b, const Options& o) {
-  const Region2dMaximum m = certify_digamma_max(params_of(b), o.region_boxes);
+  DigammaCover cover;
+  const Region2dMaximum m = certify_digamma_max(params_of(b), o.region_boxes, 0, &cover);
   Certificate c;
   c.proof = "region";
   Claim cl;
@@ -67,6 +71,7 @@ Certificate region_part(const Box& b, const Options& o) {
   if (cl.verdict == Verdict::refuted) cl.witness = {{"x", m.argmax_x}, {"y", m.argmax_y}};
   c.claims.push_back(cl);
   c.constants.push_back({"digamma_max", m.value, "sup digamma over the danger region"});
+  if (cl.verdict == Verdict::proved) c.extra["cover"] = cover_json(cover);
   return c;
 }
 
@@ -195,6 +200,7 @@ nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& part
                                                 : region_part(b, o);
       for (const Claim& cl : c.claims) r["claims"].push_back(claim_json(cl, part));
       for (const Constant& k : c.constants) r["constants"][k.name] = interval_json(k.value);
+      if (c.extra.contains("cover")) r["cover"] = c.extra["cover"];
     } catch (const std::exception& e) {
       // A domain error (an enclosure too wide for a formula) leaves the part undecided here.
       r["error"] = e.what();

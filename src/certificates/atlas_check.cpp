@@ -1,6 +1,8 @@
 #include "ovm/certificates/atlas_check.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <set>
@@ -8,6 +10,7 @@
 #include <thread>
 
 #include "ovm/certificates/atlas.hpp"
+#include "ovm/provers/prover.hpp"
 
 namespace ovm::atlas {
 
@@ -97,7 +100,95 @@ Claim verdict_claim(const std::string& id, const std::string& statement, const s
   return c;
 }
 
+constexpr char kDigits[] = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz+/";
+constexpr char kLetters[] = "lsxt";
+
+// E:digammaclaim of a piece from its cover, without search: "" when the stored cover bounds
+// digamma by the recorded digamma_max on the rebuilt box and the recorded verdict and margin
+// follow from that bound; else the first discrepancy.
+std::string check_region_cover(const Box& box, const nlohmann::json& recorded) {
+  const nlohmann::json& k = recorded.at("constants").at("digamma_max");
+  const double lo = hex_at(k.at("lo_hex")), hi = hex_at(k.at("hi_hex"));
+  if (!(lo <= hi)) return "the recorded digamma_max is not an interval";
+  const Interval value(lo, hi);
+  std::string why;
+  try {
+    why = check_digamma_cover(params_of(box), cover_from_json(recorded.at("cover")), value.hi());
+  } catch (const std::invalid_argument& e) {
+    why = std::string("a malformed cover: ") + e.what();
+  }
+  if (!why.empty()) return why;
+  for (const auto& cl : recorded.at("claims")) {
+    if (cl.at("id") != "E:digammaclaim") continue;
+    const nlohmann::json margin = comparable(interval_json(-value));
+    if (cl.at("verdict") != to_string(verdict_le(value, Interval(0.0))) ||
+        comparable(cl.at("margin")) != margin) {
+      return "the recorded E:digammaclaim verdict or margin does not follow from digamma_max";
+    }
+    return "";
+  }
+  return "no E:digammaclaim recorded beside its cover";
+}
+
 }  // namespace
+
+std::string pack_tree(const std::string& letters) {
+  std::string out = std::to_string(letters.size()) + ":";
+  for (std::size_t i = 0; i < letters.size(); i += 3) {
+    int v = 0;
+    for (std::size_t j = i; j < i + 3; ++j) {
+      const char* at = j < letters.size() ? std::strchr(kLetters, letters[j]) : kLetters;
+      if (at == nullptr || *at == '\0') throw std::invalid_argument("not a tree letter");
+      v = 4 * v + static_cast<int>(at - kLetters);
+    }
+    out.push_back(kDigits[v]);
+  }
+  return out;
+}
+
+std::string unpack_tree(const std::string& packed) {
+  const std::size_t colon = packed.find(':');
+  if (colon == std::string::npos || colon == 0 || colon > 12 ||
+      packed.find_first_not_of("0123456789") < colon) {
+    throw std::invalid_argument("a packed tree starts with its length and ':'");
+  }
+  const std::size_t n = std::stoull(packed.substr(0, colon));
+  if (packed.size() - colon - 1 != (n + 2) / 3) {
+    throw std::invalid_argument("a packed tree's length does not match its letters");
+  }
+  std::string out;
+  for (std::size_t i = colon + 1; i < packed.size(); ++i) {
+    const char* at = std::strchr(kDigits, packed[i]);
+    if (at == nullptr || *at == '\0') throw std::invalid_argument("not a packed tree character");
+    const int v = static_cast<int>(at - kDigits);
+    for (int shift = 4; shift >= 0; shift -= 2) out.push_back(kLetters[(v >> shift) & 3]);
+  }
+  out.resize(n);
+  return out;
+}
+
+nlohmann::json cover_json(const DigammaCover& c) {
+  nlohmann::json t = nlohmann::json::array();
+  for (const std::string& s : c.transition) t.push_back(pack_tree(s));
+  return {{"left_slopes", pack_tree(c.left_slopes)},
+          {"left_values", pack_tree(c.left_values)},
+          {"transition", t}};
+}
+
+DigammaCover cover_from_json(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("transition") || !j["transition"].is_array()) {
+    throw std::invalid_argument("a cover is {left_slopes, left_values, transition}");
+  }
+  auto text = [](const nlohmann::json& s) {
+    if (!s.is_string()) throw std::invalid_argument("a packed tree is a string");
+    return unpack_tree(s.get<std::string>());
+  };
+  DigammaCover c;
+  c.left_slopes = text(j.at("left_slopes"));
+  c.left_values = text(j.at("left_values"));
+  for (const auto& s : j["transition"]) c.transition.push_back(text(s));
+  return c;
+}
 
 Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threads) {
   Certificate c;
@@ -166,6 +257,7 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
   std::vector<std::string> found(jobs.size());
   std::size_t next = 0;
   std::mutex m;
+  std::atomic<long> covers{0};
   bool failed = false;  // stop at the first discrepancy
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(1, threads); ++t) {
@@ -178,11 +270,26 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
           i = next++;
         }
         const auto& [p, part] = jobs[i];
-        const nlohmann::json again = evaluate_piece(tree.boxes.at(p), {part}, o);
-        if (comparable(again["parts"][part]) != comparable(result_of(p)["parts"][part])) {
+        const nlohmann::json& recorded = result_of(p)["parts"][part];
+        std::string why;
+        if (part == "region" && recorded.contains("cover")) {
+          ++covers;
+          try {
+            why = check_region_cover(tree.boxes.at(p), recorded);
+          } catch (const std::exception& e) {  // a malformed record
+            why = e.what();
+          }
+          if (!why.empty()) why = "piece '" + p + "': E:digammaclaim from its cover: " + why;
+        } else {
+          const nlohmann::json again = evaluate_piece(tree.boxes.at(p), {part}, o);
+          if (comparable(again["parts"][part]) != comparable(recorded)) {
+            why = "piece '" + p + "': the " + part +
+                  " verdicts, margins or constants recorded differ from a re-run on its box";
+          }
+        }
+        if (!why.empty()) {
           std::lock_guard<std::mutex> lk(m);
-          found[i] = "piece '" + p + "': the " + part +
-                     " verdicts, margins or constants recorded differ from a re-run on its box";
+          found[i] = why;
           failed = true;
         }
       }
@@ -194,9 +301,10 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
   }
   c.claims.push_back(verdict_claim(
       "atlas:pieces",
-      "every piece's recorded verdicts, margins and constants are those of the provers re-run "
-      "on the box the checker rebuilt (" +
-          std::to_string(jobs.size()) + " evaluations)",
+      "every piece's recorded verdicts, margins and constants hold on the box the checker "
+      "rebuilt: E:digammaclaim from the piece's stored cover, leaf by leaf without search (" +
+          std::to_string(covers.load()) + " covers), the other parts re-run (" +
+          std::to_string(jobs.size() - static_cast<std::size_t>(covers.load())) + " evaluations)",
       pieces_why));
   // Per claim: proved only when every leaf proved it, from the source node's verdict.
   const auto keys = atlas_claim_keys(nodes);

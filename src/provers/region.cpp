@@ -56,27 +56,58 @@ bool has_sign(const Interval& x) {
 // section [x_min, phi(y)] is at x = phi(y), where digamma = -f(phi) P'(phi) (the y terms
 // cancel since -f(phi) (alpha + beta/phi^2) = 1). phi_dagger maps [-ybar, 0] onto
 // [phi_dagger(0), x_dagger], so the sup is a one-dimensional one over these values.
-Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_boxes) {
+// The slices of [-ybar, 0] that the test of d digamma/dx > 0 starts from.
+constexpr int kLeftSlices = 64;
+Interval left_slice(const Danger& r, int i) {
+  const double y_lo = -r.b.ybar.hi();
+  return Interval(y_lo + (0.0 - y_lo) * i / kLeftSlices,
+                  i + 1 == kLeftSlices ? 0.0 : y_lo + (0.0 - y_lo) * (i + 1) / kLeftSlices);
+}
+// The x-sections of the left part: [x_min, x_dagger].
+Interval left_section(const Danger& r) {
+  return Interval(r.x_min.lo(), r.b.x_dagger.hi());
+}
+bool left_increasing(const Danger& r, const Interval& Y) {
+  return digamma_dx(r.p, left_section(r), Y, phi_enclosure(r.p, r.b, Y).d1).lo() > 0;
+}
+// The values [phi_dagger(0), x_dagger] of phi on [-ybar, 0], and G(phi) = digamma at x = phi.
+Interval left_values(const Danger& r) {
+  return Interval(phi_dagger(r.p, r.b.K0, Interval(0.0)).lo(), r.b.x_dagger.hi());
+}
+template <class S>
+S left_G(const Params<Interval>& p, const S& phi) {
+  return digamma_from(p, phi, S(0.0), f(p, phi));
+}
+// A proved upper bound of G over X: the natural and the mean-value enclosures.
+double left_upper(const Params<Interval>& p, const Interval& X) {
+  auto G = [&](const auto& phi) { return left_G(p, phi); };
+  const auto [gx, slope] = value_and_slope(G, X);
+  const double c = X.mid();
+  return std::fmin(gx.hi(), (G(Interval(c)) + slope * (X - c)).hi());
+}
+
+Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_boxes,
+                          DigammaCover* cover) {
   const Params<Interval>& p = r.p;
   Region2dMaximum m;
   const Interval phi_0 = phi_dagger(p, r.b.K0, Interval(0.0));
-  const Interval values(phi_0.lo(), r.b.x_dagger.hi());
-  const Interval section(r.x_min.lo(), r.b.x_dagger.hi());
-  // d digamma/dx > 0 on 64 slices of [-ybar, 0], bisected where the test fails.
-  const int slices = 64;
-  const double y_lo = -r.b.ybar.hi();
+  const Interval values = left_values(r);
+  const Interval section = left_section(r);
+  // d digamma/dx > 0 on 64 slices of [-ybar, 0], bisected where the test fails (depth first,
+  // in order, so the decisions are the preorder of the slices' bisection trees).
   std::vector<Interval> todo;
-  for (int i = slices; i-- > 0;) {
-    todo.emplace_back(y_lo + (0.0 - y_lo) * i / slices,
-                      i + 1 == slices ? 0.0 : y_lo + (0.0 - y_lo) * (i + 1) / slices);
-  }
+  for (int i = kLeftSlices; i-- > 0;) todo.push_back(left_slice(r, i));
+  std::string slopes;
   for (int tests = 0; !todo.empty(); ++tests) {
     const Interval Y = todo.back();
     todo.pop_back();
-    const Interval slope = digamma_dx(p, section, Y, phi_enclosure(p, r.b, Y).d1);
-    if (slope.lo() > 0) continue;
+    if (left_increasing(r, Y)) {
+      slopes.push_back('l');
+      continue;
+    }
     const double mid = Y.mid();
     if (tests < 4096 && mid > Y.lo() && mid < Y.hi()) {
+      slopes.push_back('s');
       todo.emplace_back(mid, Y.hi());
       todo.emplace_back(Y.lo(), mid);
       continue;
@@ -89,24 +120,22 @@ Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_b
     m.worst_y_hi = Y.hi();
     return m;
   }
-  auto G = [&](const auto& phi) {
-    using S = std::decay_t<decltype(phi)>;
-    return digamma_from(p, phi, S(0.0), f(p, phi));
-  };
   // Attained: phi in [phi_dagger(0), x_dagger] for every parameter, and in the section.
   const double inner_lo = std::fmax(phi_0.hi(), r.x_min.hi()), inner_hi = r.b.x_dagger.lo();
-  auto upper = [&](const Interval& X) {
-    const auto [gx, slope] = value_and_slope(G, X);
-    const double c = X.mid();
-    return std::fmin(gx.hi(), (G(Interval(c)) + slope * (X - c)).hi());
-  };
+  auto upper = [&](const Interval& X) { return left_upper(p, X); };
   auto lower = [&](double phi) {
-    return phi < inner_lo || phi > inner_hi ? -kInf : G(Interval(phi)).lo();
+    return phi < inner_lo || phi > inner_hi ? -kInf : left_G(p, Interval(phi)).lo();
   };
   const double rel_tol = std::isfinite(lb) && lb != 0 ? abs_tol / std::fabs(lb) : 1e-10;
   // Over a parameter box lo and hi cannot meet: stop splitting at 2^-12 of the value range.
   const double min_width = is_point(p) ? 0.0 : values.width() * 0x1p-12;
-  const MaximumResult s = branch_and_bound(upper, lower, values, rel_tol, max_boxes, min_width, lb);
+  std::string value_tree;
+  const MaximumResult s =
+      branch_and_bound(upper, lower, values, rel_tol, max_boxes, min_width, lb, &value_tree);
+  if (cover) {
+    cover->left_slopes = std::move(slopes);
+    cover->left_values = std::move(value_tree);
+  }
   m.value = s.value;
   m.boxes = s.boxes;
   m.converged = s.converged;
@@ -123,74 +152,94 @@ Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_b
   return m;
 }
 
+// The transition's bound on one box X0 x T of (x, t) (maximize_2d's bound()).
+std::optional<Interval> transition_y(const BarrierConstants<Interval>& b, const Interval& T) {
+  const Interval Y = b.varpi * T;
+  if (Y.lo() > b.ybar.hi()) return std::nullopt;
+  return Interval(Y.lo(), std::fmin(Y.hi(), b.ybar.hi()));
+}
+BoxBound transition_bound(const Danger& r, const Interval& X0, const Interval& T) {
+  const Params<Interval>& p = r.p;
+  const BarrierConstants<Interval>& b = r.b;
+  auto y_of = [&](const Interval& T) { return transition_y(b, T); };
+  BoxBound out;
+  const std::optional<Interval> Y = y_of(T);
+  if (!Y) {
+    out.empty = true;
+    return out;
+  }
+  const Derivs ph = transition_enclosure(p, b, T, *Y);
+  if (ph.value.hi() < r.x_min.lo() || X0.lo() > ph.value.hi()) {
+    out.empty = true;
+    return out;
+  }
+  const Interval X = intersect(X0, Interval(r.x_min.lo(), ph.value.hi()));
+  out.x = X;
+  const Interval natural = digamma_from(p, X, *Y, ph.d1);
+  // x: the sup over X lies on the edge where d digamma/dx has a sign.
+  Interval Xe = X;
+  const Interval sx = X.is_point() ? Interval(0.0) : digamma_dx(p, X, *Y, ph.d1);
+  if (!X.is_point() && has_sign(sx)) {
+    Xe = Interval(sx.lo() >= 0 ? X.hi() : X.lo());
+    out.split_x = false;
+  }
+  // t: the edge where d digamma/dt has a sign, else the mean-value form about tm.
+  const double tm = T.mid();
+  const std::optional<Interval> Ym = y_of(Interval(tm));
+  const Derivs phm = Ym ? transition_enclosure(p, b, Interval(tm), *Ym) : ph;
+  const Interval st = b.varpi * digamma_dy(p, Xe, *Y, ph);
+  Interval form = natural;
+  if (T.is_point()) {
+    form = digamma_from(p, Xe, *Y, ph.d1);
+  } else if (has_sign(st)) {
+    const Interval te(st.lo() >= 0 ? T.hi() : T.lo());
+    const std::optional<Interval> Ye = y_of(te);
+    if (Ye) form = digamma_from(p, Xe, *Ye, transition_enclosure(p, b, te, *Ye).d1);
+  } else if (Ym) {
+    form = digamma_from(p, Xe, *Ym, phm.d1) + st * (T - tm);
+  }
+  out.ub = std::fmin(natural.hi(), form.hi());
+  if (!Ym) return out;
+  // The floor: digamma at a point of the box (for every parameter of the box).
+  const double want = out.split_x ? X.mid() : Xe.lo();
+  out.floor = digamma_from(p, Interval(want), *Ym, phm.d1).hi();
+  // A point of the region for every parameter: x in [x_min, phi(varpi tm)], y <= ybar.
+  const double in_lo = r.x_min.hi(), in_hi = phm.value.lo();
+  if (Ym->hi() <= b.ybar.lo() && in_lo <= in_hi) {
+    const double x = std::fmin(std::fmax(want, in_lo), in_hi);
+    out.attained = digamma_from(p, Interval(x), *Ym, phm.d1).lo();
+    out.at_x = x;
+    out.at_s = tm;
+  }
+  return out;
+}
+
+// The pieces of [0, t_max] that the transition is split into: a fixed number, so that the
+// result does not depend on the number of threads.
+constexpr int kTransitionSlices = 32;
+double transition_t_max(const BarrierConstants<Interval>& b) {
+  return std::fmin(1.0, (b.ybar / b.varpi).hi());
+}
+Interval transition_slice(double t_max, int i) {  // i = 1 .. kTransitionSlices
+  const double lo = t_max * (i - 1) / kTransitionSlices;
+  const double hi = i == kTransitionSlices ? t_max : t_max * i / kTransitionSlices;
+  return Interval(lo, hi);
+}
+Interval transition_x_range(const Danger& r) {
+  return Interval(r.x_min.lo(), r.b.x_dagger.hi());
+}
+
 // The transition 0 <= y <= varpi in t = y/varpi in [t.lo, t.hi] (a slice of [0, 1]), by
 // branch and bound in (x, t): x-sections clipped to the enclosure of phi; where d digamma/dx
 // has a sign the bound is taken at the x-edge, and where d digamma/dt = varpi d digamma/dy
 // has one at the t-edge; otherwise the mean-value form in t about the centre.
 Region2dMaximum transition_part(const Danger& r, const Interval& t_slice, double lb, double abs_tol,
-                                long max_boxes) {
-  const Params<Interval>& p = r.p;
+                                long max_boxes, std::string* tree) {
   const BarrierConstants<Interval>& b = r.b;
-  auto y_of = [&](const Interval& T) -> std::optional<Interval> {
-    const Interval Y = b.varpi * T;
-    if (Y.lo() > b.ybar.hi()) return std::nullopt;
-    return Interval(Y.lo(), std::fmin(Y.hi(), b.ybar.hi()));
-  };
-  auto bound = [&](const Interval& X0, const Interval& T) {
-    BoxBound out;
-    const std::optional<Interval> Y = y_of(T);
-    if (!Y) {
-      out.empty = true;
-      return out;
-    }
-    const Derivs ph = transition_enclosure(p, b, T, *Y);
-    if (ph.value.hi() < r.x_min.lo() || X0.lo() > ph.value.hi()) {
-      out.empty = true;
-      return out;
-    }
-    const Interval X = intersect(X0, Interval(r.x_min.lo(), ph.value.hi()));
-    out.x = X;
-    const Interval natural = digamma_from(p, X, *Y, ph.d1);
-    // x: the sup over X lies on the edge where d digamma/dx has a sign.
-    Interval Xe = X;
-    const Interval sx = X.is_point() ? Interval(0.0) : digamma_dx(p, X, *Y, ph.d1);
-    if (!X.is_point() && has_sign(sx)) {
-      Xe = Interval(sx.lo() >= 0 ? X.hi() : X.lo());
-      out.split_x = false;
-    }
-    // t: the edge where d digamma/dt has a sign, else the mean-value form about tm.
-    const double tm = T.mid();
-    const std::optional<Interval> Ym = y_of(Interval(tm));
-    const Derivs phm = Ym ? transition_enclosure(p, b, Interval(tm), *Ym) : ph;
-    const Interval st = b.varpi * digamma_dy(p, Xe, *Y, ph);
-    Interval form = natural;
-    if (T.is_point()) {
-      form = digamma_from(p, Xe, *Y, ph.d1);
-    } else if (has_sign(st)) {
-      const Interval te(st.lo() >= 0 ? T.hi() : T.lo());
-      const std::optional<Interval> Ye = y_of(te);
-      if (Ye) form = digamma_from(p, Xe, *Ye, transition_enclosure(p, b, te, *Ye).d1);
-    } else if (Ym) {
-      form = digamma_from(p, Xe, *Ym, phm.d1) + st * (T - tm);
-    }
-    out.ub = std::fmin(natural.hi(), form.hi());
-    if (!Ym) return out;
-    // The floor: digamma at a point of the box (for every parameter of the box).
-    const double want = out.split_x ? X.mid() : Xe.lo();
-    out.floor = digamma_from(p, Interval(want), *Ym, phm.d1).hi();
-    // A point of the region for every parameter: x in [x_min, phi(varpi tm)], y <= ybar.
-    const double in_lo = r.x_min.hi(), in_hi = phm.value.lo();
-    if (Ym->hi() <= b.ybar.lo() && in_lo <= in_hi) {
-      const double x = std::fmin(std::fmax(want, in_lo), in_hi);
-      out.attained = digamma_from(p, Interval(x), *Ym, phm.d1).lo();
-      out.at_x = x;
-      out.at_s = tm;
-    }
-    return out;
-  };
-  const Interval x_range(r.x_min.lo(), b.x_dagger.hi());
+  auto bound = [&](const Interval& X0, const Interval& T) { return transition_bound(r, X0, T); };
+  const Interval x_range = transition_x_range(r);
   Region2dMaximum m =
-      maximize_2d(bound, x_range, t_slice, x_range.width(), 1.0, abs_tol, max_boxes, lb);
+      maximize_2d(bound, x_range, t_slice, x_range.width(), 1.0, abs_tol, max_boxes, lb, tree);
   // Back from t to y = varpi t.
   m.argmax_y = (b.varpi * m.argmax_y).mid();
   m.worst_y_lo = (b.varpi * m.worst_y_lo).lo();
@@ -198,13 +247,10 @@ Region2dMaximum transition_part(const Danger& r, const Interval& t_slice, double
   return m;
 }
 
-// The pieces of [0, t_max] that the transition is split into: a fixed number, so that the
-// result does not depend on the number of threads.
-constexpr int kTransitionSlices = 32;
-
 }  // namespace
 
-Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes, int threads) {
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes, int threads,
+                                    DigammaCover* cover) {
   const Danger r{p, barrier_constants(p), phi_lower(p) / 2.0};
   const BarrierConstants<Interval>& b = r.b;
   // Absolute tolerance relative to the scale of digamma near its sup (-varpi_dagger).
@@ -228,19 +274,20 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes, i
   const double lb = flat.attained;
 
   // The left part and the slices of the transition, independent tasks merged in order.
-  const double t_max = std::fmin(1.0, (b.ybar / b.varpi).hi());
+  const double t_max = transition_t_max(b);
   std::vector<Region2dMaximum> parts(1 + kTransitionSlices);
+  if (cover) cover->transition.assign(kTransitionSlices, "");
   // The budget of a slice: over a parameter box, whose pieces are resolved only to the width
   // that the parameters leave, a share of max_boxes; at a point, four times that.
   const long slice_boxes = std::max(200L, (is_point(p) ? 4 : 1) * max_boxes / kTransitionSlices);
   parallel_for(1 + kTransitionSlices, threads, [&](int i) {
     if (i == 0) {
-      parts[0] = left_part(r, lb, abs_tol, max_boxes);
+      parts[0] = left_part(r, lb, abs_tol, max_boxes, cover);
       return;
     }
-    const double lo = t_max * (i - 1) / kTransitionSlices;
-    const double hi = i == kTransitionSlices ? t_max : t_max * i / kTransitionSlices;
-    parts[i] = transition_part(r, Interval(lo, hi), lb, abs_tol, slice_boxes);
+    parts[i] =
+        transition_part(r, transition_slice(t_max, i), lb, abs_tol, slice_boxes,
+                        cover ? &cover->transition[static_cast<std::size_t>(i - 1)] : nullptr);
   });
   parts.push_back(flat);
 
@@ -266,6 +313,96 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes, i
   }
   out.value = Interval(std::fmin(out.attained, hi), hi);
   return out;
+}
+
+std::string check_digamma_cover(const Params<Interval>& p, const DigammaCover& cover,
+                                double bound) {
+  try {
+    const Danger r{p, barrier_constants(p), phi_lower(p) / 2.0};
+    const BarrierConstants<Interval>& b = r.b;
+    const std::string at = " (" + fmt_short(bound) + ")";
+    // y >= varpi: digamma = -y <= -varpi.
+    if (!(-b.varpi.lo() <= bound)) return "y >= varpi_dagger: -varpi_dagger exceeds the bound" + at;
+    // y <= 0: increasing in x on every leaf of the slices' trees, then G <= bound on every leaf
+    // of the values' tree.
+    SplitTreeReader slopes(cover.left_slopes);
+    for (int i = 0; i < kLeftSlices; ++i) {
+      std::vector<Interval> todo = {left_slice(r, i)};
+      while (!todo.empty()) {
+        const Interval Y = todo.back();
+        todo.pop_back();
+        const char c = slopes.next();
+        if (c == 'l') {
+          if (!left_increasing(r, Y)) {
+            return "y <= 0: digamma is not proved increasing in x on y in " + fmt_interval(Y);
+          }
+          continue;
+        }
+        if (c != 's') throw std::invalid_argument("a letter other than l, s in the slopes");
+        todo.emplace_back(Y.mid(), Y.hi());
+        todo.emplace_back(Y.lo(), Y.mid());
+      }
+    }
+    slopes.finish();
+    SplitTreeReader values(cover.left_values);
+    std::vector<Interval> todo = {left_values(r)};
+    while (!todo.empty()) {
+      const Interval X = todo.back();
+      todo.pop_back();
+      const char c = values.next();
+      if (c == 'l') {
+        if (!(left_upper(p, X) <= bound)) {
+          return "y <= 0: digamma at x = phi(y) is not bounded on phi in " + fmt_interval(X) + at;
+        }
+        continue;
+      }
+      if (c != 's') throw std::invalid_argument("a letter other than l, s in the values");
+      todo.emplace_back(X.mid(), X.hi());
+      todo.emplace_back(X.lo(), X.mid());
+    }
+    values.finish();
+    // The transition: every leaf misses the region or is bounded.
+    if (cover.transition.size() != static_cast<std::size_t>(kTransitionSlices)) {
+      throw std::invalid_argument("the cover has " + std::to_string(cover.transition.size()) +
+                                  " transition slices, not " + std::to_string(kTransitionSlices));
+    }
+    const double t_max = transition_t_max(b);
+    for (int i = 1; i <= kTransitionSlices; ++i) {
+      SplitTreeReader tree(cover.transition[static_cast<std::size_t>(i - 1)]);
+      std::vector<std::pair<Interval, Interval>> boxes = {
+          {transition_x_range(r), transition_slice(t_max, i)}};
+      while (!boxes.empty()) {
+        const auto [X0, T] = boxes.back();
+        boxes.pop_back();
+        const BoxBound bb = transition_bound(r, X0, T);
+        const char c = tree.next();
+        if (c == 'l') {
+          if (!bb.empty && !(bb.ub <= bound)) {
+            return "the transition: digamma is not bounded on x in " + fmt_interval(bb.x) +
+                   ", t in " + fmt_interval(T) + at;
+          }
+          continue;
+        }
+        if (bb.empty) throw std::invalid_argument("the cover splits a box outside the region");
+        const Interval X = bb.x;
+        if (c == 'x') {
+          boxes.push_back({Interval(X.mid(), X.hi()), T});
+          boxes.push_back({Interval(X.lo(), X.mid()), T});
+        } else if (c == 't') {
+          boxes.push_back({X, Interval(T.mid(), T.hi())});
+          boxes.push_back({X, Interval(T.lo(), T.mid())});
+        } else {
+          throw std::invalid_argument("a letter other than l, x, t in the transition");
+        }
+      }
+      tree.finish();
+    }
+    return "";
+  } catch (const DomainError& e) {
+    return std::string("an enclosure left a formula's domain: ") + e.what();
+  } catch (const std::invalid_argument& e) {
+    return std::string("a malformed cover: ") + e.what();
+  }
 }
 
 RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes,

@@ -209,6 +209,23 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
   EXPECT_NE(witness("atlas:pieces").find("piece '" + leaf + "'"), std::string::npos)
       << witness("atlas:pieces");
 
+  // A leaf of the stored E:digammaclaim cover removed (check-atlas re-verifies that claim from
+  // the cover, without search), and the cover dropped (a re-run of the piece has one).
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == leaf) {
+      ASSERT_TRUE(n["result"]["parts"]["region"].contains("cover"));
+      n["result"]["parts"]["region"]["cover"]["transition"][0] = "0:";
+    }
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_NE(witness("atlas:pieces").find("cover"), std::string::npos) << witness("atlas:pieces");
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == leaf) n["result"]["parts"]["region"].erase("cover");
+  }
+  EXPECT_EQ(check(t), 1);
+
   // A recorded whole-box verdict that the pieces do not give.
   t = a;
   for (auto& n : t["atlas"]["nodes"]) {

@@ -16,6 +16,7 @@
 #include "ovm/arithmetic/interval.hpp"
 #include "ovm/arithmetic/jet.hpp"
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/provers/split_tree.hpp"
 
 namespace ovm {
 
@@ -168,16 +169,20 @@ struct MaximumResult {
 // bound of g over the box X, and lower(m), a value of g attained at the point m (-inf when
 // there is none). The box with the largest bound is bisected until that bound is within
 // rel_tol of the best attained value, the box budget is spent, or boxes reach min_width. A
-// DomainError in upper counts as an unbounded box, in lower as no value.
+// DomainError in upper counts as an unbounded box, in lower as no value. `tree` (optional)
+// gets the bisection tree ('s' a split): every leaf's upper() is at most the result's value.hi.
 template <class Upper, class Lower>
 MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& domain, double rel_tol,
                                long max_boxes, double min_width = 0.0,
-                               double lb = -std::numeric_limits<double>::infinity()) {
+                               double lb = -std::numeric_limits<double>::infinity(),
+                               std::string* tree = nullptr) {
   struct Box {
     Interval x;
     double ub;
+    int node;
     bool operator<(const Box& o) const { return ub < o.ub; }
   };
+  SplitTree nodes;
   MaximumResult r;
   auto bound = [&](const Interval& X) {
     const double m = X.mid();
@@ -196,7 +201,7 @@ MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& dom
     }
   };
   std::priority_queue<Box> queue;
-  queue.push({domain, bound(domain)});
+  queue.push({domain, bound(domain), SplitTree::root()});
   while (true) {
     const Box top = queue.top();
     ++r.boxes;
@@ -207,12 +212,14 @@ MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& dom
         top.x.width() <= min_width) {
       r.converged = tight;
       r.value = Interval(std::fmin(lb, top.ub), top.ub);
+      if (tree) *tree = nodes.preorder();
       return r;
     }
     queue.pop();
     const Interval left(top.x.lo(), mid), right(mid, top.x.hi());
-    queue.push({left, bound(left)});
-    queue.push({right, bound(right)});
+    const auto [lo, hi] = nodes.split(top.node, 's');
+    queue.push({left, bound(left), lo});
+    queue.push({right, bound(right), hi});
   }
 }
 

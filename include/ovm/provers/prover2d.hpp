@@ -10,6 +10,7 @@
 #include <queue>
 
 #include "ovm/arithmetic/interval.hpp"
+#include "ovm/provers/split_tree.hpp"
 
 namespace ovm {
 
@@ -39,20 +40,25 @@ struct BoxBound {
 // known to be attained (-inf when none). The search stops, converged, when the box with the
 // largest bound is within abs_tol of the best attained value or of its own floor (resolved as
 // far as the parameter box and the rounding allow), and, not converged, when the box budget
-// is spent. The result's worst box and argmax are in (x, s).
+// is spent. The result's worst box and argmax are in (x, s). `tree` (optional) gets the
+// bisection tree of the boxes ('x' or 't' for a split in x or s): its leaves, each clipped by
+// bound(), cover the region and every leaf's ub is at most the result's value.hi.
 template <class Bound>
 Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interval& s_range,
                             double x_scale, double s_scale, double abs_tol, long max_boxes,
-                            double lb = -std::numeric_limits<double>::infinity()) {
+                            double lb = -std::numeric_limits<double>::infinity(),
+                            std::string* tree = nullptr) {
   struct Box {
     Interval x, s;
     double ub, floor;
     bool split_x;
+    int node;
     bool operator<(const Box& o) const { return ub < o.ub; }
   };
   Region2dMaximum r;
   std::priority_queue<Box> queue;
-  auto push = [&](const Interval& X, const Interval& S) {
+  SplitTree nodes;
+  auto push = [&](const Interval& X, const Interval& S, int node) {
     const BoxBound b = bound(X, S);
     if (b.empty) return;
     if (b.attained > r.attained) {
@@ -60,9 +66,9 @@ Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interv
       r.argmax_x = b.at_x;
       r.argmax_y = b.at_s;
     }
-    queue.push({b.x, S, b.ub, b.floor, b.split_x});
+    queue.push({b.x, S, b.ub, b.floor, b.split_x, node});
   };
-  push(x_range, s_range);
+  push(x_range, s_range, SplitTree::root());
   while (!queue.empty()) {
     const Box top = queue.top();
     ++r.boxes;
@@ -79,19 +85,22 @@ Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interv
       r.worst_x_hi = top.x.hi();
       r.worst_y_lo = top.s.lo();
       r.worst_y_hi = top.s.hi();
+      if (tree) *tree = nodes.preorder();
       return r;
     }
     queue.pop();
     const bool along_x =
         splittable_x && (!splittable_s || top.x.width() / x_scale >= top.s.width() / s_scale);
+    const auto [lo, hi] = nodes.split(top.node, along_x ? 'x' : 't');
     if (along_x) {
-      push(Interval(top.x.lo(), mx), top.s);
-      push(Interval(mx, top.x.hi()), top.s);
+      push(Interval(top.x.lo(), mx), top.s, lo);
+      push(Interval(mx, top.x.hi()), top.s, hi);
     } else {
-      push(top.x, Interval(top.s.lo(), ms));
-      push(top.x, Interval(ms, top.s.hi()));
+      push(top.x, Interval(top.s.lo(), ms), lo);
+      push(top.x, Interval(ms, top.s.hi()), hi);
     }
   }
+  if (tree) *tree = nodes.preorder();
   // Every box missed the region.
   const double best = std::fmax(lb, r.attained);
   r.value = Interval(std::fmin(best, -std::numeric_limits<double>::infinity()), best);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "ovm/certificates/certificate.hpp"
 #include "ovm/io/scenario.hpp"
@@ -14,8 +15,26 @@ namespace ovm {
 // interval enclosures of phi and phi' (barrier_model.hpp): the part y <= 0 reduced to one
 // dimension, the transition in t = y/varpi_dagger split into a fixed list of slices that run
 // on `threads` threads (0: every hardware thread); the result does not depend on `threads`.
+// `cover` (optional) gets the cover the search ended with, so that check_digamma_cover can
+// re-verify the bound without searching.
+struct DigammaCover;
 Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 30000,
-                                    int threads = 0);
+                                    int threads = 0, DigammaCover* cover = nullptr);
+
+// The boxes on which certify_digamma_max bounded digamma, as the preorders of its bisection
+// trees (split_tree.hpp): the 64 slices of [-ybar, 0] on which digamma is increasing in x
+// ('l' a leaf, 's' a split), the 1-D tree over the values of phi there, and one tree over
+// (x, t) for each of the 32 slices of the transition ('x', 't' a split).
+struct DigammaCover {
+  std::string left_slopes, left_values;
+  std::vector<std::string> transition;
+};
+// Re-verifies digamma <= bound on the danger region from a cover, without search: the fixed
+// decomposition (y <= 0, the transition's slices, y >= varpi), each tree walked from its root
+// (the splits at midpoints, x clipped to the region as the prover clips it), and each leaf
+// decided by one evaluation of the prover's bound on it. "" when every leaf is bounded, else
+// the first leaf that is not (or what is malformed).
+std::string check_digamma_cover(const Params<Interval>& p, const DigammaCover& cover, double bound);
 
 // The same over a parameter box, bisecting the box (widest parameter first) where the sign is
 // undecided, up to max_parameter_boxes pieces. value is the hull over the pieces.
