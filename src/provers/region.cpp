@@ -205,7 +205,23 @@ constexpr int kTransitionSlices = 32;
 }  // namespace
 
 Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes, int threads) {
-  const Danger r{p, barrier_constants(p), phi_lower(p) / 2.0};
+  return certify_digamma_max(p, DangerShape{}, max_boxes, threads);
+}
+
+BarrierConstants<Interval> shaped_barrier_constants(const Params<Interval>& p,
+                                                    const DangerShape& shape) {
+  if (!(shape.m.lo() > 0)) throw DomainError("the transition width factor m must be > 0");
+  BarrierConstants<Interval> b = barrier_constants(p);
+  b.varpi = shape.m * b.varpi;
+  b.phi_varpi = phi_dagger(p, b.K0, b.varpi);
+  return b;
+}
+
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape& shape,
+                                    long max_boxes, int threads) {
+  if (!(shape.c.lo() > 0)) throw DomainError("the cut factor c must be > 0");
+  const BarrierConstants<Interval> shaped = shaped_barrier_constants(p, shape);
+  const Danger r{p, shaped, shape.c * shaped.phi_lower};
   const BarrierConstants<Interval>& b = r.b;
   // Absolute tolerance relative to the scale of digamma near its sup (-varpi_dagger).
   const double abs_tol = 1e-9 * (b.varpi.lo() > 0 ? b.varpi.lo() : std::fmax(b.ybar.hi(), 1e-300));
@@ -270,6 +286,11 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes, i
 
 RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes,
                                       int threads) {
+  return certify_digamma_max_cover(p, DangerShape{}, max_parameter_boxes, threads);
+}
+
+RegionCover certify_digamma_max_cover(const Params<Interval>& p, const DangerShape& shape,
+                                      int max_parameter_boxes, int threads) {
   RegionCover r;
   // Breadth first, so that the pieces shrink evenly.
   std::deque<Params<Interval>> stack{p};
@@ -280,7 +301,7 @@ RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_paramet
     Region2dMaximum m;
     std::string why;
     try {
-      m = certify_digamma_max(q, 30000, threads);
+      m = certify_digamma_max(q, shape, 30000, threads);
     } catch (const DomainError& e) {
       // An enclosure left a formula's domain on this piece: unbounded unless split.
       why = e.what();

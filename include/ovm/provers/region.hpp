@@ -6,6 +6,7 @@
 
 #include "ovm/certificates/certificate.hpp"
 #include "ovm/io/scenario.hpp"
+#include "ovm/model/barrier_model.hpp"
 #include "ovm/provers/prover2d.hpp"
 
 namespace ovm {
@@ -16,6 +17,20 @@ namespace ovm {
 // on `threads` threads (0: every hardware thread); the result does not depend on `threads`.
 Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 30000,
                                     int threads = 0);
+
+// The claim with the paper's two choices as inputs (the sharpness atlas): the transition width
+// varpi = m varpi_dagger in place of varpi_dagger (E:barrierdef) and the cut x >= c phi_lower in
+// place of x >= phi_lower/2. Boxes m, c mean every m in m and every c in c (c > 0). The
+// defaults m = 1, c = 1/2 give the paper's claim, bit for bit as certify_digamma_max(p).
+struct DangerShape {
+  Interval m{1.0};
+  Interval c{0.5};
+};
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape& shape,
+                                    long max_boxes = 30000, int threads = 0);
+// The barrier constants with varpi = m varpi_dagger (and phi_varpi = phi_dagger(varpi)).
+BarrierConstants<Interval> shaped_barrier_constants(const Params<Interval>& p,
+                                                    const DangerShape& shape);
 
 // The same over a parameter box, bisecting the box (widest parameter first) where the sign is
 // undecided, up to max_parameter_boxes pieces. value is the hull over the pieces.
@@ -29,6 +44,8 @@ struct RegionCover {
 };
 RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes,
                                       int threads = 0);
+RegionCover certify_digamma_max_cover(const Params<Interval>& p, const DangerShape& shape,
+                                      int max_parameter_boxes, int threads = 0);
 
 Certificate certify_region(const Scenario& s, int max_parameter_boxes = 64, int threads = 0);
 
