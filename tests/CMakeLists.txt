@@ -27,6 +27,7 @@ endif()
 # Every proof executable also runs on the default scenario (label "proof"). Extra arguments
 # for one executable: set OVM_PROOF_ARGS_<name> below.
 set(OVM_PROOF_ARGS_check-stochastic --paths 2000)
+set(OVM_PROOF_ARGS_certify-sharpness --rel-tol 1e-3 --figure-points 6)
 set(OVM_PROOF_ARGS_check-atlas --atlas ${CMAKE_BINARY_DIR}/test-reports/certify-atlas/atlas.json)
 set(OVM_PROOF_ARGS_check-rare --eps 0.8,0.4 --dt 2e-3 --particles 30 --replicas 8 --mc-paths 20000 --skip-rate)
 foreach(proof ${OVM_PROOF_TARGETS})

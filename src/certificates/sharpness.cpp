@@ -543,11 +543,25 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
            fmt_ratio(r_pl, Interval(1.0)) + " of the sharp value" +
            (box ? " (over the pieces)" : "") + ".";
   });
+  // sup |f'| = 3 sqrt(3) / (8 sqrt(alpha beta)) (at y^2 = beta/(3 alpha)), which is the second
+  // term of E:fprimebound: the paper's bound exceeds it by its first term 1/sqrt(alpha beta).
+  std::string excess;
+  if (!box) {
+    const Interval diff = k_fpb - k_fps;
+    const Interval first_term = enclosure_or_whole([&] { return 1.0 / sqrt(p.alpha * p.beta); });
+    if (diff.overlaps(first_term)) {
+      excess = " The excess fprime_bound_paper - sup abs(f') in " + fmt_interval(diff) +
+               " meets 1/sqrt(alpha beta) = " + fmt_interval(first_term) +
+               ": the paper's second term (alpha/8) sqrt(27/(alpha^3 beta)) = 3 sqrt(3)/(8 "
+               "sqrt(alpha beta)) is sup abs(f') itself (at y^2 = beta/(3 alpha)), so the first "
+               "term can be dropped.";
+    }
+  }
   add_finding(c, [&] {
     return "fprime_bound_paper = " + fmt_interval(k_fpb) +
            " bounds sup abs(f') over R (E:fprimebound, used in K_phi_dagger_2), which is " +
            fmt_interval(k_fps) + ": the paper's bound is " + fmt_ratio(r_fp, Interval(1.0)) +
-           " times the sharp value" + (box ? " (over the pieces)" : "") + ".";
+           " times the sharp value" + (box ? " (over the pieces)" : "") + "." + excess;
   });
 
   // digamma's sup against m and c at the centre of the box, for the figure.

@@ -24,7 +24,7 @@ using testing_support::RunResult;
 std::vector<std::string> executables() {
   std::vector<std::string> out;
   for (const char* name : {"certify-constants", "certify-all", "certify-barrier", "certify-region",
-                           "check-stochastic", "certify-flow"}) {
+                           "check-stochastic", "certify-flow", "certify-sharpness"}) {
     const fs::path p = fs::path(OVM_BINARY_DIR) / name;
     if (fs::exists(p)) out.push_back(p.string());
   }
