@@ -1,6 +1,7 @@
 #include "ovm/certificates/sharpness.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -337,13 +338,18 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
   c.scenario = s;
 
   std::vector<Piece> pieces;
+  double m_seconds = 0, c_seconds = 0;  // the brackets' time, reported as the claims'
   for (const Params<Interval>& q : pieces_of(p, s.is_box() ? o.splits : 0)) {
     Piece pc;
     pc.q = q;
+    const auto start = std::chrono::steady_clock::now();
     pc.m = bracket_width(q, o.bracket);
-    pc.c = bracket_cut(q, o.bracket);
     pc.cover_run = pc.m.proved && *pc.m.proved >= 1;
     if (pc.cover_run) pc.cover = cover_width(q, *pc.m.proved, 256, o.bracket.threads);
+    const auto middle = std::chrono::steady_clock::now();
+    pc.c = bracket_cut(q, o.bracket);
+    m_seconds += std::chrono::duration<double>(middle - start).count();
+    c_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - middle).count();
     pc.phi_lower = enclosure_or_whole([&] { return phi_lower(q); });
     pc.phi_dagger_min = enclosure_or_whole([&] {
       const BarrierConstants<Interval> b = barrier_constants(q);
@@ -471,6 +477,7 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
     cl.details = {{"pieces", pieces.size()}, {"refutations", m_witnesses}};
     return cl;
   }));
+  c.claims.back().seconds += m_seconds;
   // The cut.
   c.claims.push_back(guarded_claim("E:digammaclaim[cut]", [&] {
     Claim cl;
@@ -497,6 +504,7 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
     cl.details = {{"pieces", pieces.size()}, {"refutations", c_witnesses}};
     return cl;
   }));
+  c.claims.back().seconds += c_seconds;
 
   // Findings for the paper: how loose each choice is.
   const std::string worst = box ? " (worst case over the box)" : "";
