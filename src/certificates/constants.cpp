@@ -226,12 +226,17 @@ Certificate certify_constants(const Scenario& s) {
     for (int i = 0; i <= 8; ++i) pts.push_back(lo + (hi - lo) * i / 8.0);
     return claim_explicit_formula(p, xi, pts);
   }));
-  // Item 13 of issue 11: the identities behind P and phi_dagger on a whole cover of their
-  // domain. Only for a point: over a parameter box the two sides of an identity do not cancel
-  // in interval arithmetic, so the parameters would need a cover of their own.
+  // Item 13 of issue 11: the identities behind P, phi_dagger, E:energyLevel, the structural
+  // identity and E:barrierderivatives on a whole cover of their domain. Only for a point: over a
+  // parameter box the two sides of an identity do not cancel in interval arithmetic, so the
+  // parameters would need a cover of their own.
   if (!s.is_box()) {
     c.claims.push_back(timed_claim([&] { return claim_potential_derivative(p, xbar.hi()); }));
     c.claims.push_back(timed_claim([&] { return claim_barrier_closed_form(p); }));
+    c.claims.push_back(timed_claim([&] { return claim_energy_level(p, xbar.hi(), yb.hi()); }));
+    c.claims.push_back(
+        timed_claim([&] { return claim_structural_identity(p, xbar.hi(), yb.hi()); }));
+    c.claims.push_back(timed_claim([&] { return claim_barrier_derivatives(p); }));
   }
 
   c.claims.push_back(guarded_claim("E:levelsetscompact", [&] {

@@ -7,6 +7,7 @@
 #include "ovm/arithmetic/jet.hpp"
 #include "ovm/certificates/identities.hpp"
 #include "ovm/io/scenario.hpp"
+#include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
 
 namespace {
@@ -64,4 +65,79 @@ TEST(Identities, ClaimsOfTheDefaultScenarioAreProved) {
   EXPECT_EQ(bc.verdict, ovm::Verdict::proved) << bc.details.dump();
   EXPECT_EQ(ovm::claim_potential_derivative(p, std::numeric_limits<double>::infinity()).verdict,
             ovm::Verdict::inconclusive);
+}
+
+// The 2-D covers: E:energyLevel and the structural identity on (0, xbar] x [-ybar, ybar],
+// E:barrierderivatives on the transition; each refuses a formula that is wrong somewhere.
+namespace {
+using J2 = ovm::Jet2<ovm::Interval>;
+}
+
+TEST(Identities, BivariateJetsGiveMixedDerivatives) {
+  // f = x^2 y^3 at (2, -1): f_xy = 6 x y^2 = 12, f_xxyy = 12 y = -12, so c[2][2] = -12/4.
+  const J2 x = ovm::jet2_x(ovm::Interval(2.0), 3, 3), y = ovm::jet2_y(ovm::Interval(-1.0), 3, 3);
+  const J2 f = ovm::sqr(x) * y * y * y;
+  EXPECT_TRUE(f[1][1].contains(12.0));
+  EXPECT_TRUE(f[2][2].contains(-3.0));
+  EXPECT_TRUE(f[0][3].contains(4.0));  // x^2 = 4, y^3 coefficient 1
+  const J2 fx = ovm::d_dx(f, 2, 3);    // 2 x y^3
+  EXPECT_TRUE(fx[0][0].contains(-4.0));
+  const J2 fy = ovm::d_dy(f, 3, 2);  // 3 x^2 y^2
+  EXPECT_TRUE(fy[0][0].contains(12.0));
+  EXPECT_TRUE(fy[1][1].contains(-24.0));  // d_x d_y (3 x^2 y^2) = 12 x y
+}
+
+TEST(Identities, EnergyLevelAndStructuralIdentityAreProvedOnTheDefault) {
+  const auto p = default_params();
+  const ovm::Claim e = ovm::claim_energy_level(p, 3.7, 2.0);
+  EXPECT_EQ(e.verdict, ovm::Verdict::proved) << e.details.dump();
+  const ovm::Claim s = ovm::claim_structural_identity(p, 3.7, 2.0);
+  EXPECT_EQ(s.verdict, ovm::Verdict::proved) << s.details.dump();
+  EXPECT_EQ(ovm::claim_energy_level(p, std::numeric_limits<double>::infinity(), 2.0).verdict,
+            ovm::Verdict::inconclusive);
+}
+
+TEST(Identities, TheTwoDimensionalCoversRefuseWrongFormulas) {
+  const auto p = default_params();
+  const ovm::Interval X(0.01, 3.7), Y(-2.0, 2.0);
+  const auto right = [&](const J2& x, const J2& y) { return ovm::dH_dt(p, x, y); };
+  EXPECT_TRUE(ovm::energy_level_cover(p, X, Y, right, 1e-8).complete);
+  // The damping's power of x wrong: -(alpha + beta/x) y^2 (equal at x = 1 only).
+  const auto wrong_power = [&](const J2& x, const J2& y) {
+    return -1.0 * (p.alpha + p.beta / x) * ovm::sqr(y);
+  };
+  EXPECT_FALSE(ovm::energy_level_cover(p, X, Y, wrong_power, 1e-8).complete);
+  // Off by 1e-6 relative: still refused.
+  const auto slightly = [&](const J2& x, const J2& y) {
+    return ovm::dH_dt(p, x, y) * (1.0 + 1e-6);
+  };
+  EXPECT_FALSE(ovm::energy_level_cover(p, X, Y, slightly, 1e-8).complete);
+  // The structural drift with the wrong sign, and with v0 shifted by 1e-6.
+  const auto sign = [&](const J2& x, const J2&) { return ovm::potential_prime(p, x); };
+  EXPECT_FALSE(ovm::structural_cover(p, X, Y, sign, 1e-8).complete);
+  auto q = p;
+  q.v0 = q.v0 + ovm::Interval(1e-6);
+  const auto shifted = [&](const J2& x, const J2&) { return -1.0 * ovm::potential_prime(q, x); };
+  const ovm::CoverResult2d r = ovm::structural_cover(p, X, Y, shifted, 1e-8);
+  EXPECT_FALSE(r.complete);
+  EXPECT_LT(r.undecided_x.lo(), r.undecided_x.hi());
+}
+
+TEST(Identities, BarrierDerivativesAreProvedAndAWrongFactorIsRefused) {
+  const auto p = default_params();
+  const ovm::Claim c = ovm::claim_barrier_derivatives(p);
+  EXPECT_EQ(c.verdict, ovm::Verdict::proved) << c.details.dump();
+  // 1/varpi where the paper has 2/varpi in the second line.
+  const ovm::BarrierFormula wrong2 = [](const ovm::BarrierTerms& b) {
+    return b.rho * b.pd2 + b.drho * b.pd1 / b.varpi +
+           b.d2rho * (b.pd - b.phi_varpi) / ovm::sqr(b.varpi);
+  };
+  EXPECT_FALSE(ovm::barrier_derivatives_cover(p, 2, wrong2).complete);
+  // The first line without its 1/varpi (a chain-rule slip).
+  const ovm::BarrierFormula wrong1 = [](const ovm::BarrierTerms& b) {
+    return b.rho * b.pd1 + b.drho * (b.pd - b.phi_varpi);
+  };
+  EXPECT_FALSE(ovm::barrier_derivatives_cover(p, 1, wrong1).complete);
+  // The true first line is accepted by itself.
+  EXPECT_TRUE(ovm::barrier_derivatives_cover(p, 1, ovm::barrier_derivative_formula(1)).complete);
 }
