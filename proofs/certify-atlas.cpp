@@ -1,5 +1,6 @@
-// certify-atlas: every rigorous claim of the constants, barrier and region certificates over
-// a whole parameter box, by adaptive bisection; resumable; threads and (where built) MPI.
+// certify-atlas: every rigorous claim of the constants, barrier and region certificates (and
+// the flow lemmas that are parameter statements) over a whole parameter box, by adaptive bisection;
+// resumable; threads and (where built) MPI.
 #include <unistd.h>
 
 #include <atomic>
@@ -81,8 +82,10 @@ int main(int argc, char** argv) {
   ovm::ProofProgram program;
   program.name = "certify-atlas";
   program.description =
-      "Prove every rigorous claim of the constants, barrier and region certificates for every "
-      "parameter of a box (--box FILE, a scenario whose parameters are boxes): the box is split "
+      "Prove every rigorous claim of the constants, barrier and region certificates, and the "
+      "flow lemmas that are parameter statements (L:upperinvariant, L:yinc, the xi' "
+      "inequality of L:collision_avoid), for every parameter of a box (--box FILE, a scenario "
+      "whose parameters are boxes): the box is split "
       "in halves, breadth first, until each piece proves every claim, refutes one, or reaches "
       "--max-depth; a claim holds on the box when every piece proved it. The pieces and "
       "verdicts do not depend on --threads or on the number of MPI ranks (--mpi, under "

@@ -18,7 +18,9 @@
 #include "ovm/build_info.hpp"
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/constants.hpp"
+#include "ovm/certificates/flow_lemmas.hpp"
 #include "ovm/io/progress.hpp"
+#include "ovm/model/model.hpp"
 #include "ovm/provers/prover.hpp"
 #include "ovm/provers/region.hpp"
 
@@ -68,6 +70,29 @@ Certificate region_part(const Box& b, const Options& o) {
   c.claims.push_back(cl);
   c.constants.push_back({"digamma_max", m.value, "sup digamma over the danger region"});
   return c;
+}
+
+// The flow lemmas that are parameter statements (flow_lemmas.hpp); the trajectory claims of
+// the flow part are about one initial point each, not the atlas's business.
+Certificate flow_part(const Box& b) {
+  const FlowLemmas l = flow_parameter_lemmas(params_of(b));
+  Certificate c;
+  c.proof = "flow";
+  c.claims = {l.upperinvariant, l.yinc, l.xi_prime};
+  c.constants.push_back(
+      {"upperinvariant_margin", l.m_upper, "inf of dy/dt on (0, x_-/2) x {0} (L:upperinvariant)"});
+  return c;
+}
+
+// The factor of eps^2 L in P:longcollision's bound, 4 (C1 + C2) / phi_lower^2 with C1 =
+// x_dagger K_phi_2 and C2 = K_phi_1^2 (stochastic.cpp), from the barrier part's enclosures of
+// K_phi_1 and K_phi_2 (sup |phi'|, sup |phi''|) and the model's x_dagger and phi_lower.
+std::optional<Interval> longcollision_factor(const Box& b, const Certificate& barrier) {
+  const Constant* k1 = barrier.constant("K_phi_1");
+  const Constant* k2 = barrier.constant("K_phi_2");
+  if (k1 == nullptr || k2 == nullptr) return std::nullopt;
+  const Params<Interval> p = params_of(b);
+  return 4.0 * (x_dagger(p) * k2->value + sqr(k1->value)) / sqr(phi_lower(p));
 }
 
 }  // namespace
@@ -137,7 +162,7 @@ Box reduce_d(const Box& b) {
 }
 
 const std::vector<std::string>& part_names() {
-  static const std::vector<std::string> names = {"constants", "barrier", "region"};
+  static const std::vector<std::string> names = {"constants", "barrier", "region", "flow"};
   return names;
 }
 
@@ -158,7 +183,10 @@ std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann
       {"barrier", "L:phiprops"},
       {"barrier", "E:phibarder"},
       {"barrier", "E:phibds"},
-      {"region", "E:digammaclaim"}};
+      {"region", "E:digammaclaim"},
+      {"flow", "L:upperinvariant"},
+      {"flow", "L:yinc"},
+      {"flow", "L:collision_avoid/xi_prime"}};
   std::vector<std::pair<std::string, std::string>> keys = fixed;
   for (const std::string& part : part_names()) {
     for (const auto& n : nodes) {
@@ -192,9 +220,15 @@ nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& part
     try {
       const Certificate c = part == "constants" ? certify_constants(s)
                             : part == "barrier" ? certify_barrier(s)
-                                                : region_part(b, o);
+                            : part == "region"  ? region_part(b, o)
+                                                : flow_part(b);
       for (const Claim& cl : c.claims) r["claims"].push_back(claim_json(cl, part));
       for (const Constant& k : c.constants) r["constants"][k.name] = interval_json(k.value);
+      if (part == "barrier") {
+        if (const auto f = longcollision_factor(b, c)) {
+          r["constants"]["longcollision_factor"] = interval_json(*f);
+        }
+      }
     } catch (const std::exception& e) {
       // A domain error (an enclosure too wide for a formula) leaves the part undecided here.
       r["error"] = e.what();

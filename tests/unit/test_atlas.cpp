@@ -13,6 +13,7 @@
 
 #include "ovm/certificates/atlas.hpp"
 #include "ovm/model/barrier_model.hpp"
+#include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
 #include "run_command.hpp"
 
@@ -71,6 +72,16 @@ TEST(Atlas, DScalingMapsTheModelToItself) {
       EXPECT_NEAR(phi_lower(q), phi_lower(p) / d, 1e-12);
       EXPECT_NEAR(varpi_dagger(q), varpi_dagger(p), 1e-12);
       EXPECT_NEAR(fprime_bound_paper(q), fprime_bound_paper(p), 1e-12);
+      // The flow lemmas of the atlas are sign statements that the scaling keeps: dy/dt and
+      // xi' are multiplied by d, x_-/2 divided by it.
+      EXPECT_NEAR(x_minus(q), x_minus(p) / d, 1e-12);
+      for (double y : {-1.5, -0.2}) {
+        for (double Phi : {0.1, 0.4}) {
+          EXPECT_NEAR(xi_prime(q, y, Phi / d), d * xi_prime(p, y, Phi),
+                      1e-9 * (1 + std::fabs(xi_prime(p, y, Phi))));
+        }
+        EXPECT_NEAR(B(q, 0.3 / d, y)[1], d * B(p, 0.3, y)[1], 1e-9);
+      }
       const BarrierConstants<double> bp = barrier_constants(p), bq = barrier_constants(q);
       for (double y : {-1.0, 0.3 * bp.varpi, 0.8 * bp.varpi, 1.5}) {
         EXPECT_NEAR(phi(q, bq, y), phi(p, bp, y) / d, 1e-9);
@@ -97,6 +108,35 @@ TEST(Atlas, DScalingMapsTheModelToItself) {
       EXPECT_TRUE(r[4].contains(a / d));
     }
   }
+}
+
+// The flow part and the P:longcollision factor on a piece: the lemmas are proved for every
+// parameter of a small box, and the factor over the box overlaps the factor at its centre
+// (both enclose the same true value there), computed from the point's own barrier constants.
+TEST(Atlas, FlowLemmasAndTheLongcollisionFactorOnAPiece) {
+  atlas::Box b = atlas::box_of(default_scenario().enclosure());
+  b[1] = Interval(0.9, 1.1);
+  atlas::Options o;
+  const nlohmann::json r = atlas::evaluate_piece(b, {"barrier", "flow"}, o);
+  ASSERT_FALSE(r["parts"]["flow"].contains("error")) << r.dump();
+  ASSERT_EQ(r["parts"]["flow"]["claims"].size(), 3u);
+  for (const auto& c : r["parts"]["flow"]["claims"]) EXPECT_EQ(c["verdict"], "proved") << c;
+  const auto interval = [](const nlohmann::json& j) {
+    return Interval(std::strtod(j["lo_hex"].get<std::string>().c_str(), nullptr),
+                    std::strtod(j["hi_hex"].get<std::string>().c_str(), nullptr));
+  };
+  const Interval box_factor = interval(r["parts"]["barrier"]["constants"]["longcollision_factor"]);
+  const nlohmann::json c =
+      atlas::evaluate_piece(atlas::box_of(default_scenario().enclosure()), {"barrier"}, o);
+  const auto& k = c["parts"]["barrier"]["constants"];
+  const Params<Interval> p = default_scenario().enclosure();
+  const Interval centre = 4.0 *
+                          (x_dagger(p) * interval(k["K_phi_2"]) + sqr(interval(k["K_phi_1"]))) /
+                          sqr(phi_lower(p));
+  EXPECT_TRUE(box_factor.overlaps(centre));
+  EXPECT_TRUE(interval(k["longcollision_factor"]).overlaps(centre));
+  EXPECT_GT(box_factor.lo(), 0.0);
+  EXPECT_LT(box_factor.hi(), 1e6);
 }
 
 class AtlasCli : public ::testing::Test {
@@ -163,6 +203,26 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
   ASSERT_EQ(check(a), 0);
   EXPECT_EQ(witness("atlas:cover").rfind("proved", 0), 0u);
   EXPECT_EQ(witness("atlas:pieces").rfind("proved", 0), 0u);
+
+  // The flow lemmas that are parameter statements are atlas claims, proved on the box, and
+  // the P:longcollision factor is one of its constants (issue 9).
+  for (const std::string id : {"L:upperinvariant", "L:yinc", "L:collision_avoid/xi_prime"}) {
+    bool seen = false;
+    for (const auto& c : a["claims"]) {
+      if (c["id"] == id) {
+        seen = true;
+        EXPECT_EQ(c["verdict"], "proved") << id;
+      }
+    }
+    EXPECT_TRUE(seen) << id;
+  }
+  ASSERT_TRUE(a["constants"].contains("longcollision_factor")) << a["constants"].dump();
+  // A changed factor is caught like any other constant.
+  nlohmann::json f = a;
+  f["atlas"]["nodes"][0]["result"]["parts"]["barrier"]["constants"]["longcollision_factor"]
+   ["hi_hex"] = "0x1p+40";
+  EXPECT_EQ(check(f), 1);
+  EXPECT_EQ(witness("atlas:pieces").rfind("refuted", 0), 0u) << witness("atlas:pieces");
 
   // A piece removed: a gap.
   nlohmann::json t = a;

@@ -1,8 +1,9 @@
 // The atlas (issue 9): every rigorous claim of the constants, barrier and region certificates
-// over a whole parameter box, by a binary-split tree of the box. Each node's fate depends only
-// on the node (its box and the options), so the pieces and verdicts do not depend on the
-// number of threads or processes; "claim C holds on the box" is proved only when every leaf
-// proved it (on itself or on an ancestor, which contains it).
+// and the flow lemmas that are parameter statements (flow_lemmas.hpp) over a whole parameter box,
+// by a binary-split tree of the box. Each node's fate depends only on the node (its box and the
+// options), so the pieces and verdicts do not depend on the number of threads or processes; "claim
+// C holds on the box" is proved only when every leaf proved it (on itself or on an ancestor, which
+// contains it).
 #pragma once
 
 #include <array>
@@ -40,7 +41,7 @@ std::string exact_decimal(double x);         // the decimal expansion of x, all 
 Box reduce_d(const Box& b);
 
 // The parts of the certificate that the atlas proves piecewise, in order.
-const std::vector<std::string>& part_names();  // "constants", "barrier", "region"
+const std::vector<std::string>& part_names();  // "constants", "barrier", "region", "flow"
 // Every (part, claim id) the atlas decides: each part's fixed list of claims, then any other id
 // a node recorded. Fixed, so that a part that failed on every piece (and so recorded no claim)
 // still has its claims in the summary, inconclusive, instead of silently missing from it.
