@@ -109,7 +109,7 @@ Certificate atlas_certificate(const Atlas& a) {
                "t = d tau, (alpha, beta, d, x0) -> (alpha d, beta/d, 1, x0/d) (`--reduce-d`), "
                "which maps every claim below to the same claim of the image; the constants "
                "below are those of the image (x-like constants scale by 1/d, varpi_dagger, "
-               "ybar, h0 and digamma are invariant).\n\n"
+               "ybar, h0, digamma and the P:longcollision factor are invariant).\n\n"
              : "")
      << "A claim is proved on the box only when every piece proved it (on itself or on an "
         "ancestor piece, which contains it).\n\n"
