@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "ovm/certificates/blueprint.hpp"
+#include "ovm/certificates/part_claims.hpp"
 #include "ovm/certificates/registry.hpp"
 #include "ovm/io/cli.hpp"
 #include "ovm/io/progress.hpp"
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
       parts.back().seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
+    // A claim that uses a claim of another part is proved only when that one is.
+    ovm::resolve_uses_across_parts(parts);
     return ovm::assemble_report(s, parts);
   };
   program.write = [&](const ovm::Certificate& report, const std::filesystem::path& out) {

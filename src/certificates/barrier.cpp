@@ -3,9 +3,11 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <sstream>
 
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/guard.hpp"
 #include "ovm/io/figure.hpp"
 #include "ovm/model/model.hpp"
@@ -186,318 +188,374 @@ SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Inter
   return sup_abs(enclose, 0.0, t_max, lb_max, rel_tol, 200000, box ? 0x1p-14 : 0.0);
 }
 
-Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
-  const Params<Interval> p = s.enclosure();
-  // The constants over the whole box, or over pieces of it where a formula's domain needs;
-  // [-inf, inf] where even that fails (every claim is then inconclusive).
-  std::string constants_why;
-  const BarrierConstants<Interval> b =
-      enclose_over_pieces(
-          p, [](const Params<Interval>& q) { return barrier_constants(q); },
-          [](const auto& x, const auto& y) { return hull(x, y); }, &constants_why)
-          .value_or(BarrierConstants<Interval>{
-              Interval::whole(), Interval::whole(), Interval::whole(), Interval::whole(),
-              Interval::whole(), Interval::whole(), Interval::whole()});
-  Certificate c;
-  c.proof = "barrier";
-  c.scenario = s;
+namespace {
 
-  BarrierEnclosure e;  // not ok unless the claim below encloses phi_dagger
-  e.ok = false;
-  e.diagnostic = "phi_dagger was not enclosed";
-  e.at_ybar = e.closed_at_ybar = Interval(0.0, kInf);
-  Claim cross = guarded_claim("E:stochasticbarrier", [&] {
-    e = enclose_phi_dagger(p, b, 4, options);
-    Claim cl;
-    cl.id = "E:stochasticbarrier";
-    cl.method =
-        "validated Taylor integration (ode.hpp: order " +
-        std::to_string(options.effective_order()) +
-        ", high-order a-priori enclosure, Lohner QR) of phi' = f(phi), phi(-ybar) = x_dagger, "
-        "in s = y + ybar, driven by the model's f; independently the closed form "
-        "((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) on every step";
-    cl.statement =
-        "the integrator's enclosure of phi_dagger and the closed form intersect on every step "
-        "of [-ybar, ybar] (over the step and at its end)";
-    cl.details = {{"steps", e.steps.size()},
-                  {"pieces", e.pieces},
-                  {"max_width_integrator", e.max_width_ode},
-                  {"max_width_closed_form", e.max_width_closed},
-                  {"integrator_diagnostic", e.diagnostic}};
-    if (!e.ok) {
-      cl.verdict = Verdict::inconclusive;
-    } else if (!e.overlap) {
-      cl.verdict = Verdict::refuted;
-    } else {
-      cl.verdict = Verdict::proved;
-      cl.statement += "; largest width at a step end: integrator " + fmt_short(e.max_width_ode) +
-                      ", closed form " + fmt_short(e.max_width_closed);
-    }
-    return cl;
-  });
+// What the claims of the barrier certificate share: the parameter box, the constants, the
+// enclosure of phi_dagger (E:stochasticbarrier computes it) and the values derived from it.
+struct BarrierCtx {
+  Params<Interval> p;
+  BarrierConstants<Interval> b;
+  ode::Options options;
+  std::string constants_why;  // why the constants were not enclosed, if they were not
+  BarrierEnclosure e;         // not ok unless E:stochasticbarrier encloses phi_dagger
+  Interval phi_at_0, fpb, K0p, K1p, K2p;
+  // L:phiprops: rho' <= 0 on a cover of [0, 1]; phi(ybar).
+  bool rho_nonincreasing = true, flat_inside = false;
+  double sup_rho_prime = -kInf;
+  Interval inf_phi;
+  // E:phibds (whole unless enclosed).
+  SupResult s1, s2;
+  Interval K1phi = Interval::whole(), K2phi = Interval::whole(), K2left;
+  double argleft = 0;
 
   // phi_dagger(ybar), the minimum on [-ybar, ybar]: both enclosures are valid.
-  Interval phi_min = e.closed_at_ybar;
-  if (e.ok && e.at_ybar.overlaps(e.closed_at_ybar)) phi_min = intersect(e.at_ybar, phi_min);
-  const Interval phi_at_0 = enclosure_or_whole([&] { return phi_dagger(p, b.K1, b.ybar); });
-
-  Claim defined = guarded_claim("L:stochasticbarrier", [&] {
-    Claim cl;
-    cl.id = "L:stochasticbarrier";
-    cl.statement = "phi_dagger is defined on all of R and decreasing";
-    cl.method =
-        "alpha, beta > 0 on the whole parameter box, so (K0 - y)^2 + 4 alpha beta > 0 and the "
-        "closed form is a positive smooth solution on R, unique since f is Lipschitz "
-        "(E:fprimebound), with phi_dagger' = -1/(alpha + beta/phi^2) < 0; on [-ybar, ybar] "
-        "every validated step enclosure has phi > 0 and f(phi) < 0";
-    bool ok = p.alpha.lo() > 0 && p.beta.lo() > 0 && e.ok;
-    double sup_f = -kInf;
-    double inf_phi = kInf;
-    for (const auto& st : e.steps) {
-      sup_f = std::fmax(sup_f, f(p, st.enclosure).hi());
-      inf_phi = std::fmin(inf_phi, st.enclosure.lo());
-    }
-    ok = ok && sup_f < 0 && inf_phi > 0;
-    cl.margin = Interval(-sup_f);
-    cl.details = {{"sup_phi_dagger_prime_over_steps", sup_f},
-                  {"inf_phi_dagger_over_steps", inf_phi}};
-    cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
-    return cl;
-  });
-  const bool decreasing = defined.verdict == Verdict::proved;
-
-  Claim lowerbarrier = guarded_claim("E:lowerbarrier", [&] {
-    Claim cl;
-    cl.id = "E:lowerbarrier";
-    cl.statement =
-        "phi_dagger(y) > (1/x_dagger + (y + ybar)/beta)^-1 for y in (-ybar, ybar], with "
-        "equality at y = -ybar";
-    cl.method =
-        "G(s) = 1/phi_dagger - 1/x_dagger - s/beta (s = y + ybar) has G(0) = 0 and G'(s) = "
-        "-alpha phi^2/(beta (alpha phi^2 + beta)), enclosed over every validated step: "
-        "G' < 0 on [0, 2 ybar], so G < 0 for s > 0";
-    bool ok = e.ok && decreasing;
-    double sup_g = -kInf;
-    double min_gap = kInf;
-    bool refuted = false;
-    for (const auto& st : e.steps) {
-      const Interval ph = st.enclosure;
-      const Interval gp = -p.alpha * sqr(ph) / (p.beta * (p.alpha * sqr(ph) + p.beta));
-      sup_g = std::fmax(sup_g, gp.hi());
-      const Interval bound = 1.0 / (1.0 / b.x_dagger + Interval(st.s.hi()) / p.beta);
-      const Interval end =
-          st.end.overlaps(st.closed_end) ? intersect(st.end, st.closed_end) : st.end;
-      const Interval gap = end - bound;
-      min_gap = std::fmin(min_gap, gap.lo());
-      refuted = refuted || gap.hi() < 0;
-    }
-    ok = ok && sup_g < 0;
-    cl.margin = phi_min - b.phi_lower;  // the gap at y = ybar
-    cl.details = {{"sup_G_prime", sup_g}, {"min_gap_at_step_ends", min_gap}};
-    cl.verdict = refuted ? Verdict::refuted : ok ? Verdict::proved : Verdict::inconclusive;
-    return cl;
-  });
-
-  Claim lowerbound = guarded_claim("E:philowerbound", [&] {
-    Claim cl;
-    cl.id = "E:philowerbound";
-    cl.statement = "inf_{abs(y) <= ybar} phi_dagger(y) = phi_dagger(ybar) >= phi_lower";
-    cl.method =
-        "phi_dagger decreasing (L:stochasticbarrier), so the inf is phi_dagger(ybar), enclosed "
-        "by the integrator and by the closed form (intersection) and compared with phi_lower; "
-        "or E:lowerbarrier at y = ybar, whose right-hand side is exactly phi_lower (this holds "
-        "for every parameter of a box)";
-    cl.margin = phi_min - b.phi_lower;
-    cl.details = {{"phi_dagger_at_ybar_integrator", interval_pair(e.at_ybar)},
-                  {"phi_dagger_at_ybar_closed_form", interval_pair(e.closed_at_ybar)},
-                  {"phi_lower", interval_pair(b.phi_lower)}};
-    const Verdict direct = verdict_inf_phi_dagger_ge(p, e, b.phi_lower);
-    const bool via_barrier = lowerbarrier.verdict == Verdict::proved;
-    cl.verdict = direct == Verdict::refuted ? direct
-                 : (decreasing && (direct == Verdict::proved || via_barrier))
-                     ? Verdict::proved
-                     : Verdict::inconclusive;
-    if (cl.verdict == Verdict::refuted) cl.witness = {{"y", "ybar"}};
-    return cl;
-  });
-
+  Interval phi_min() const {
+    Interval m = e.closed_at_ybar;
+    if (e.ok && e.at_ybar.overlaps(e.closed_at_ybar)) m = intersect(e.at_ybar, m);
+    return m;
+  }
   // E:barrierbounds: K_phi_dagger_0 = x_dagger (decreasing, positive), K_phi_dagger_1 =
-  // abs(f(x_dagger)) (|f| increasing on (0, inf)), K_phi_dagger_2 by branch and bound over values.
-  const Interval K0d = b.x_dagger;
-  const Interval K1d = -f(p, b.x_dagger);
-  double arg2 = 0;
-  const Interval K2d = enclosure_or_whole([&] {
-    return sup_second_over_values(p, phi_min.lo(), b.x_dagger.hi(), phi_min.hi(), b.x_dagger.lo(),
-                                  &arg2);
-  });
-  const Interval fpb = fprime_bound_paper(p);
-  const Interval K0p = b.x_dagger + 2.0 * b.ybar / p.alpha;
-  const Interval K1p = 1.0 / p.alpha;
-  const Interval K2p = fpb / p.alpha;
-  Claim bounds = guarded_claim("E:barrierbounds", [&] {
-    Claim cl;
-    cl.id = "E:barrierbounds";
-    cl.statement =
-        "on [-ybar, ybar]: abs(phi_dagger) <= K_phi_dagger_0, abs(phi_dagger') <= K_phi_dagger_1, "
-        "abs(phi_dagger'') <= K_phi_dagger_2 (hi ends: " +
-        fmt_short(K0d.hi()) + ", " + fmt_short(K1d.hi()) + ", " + fmt_short(K2d.hi()) +
-        "), each below the paper's x_dagger + 2 ybar/alpha, 1/alpha, "
-        "fprime_bound_paper/alpha (" +
-        fmt_short(K0p.hi()) + ", " + fmt_short(K1p.hi()) + ", " + fmt_short(K2p.hi()) + ")";
-    cl.method =
-        "sup abs(phi_dagger) = phi_dagger(-ybar) = x_dagger (decreasing and positive); sup "
-        "abs(f(phi)) "
-        "at phi = x_dagger, since d abs(f)/dphi = 2 beta phi/(alpha phi^2 + beta)^2 > 0 (checked "
-        "on "
-        "the value range); sup f'(phi) f(phi) over the value range [phi_dagger(ybar), x_dagger] "
-        "by branch and bound (mean-value form)";
-    const Interval range(phi_min.lo(), b.x_dagger.hi());
-    const Interval slope = 2.0 * p.beta * range / sqr(p.alpha * sqr(range) + p.beta);
-    const bool mono = slope.lo() > 0;
-    const Verdict v0 = verdict_le(K0d, K0p), v1 = verdict_le(K1d, K1p), v2 = verdict_le(K2d, K2p);
-    cl.margin = K2p - K2d;
-    cl.details = {{"K_paper", {interval_pair(K0p), interval_pair(K1p), interval_pair(K2p)}},
-                  {"ratio_paper_to_certified",
-                   {ratio_pair(K0p, K0d), ratio_pair(K1p, K1d), ratio_pair(K2p, K2d)}},
-                  {"argmax_phi_second_value", arg2}};
-    if (v0 == Verdict::refuted || v1 == Verdict::refuted || v2 == Verdict::refuted) {
-      cl.verdict = Verdict::refuted;
-    } else {
-      const bool all = decreasing && mono && finite(K2d) && v0 == Verdict::proved &&
-                       v1 == Verdict::proved && v2 == Verdict::proved;
-      cl.verdict = all ? Verdict::proved : Verdict::inconclusive;
+  // abs(f(x_dagger)) (|f| increasing on (0, inf)), K_phi_dagger_2 by branch and bound over
+  // values (computed once, after the enclosure of phi_dagger).
+  Interval K0d() const { return b.x_dagger; }
+  Interval K1d() const { return -f(p, b.x_dagger); }
+  const Interval& K2d() {
+    if (!K2d_) {
+      const Interval m = phi_min();
+      K2d_ = enclosure_or_whole([&] {
+        return sup_second_over_values(p, m.lo(), b.x_dagger.hi(), m.hi(), b.x_dagger.lo(), &arg2);
+      });
     }
-    return cl;
-  });
+    return *K2d_;
+  }
+  double arg2 = 0;
 
-  // L:phiprops: rho' <= 0 on a cover of [0, 1] (with rho in [0, 1] by definition).
-  bool rho_nonincreasing = true;
-  double sup_rho_prime = -kInf;
+ private:
+  std::optional<Interval> K2d_;
+};
+
+// The constants over the whole box, or over pieces of it where a formula's domain needs;
+// [-inf, inf] where even that fails (every claim is then inconclusive).
+BarrierCtx barrier_context(const Scenario& s, const ode::Options& options) {
+  BarrierCtx x;
+  x.p = s.enclosure();
+  x.options = options;
+  x.b = enclose_over_pieces(
+            x.p, [](const Params<Interval>& q) { return barrier_constants(q); },
+            [](const auto& a, const auto& c) { return hull(a, c); }, &x.constants_why)
+            .value_or(BarrierConstants<Interval>{
+                Interval::whole(), Interval::whole(), Interval::whole(), Interval::whole(),
+                Interval::whole(), Interval::whole(), Interval::whole()});
+  x.e.ok = false;
+  x.e.diagnostic = "phi_dagger was not enclosed";
+  x.e.at_ybar = x.e.closed_at_ybar = Interval(0.0, kInf);
+  const Params<Interval>& p = x.p;
+  const BarrierConstants<Interval>& b = x.b;
+  x.phi_at_0 = enclosure_or_whole([&] { return phi_dagger(p, b.K1, b.ybar); });
+  x.fpb = fprime_bound_paper(p);
+  x.K0p = b.x_dagger + 2.0 * b.ybar / p.alpha;
+  x.K1p = 1.0 / p.alpha;
+  x.K2p = x.fpb / p.alpha;
   for (int i = 0; i < 512; ++i) {
     const Interval T(i / 512.0, (i + 1) / 512.0);
     const Derivs r = rho_enclosure(T);
-    sup_rho_prime = std::fmax(sup_rho_prime, r.d1.hi());
-    rho_nonincreasing = rho_nonincreasing && r.d1.hi() <= 0;
+    x.sup_rho_prime = std::fmax(x.sup_rho_prime, r.d1.hi());
+    x.rho_nonincreasing = x.rho_nonincreasing && r.d1.hi() <= 0;
   }
-  const bool flat_inside = b.varpi.hi() <= b.ybar.lo();
-  const Interval inf_phi =
-      flat_inside ? b.phi_varpi
-                  : enclosure_or_whole([&] { return phi_enclosure(p, b, b.ybar).value; });
-  Claim phiprops = guarded_claim("L:phiprops", [&] {
-    Claim cl;
-    cl.id = "L:phiprops";
-    cl.statement = "phi is nonincreasing and inf_{abs(y) <= ybar} phi(y) = phi(ybar) >= phi_lower";
-    cl.method =
-        "phi' = rho phi_dagger' + (rho'/varpi)(phi_dagger - phi_dagger(varpi)) "
-        "(E:barrierderivatives) with rho in [0, 1], rho' <= 0 (enclosed on 512 boxes covering "
-        "[0, 1], tails by explicit bounds), phi_dagger' < 0 and phi_dagger - phi_dagger(varpi) "
-        ">= 0 on [0, varpi] (phi_dagger decreasing); phi(ybar) enclosed";
-    cl.margin = inf_phi - b.phi_lower;
-    cl.details = {{"sup_rho_prime_over_cover", sup_rho_prime},
-                  {"phi_at_ybar", interval_pair(inf_phi)},
-                  {"varpi_below_ybar", flat_inside}};
-    // With varpi <= ybar: inf phi = phi_dagger(varpi) >= phi_dagger(ybar) >= phi_lower
-    // (E:philowerbound), for every parameter; otherwise phi(ybar) is compared directly.
-    const Verdict v = verdict_le(b.phi_lower, inf_phi);
-    const bool structural = flat_inside && lowerbound.verdict == Verdict::proved;
-    cl.verdict = v == Verdict::refuted                ? v
-                 : !(decreasing && rho_nonincreasing) ? Verdict::inconclusive
-                 : structural                         ? Verdict::proved
-                                                      : v;
-    return cl;
-  });
+  x.flat_inside = b.varpi.hi() <= b.ybar.lo();
+  x.inf_phi = x.flat_inside ? b.phi_varpi
+                            : enclosure_or_whole([&] { return phi_enclosure(p, b, b.ybar).value; });
+  return x;
+}
 
-  Claim phibarder = guarded_claim("E:phibarder", [&] {
-    Claim cl;
-    cl.id = "E:phibarder";
-    cl.statement = std::string("phi'(y) = -1/(alpha + beta/phi(y)^2) on [-ybar, 0] and ") +
-                   (flat_inside ? "phi'(y) = 0 on [varpi_dagger, ybar]"
+Claim claim_integrator_vs_closed_form(BarrierCtx& x, const ClaimUses&) {
+  const BarrierEnclosure& e = x.e = enclose_phi_dagger(x.p, x.b, 4, x.options);
+  Claim cl;
+  cl.id = "E:stochasticbarrier";
+  cl.method =
+      "validated Taylor integration (ode.hpp: order " +
+      std::to_string(x.options.effective_order()) +
+      ", high-order a-priori enclosure, Lohner QR) of phi' = f(phi), phi(-ybar) = x_dagger, "
+      "in s = y + ybar, driven by the model's f; independently the closed form "
+      "((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) on every step";
+  cl.statement =
+      "the integrator's enclosure of phi_dagger and the closed form intersect on every step "
+      "of [-ybar, ybar] (over the step and at its end)";
+  cl.details = {{"steps", e.steps.size()},
+                {"pieces", e.pieces},
+                {"max_width_integrator", e.max_width_ode},
+                {"max_width_closed_form", e.max_width_closed},
+                {"integrator_diagnostic", e.diagnostic}};
+  if (!e.ok) {
+    cl.verdict = Verdict::inconclusive;
+  } else if (!e.overlap) {
+    cl.verdict = Verdict::refuted;
+  } else {
+    cl.verdict = Verdict::proved;
+    cl.statement += "; largest width at a step end: integrator " + fmt_short(e.max_width_ode) +
+                    ", closed form " + fmt_short(e.max_width_closed);
+  }
+  return cl;
+}
+
+Claim claim_defined_decreasing(BarrierCtx& x, const ClaimUses&) {
+  const Params<Interval>& p = x.p;
+  Claim cl;
+  cl.id = "L:stochasticbarrier";
+  cl.statement = "phi_dagger is defined on all of R and decreasing";
+  cl.method =
+      "alpha, beta > 0 on the whole parameter box, so (K0 - y)^2 + 4 alpha beta > 0 and the "
+      "closed form is a positive smooth solution on R, unique since f is Lipschitz "
+      "(E:fprimebound), with phi_dagger' = -1/(alpha + beta/phi^2) < 0; on [-ybar, ybar] "
+      "every validated step enclosure has phi > 0 and f(phi) < 0";
+  bool ok = p.alpha.lo() > 0 && p.beta.lo() > 0 && x.e.ok;
+  double sup_f = -kInf;
+  double inf_phi = kInf;
+  for (const auto& st : x.e.steps) {
+    sup_f = std::fmax(sup_f, f(p, st.enclosure).hi());
+    inf_phi = std::fmin(inf_phi, st.enclosure.lo());
+  }
+  ok = ok && sup_f < 0 && inf_phi > 0;
+  cl.margin = Interval(-sup_f);
+  cl.details = {{"sup_phi_dagger_prime_over_steps", sup_f}, {"inf_phi_dagger_over_steps", inf_phi}};
+  cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+  return cl;
+}
+
+Claim claim_lowerbarrier(BarrierCtx& x, const ClaimUses& u) {
+  const Params<Interval>& p = x.p;
+  Claim cl;
+  cl.id = "E:lowerbarrier";
+  cl.statement =
+      "phi_dagger(y) > (1/x_dagger + (y + ybar)/beta)^-1 for y in (-ybar, ybar], with "
+      "equality at y = -ybar";
+  cl.method =
+      "G(s) = 1/phi_dagger - 1/x_dagger - s/beta (s = y + ybar) has G(0) = 0 and G'(s) = "
+      "-alpha phi^2/(beta (alpha phi^2 + beta)), enclosed over every validated step: "
+      "G' < 0 on [0, 2 ybar], so G < 0 for s > 0";
+  bool ok = x.e.ok && u.proved("L:stochasticbarrier");
+  double sup_g = -kInf;
+  double min_gap = kInf;
+  bool refuted = false;
+  for (const auto& st : x.e.steps) {
+    const Interval ph = st.enclosure;
+    const Interval gp = -p.alpha * sqr(ph) / (p.beta * (p.alpha * sqr(ph) + p.beta));
+    sup_g = std::fmax(sup_g, gp.hi());
+    const Interval bound = 1.0 / (1.0 / x.b.x_dagger + Interval(st.s.hi()) / p.beta);
+    const Interval end = st.end.overlaps(st.closed_end) ? intersect(st.end, st.closed_end) : st.end;
+    const Interval gap = end - bound;
+    min_gap = std::fmin(min_gap, gap.lo());
+    refuted = refuted || gap.hi() < 0;
+  }
+  ok = ok && sup_g < 0;
+  cl.margin = x.phi_min() - x.b.phi_lower;  // the gap at y = ybar
+  cl.details = {{"sup_G_prime", sup_g}, {"min_gap_at_step_ends", min_gap}};
+  cl.verdict = refuted ? Verdict::refuted : ok ? Verdict::proved : Verdict::inconclusive;
+  return cl;
+}
+
+Claim claim_philowerbound(BarrierCtx& x, const ClaimUses& u) {
+  Claim cl;
+  cl.id = "E:philowerbound";
+  cl.statement = "inf_{abs(y) <= ybar} phi_dagger(y) = phi_dagger(ybar) >= phi_lower";
+  cl.method =
+      "phi_dagger decreasing (L:stochasticbarrier), so the inf is phi_dagger(ybar), enclosed "
+      "by the integrator and by the closed form (intersection) and compared with phi_lower; "
+      "or E:lowerbarrier at y = ybar, whose right-hand side is exactly phi_lower (this holds "
+      "for every parameter of a box)";
+  cl.margin = x.phi_min() - x.b.phi_lower;
+  cl.details = {{"phi_dagger_at_ybar_integrator", interval_pair(x.e.at_ybar)},
+                {"phi_dagger_at_ybar_closed_form", interval_pair(x.e.closed_at_ybar)},
+                {"phi_lower", interval_pair(x.b.phi_lower)}};
+  const Verdict direct = verdict_inf_phi_dagger_ge(x.p, x.e, x.b.phi_lower);
+  const bool via_barrier = u.proved("E:lowerbarrier");
+  cl.verdict = direct == Verdict::refuted ? direct
+               : (u.proved("L:stochasticbarrier") && (direct == Verdict::proved || via_barrier))
+                   ? Verdict::proved
+                   : Verdict::inconclusive;
+  if (cl.verdict == Verdict::refuted) cl.witness = {{"y", "ybar"}};
+  return cl;
+}
+
+Claim claim_barrierbounds(BarrierCtx& x, const ClaimUses& u) {
+  const Params<Interval>& p = x.p;
+  const Interval K0d = x.K0d(), K1d = x.K1d(), K2d = x.K2d();
+  Claim cl;
+  cl.id = "E:barrierbounds";
+  cl.statement =
+      "on [-ybar, ybar]: abs(phi_dagger) <= K_phi_dagger_0, abs(phi_dagger') <= K_phi_dagger_1, "
+      "abs(phi_dagger'') <= K_phi_dagger_2 (hi ends: " +
+      fmt_short(K0d.hi()) + ", " + fmt_short(K1d.hi()) + ", " + fmt_short(K2d.hi()) +
+      "), each below the paper's x_dagger + 2 ybar/alpha, 1/alpha, fprime_bound_paper/alpha (" +
+      fmt_short(x.K0p.hi()) + ", " + fmt_short(x.K1p.hi()) + ", " + fmt_short(x.K2p.hi()) + ")";
+  cl.method =
+      "sup abs(phi_dagger) = phi_dagger(-ybar) = x_dagger (decreasing and positive); sup "
+      "abs(f(phi)) at phi = x_dagger, since d abs(f)/dphi = 2 beta phi/(alpha phi^2 + beta)^2 > 0 "
+      "(checked on the value range); sup f'(phi) f(phi) over the value range [phi_dagger(ybar), "
+      "x_dagger] by branch and bound (mean-value form)";
+  const Interval range(x.phi_min().lo(), x.b.x_dagger.hi());
+  const Interval slope = 2.0 * p.beta * range / sqr(p.alpha * sqr(range) + p.beta);
+  const bool mono = slope.lo() > 0;
+  const Verdict v0 = verdict_le(K0d, x.K0p), v1 = verdict_le(K1d, x.K1p),
+                v2 = verdict_le(K2d, x.K2p);
+  cl.margin = x.K2p - K2d;
+  cl.details = {{"K_paper", {interval_pair(x.K0p), interval_pair(x.K1p), interval_pair(x.K2p)}},
+                {"ratio_paper_to_certified",
+                 {ratio_pair(x.K0p, K0d), ratio_pair(x.K1p, K1d), ratio_pair(x.K2p, K2d)}},
+                {"argmax_phi_second_value", x.arg2}};
+  if (v0 == Verdict::refuted || v1 == Verdict::refuted || v2 == Verdict::refuted) {
+    cl.verdict = Verdict::refuted;
+  } else {
+    const bool all = u.proved("L:stochasticbarrier") && mono && finite(K2d) &&
+                     v0 == Verdict::proved && v1 == Verdict::proved && v2 == Verdict::proved;
+    cl.verdict = all ? Verdict::proved : Verdict::inconclusive;
+  }
+  return cl;
+}
+
+Claim claim_phiprops(BarrierCtx& x, const ClaimUses& u) {
+  Claim cl;
+  cl.id = "L:phiprops";
+  cl.statement = "phi is nonincreasing and inf_{abs(y) <= ybar} phi(y) = phi(ybar) >= phi_lower";
+  cl.method =
+      "phi' = rho phi_dagger' + (rho'/varpi)(phi_dagger - phi_dagger(varpi)) "
+      "(E:barrierderivatives) with rho in [0, 1], rho' <= 0 (enclosed on 512 boxes covering "
+      "[0, 1], tails by explicit bounds), phi_dagger' < 0 and phi_dagger - phi_dagger(varpi) "
+      ">= 0 on [0, varpi] (phi_dagger decreasing); phi(ybar) enclosed";
+  cl.margin = x.inf_phi - x.b.phi_lower;
+  cl.details = {{"sup_rho_prime_over_cover", x.sup_rho_prime},
+                {"phi_at_ybar", interval_pair(x.inf_phi)},
+                {"varpi_below_ybar", x.flat_inside}};
+  // With varpi <= ybar: inf phi = phi_dagger(varpi) >= phi_dagger(ybar) >= phi_lower
+  // (E:philowerbound), for every parameter; otherwise phi(ybar) is compared directly.
+  const Verdict v = verdict_le(x.b.phi_lower, x.inf_phi);
+  const bool structural = x.flat_inside && u.proved("E:philowerbound");
+  cl.verdict = v == Verdict::refuted                                       ? v
+               : !(u.proved("L:stochasticbarrier") && x.rho_nonincreasing) ? Verdict::inconclusive
+               : structural                                                ? Verdict::proved
+                                                                           : v;
+  return cl;
+}
+
+Claim claim_phibarder(BarrierCtx& x, const ClaimUses& u) {
+  const Params<Interval>& p = x.p;
+  Claim cl;
+  cl.id = "E:phibarder";
+  cl.statement = std::string("phi'(y) = -1/(alpha + beta/phi(y)^2) on [-ybar, 0] and ") +
+                 (x.flat_inside ? "phi'(y) = 0 on [varpi_dagger, ybar]"
                                 : "the flat part [varpi_dagger, ybar] may be empty");
-    cl.method =
-        "rho = 1 on (-inf, 0] and rho = 0 on [1, inf) by definition, so phi = phi_dagger on "
-        "[-ybar, 0], where phi_dagger' = f(phi_dagger) = -1/(alpha + beta/phi^2) since phi > 0 "
-        "(L:stochasticbarrier), and phi = phi_dagger(varpi) on [varpi, inf); checked: both sides "
-        "of the formula intersect on every validated step of [-ybar, 0]";
-    bool ok = decreasing;
-    for (const auto& st : e.steps) {
-      if (st.s.lo() > b.ybar.hi()) continue;  // s = y + ybar > ybar: y > 0
-      const Interval ph = st.enclosure;
-      ok = ok && f(p, ph).overlaps(-1.0 / (p.alpha + p.beta / sqr(ph)));
-    }
-    const Derivs left = rho_enclosure(Interval(-1.0, 0.0));
-    const Derivs right = rho_enclosure(Interval(1.0, 2.0));
-    ok = ok && left.value.is_point() && left.value.lo() == 1 && left.d1.mag() == 0 &&
-         right.value.mag() == 0 && right.d1.mag() == 0;
-    cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
-    return cl;
-  });
-
-  // E:phibds.
-  SupResult s1, s2;
-  Interval K1phi = Interval::whole(), K2phi = Interval::whole(), K2left;  // unless enclosed
-  double argleft = 0;
-  Claim phibds = guarded_claim("E:phibds", [&] {
-    s1 = sup_transition(p, b, 1);
-    s2 = sup_transition(p, b, 2);
-    K2left = sup_second_over_values(p, phi_at_0.lo(), b.x_dagger.hi(), phi_at_0.hi(),
-                                    b.x_dagger.lo(), &argleft);
-    K1phi = Interval(std::fmax(K1d.lo(), s1.value.lo()), std::fmax(K1d.hi(), s1.value.hi()));
-    K2phi = Interval(std::fmax(K2left.lo(), s2.value.lo()), std::fmax(K2left.hi(), s2.value.hi()));
-    Claim cl;
-    cl.id = "E:phibds";
-    cl.statement =
-        "on [-ybar, ybar]: abs(phi) <= K_phi_0 = x_dagger, abs(phi') <= K_phi_1, abs(phi'') <= "
-        "K_phi_2 (hi ends: " +
-        fmt_short(b.x_dagger.hi()) + ", " + fmt_short(K1phi.hi()) + ", " + fmt_short(K2phi.hi()) +
-        ")";
-    cl.method =
-        "abs(phi) <= phi(-ybar) = x_dagger (L:phiprops); on [-ybar, 0] phi = phi_dagger "
-        "(E:barrierbounds, branch and bound over the values [phi_dagger(0), x_dagger]); on the "
-        "transition [0, varpi] branch and bound in t = y/varpi with the mean-value form from "
-        "order-3 jets of phi_transition, intersected with E:barrierderivatives evaluated with "
-        "rigorous rho, rho', rho'' (tails near t = 0, 1 by explicit bounds); 0 on [varpi, ybar]. " +
-        std::to_string(s1.boxes + s2.boxes) + " boxes";
-    cl.details = {{"sup_abs_phi_prime_transition", interval_pair(s1.value)},
-                  {"argmax_t_phi_prime", s1.argmax},
-                  {"sup_abs_phi_second_transition", interval_pair(s2.value)},
-                  {"argmax_t_phi_second", s2.argmax},
-                  {"sup_abs_phi_second_left", interval_pair(K2left)},
-                  {"converged", s1.converged && s2.converged}};
-    const bool ok = decreasing && rho_nonincreasing && finite(K1phi) && finite(K2phi);
-    cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
-    return cl;
-  });
-
-  c.claims = {cross, defined, lowerbound, lowerbarrier, bounds, phiprops, phibarder, phibds};
-  if (!constants_why.empty()) {
-    for (Claim& cl : c.claims) cl.details["constants_not_enclosed"] = constants_why;
+  cl.method =
+      "rho = 1 on (-inf, 0] and rho = 0 on [1, inf) by definition, so phi = phi_dagger on "
+      "[-ybar, 0], where phi_dagger' = f(phi_dagger) = -1/(alpha + beta/phi^2) since phi > 0 "
+      "(L:stochasticbarrier), and phi = phi_dagger(varpi) on [varpi, inf); checked: both sides "
+      "of the formula intersect on every validated step of [-ybar, 0]";
+  bool ok = u.proved("L:stochasticbarrier");
+  for (const auto& st : x.e.steps) {
+    if (st.s.lo() > x.b.ybar.hi()) continue;  // s = y + ybar > ybar: y > 0
+    const Interval ph = st.enclosure;
+    ok = ok && f(p, ph).overlaps(-1.0 / (p.alpha + p.beta / sqr(ph)));
   }
+  const Derivs left = rho_enclosure(Interval(-1.0, 0.0));
+  const Derivs right = rho_enclosure(Interval(1.0, 2.0));
+  ok = ok && left.value.is_point() && left.value.lo() == 1 && left.d1.mag() == 0 &&
+       right.value.mag() == 0 && right.d1.mag() == 0;
+  cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+  return cl;
+}
 
-  c.constants = {
-      {"phi_dagger_min", phi_min, "sharp min of phi_dagger on [-ybar, ybar] = phi_dagger(ybar)"},
-      {"K_phi_dagger_0", K0d, "sup abs(phi_dagger) on [-ybar, ybar] = x_dagger (E:barrierbounds)"},
-      {"K_phi_dagger_1", K1d, "sup abs(phi_dagger') = abs(f(x_dagger)) (E:barrierbounds)"},
-      {"K_phi_dagger_2", K2d, "sup abs(phi_dagger'') (E:barrierbounds), branch and bound"},
-      {"K_phi_0", b.x_dagger, "sup abs(phi) on [-ybar, ybar] = x_dagger (E:phibds)"},
-      {"K_phi_1", K1phi, "sup abs(phi') on [-ybar, ybar] (E:phibds)"},
-      {"K_phi_2", K2phi, "sup abs(phi'') on [-ybar, ybar] (E:phibds), branch and bound"},
+Claim claim_phibds(BarrierCtx& x, const ClaimUses& u) {
+  const Params<Interval>& p = x.p;
+  const BarrierConstants<Interval>& b = x.b;
+  x.s1 = sup_transition(p, b, 1);
+  x.s2 = sup_transition(p, b, 2);
+  x.K2left = sup_second_over_values(p, x.phi_at_0.lo(), b.x_dagger.hi(), x.phi_at_0.hi(),
+                                    b.x_dagger.lo(), &x.argleft);
+  const Interval K1d = x.K1d();
+  x.K1phi = Interval(std::fmax(K1d.lo(), x.s1.value.lo()), std::fmax(K1d.hi(), x.s1.value.hi()));
+  x.K2phi = Interval(std::fmax(x.K2left.lo(), x.s2.value.lo()),
+                     std::fmax(x.K2left.hi(), x.s2.value.hi()));
+  Claim cl;
+  cl.id = "E:phibds";
+  cl.statement =
+      "on [-ybar, ybar]: abs(phi) <= K_phi_0 = x_dagger, abs(phi') <= K_phi_1, abs(phi'') <= "
+      "K_phi_2 (hi ends: " +
+      fmt_short(b.x_dagger.hi()) + ", " + fmt_short(x.K1phi.hi()) + ", " + fmt_short(x.K2phi.hi()) +
+      ")";
+  cl.method =
+      "abs(phi) <= phi(-ybar) = x_dagger (L:phiprops); on [-ybar, 0] phi = phi_dagger "
+      "(E:barrierbounds, branch and bound over the values [phi_dagger(0), x_dagger]); on the "
+      "transition [0, varpi] branch and bound in t = y/varpi with the mean-value form from "
+      "order-3 jets of phi_transition, intersected with E:barrierderivatives evaluated with "
+      "rigorous rho, rho', rho'' (tails near t = 0, 1 by explicit bounds); 0 on [varpi, ybar]. " +
+      std::to_string(x.s1.boxes + x.s2.boxes) + " boxes";
+  cl.details = {{"sup_abs_phi_prime_transition", interval_pair(x.s1.value)},
+                {"argmax_t_phi_prime", x.s1.argmax},
+                {"sup_abs_phi_second_transition", interval_pair(x.s2.value)},
+                {"argmax_t_phi_second", x.s2.argmax},
+                {"sup_abs_phi_second_left", interval_pair(x.K2left)},
+                {"converged", x.s1.converged && x.s2.converged}};
+  const bool ok =
+      u.proved("L:stochasticbarrier") && x.rho_nonincreasing && finite(x.K1phi) && finite(x.K2phi);
+  cl.verdict = ok ? Verdict::proved : Verdict::inconclusive;
+  return cl;
+}
+
+// The claims in the order of the certificate, each with the claims it uses: the paper's
+// (blueprint/labels.json) that are computed, and beyond them those the verdict reads.
+const std::vector<ClaimRule<BarrierCtx>>& barrier_rules() {
+  static const std::string decreasing =
+      "L:stochasticbarrier: the verdict reads that phi_dagger is decreasing";
+  static const std::vector<ClaimRule<BarrierCtx>> rules = {
+      {{"E:stochasticbarrier", {}, ""}, claim_integrator_vs_closed_form},
+      {{"L:stochasticbarrier", {"E:stochasticbarrier", "E:fbound", "E:fprimebound"}, ""},
+       claim_defined_decreasing},
+      {{"E:philowerbound", {"L:stochasticbarrier", "E:lowerbarrier"}, ""}, claim_philowerbound},
+      {{"E:lowerbarrier", {"L:stochasticbarrier"}, decreasing}, claim_lowerbarrier},
+      {{"E:barrierbounds", {"L:stochasticbarrier", "E:fbound", "E:fprimebound"}, ""},
+       claim_barrierbounds},
+      {{"L:phiprops", {"L:stochasticbarrier", "E:philowerbound", "E:lowerbarrier"}, ""},
+       claim_phiprops},
+      {{"E:phibarder", {"L:phiprops", "L:stochasticbarrier"}, decreasing}, claim_phibarder},
+      {{"E:phibds", {"L:phiprops", "E:barrierbounds", "L:stochasticbarrier"}, decreasing},
+       claim_phibds},
   };
-  c.findings.push_back("Sharpness of E:philowerbound: phi_dagger_min = " + fmt_interval(phi_min) +
-                       " against phi_lower = " + fmt_interval(b.phi_lower) + ", ratio " +
-                       fmt_ratio(phi_min, b.phi_lower) + ".");
-  c.findings.push_back(
-      "E:lowerbarrier holds with equality at y = -ybar (both sides equal x_dagger); the strict "
-      "inequality holds on (-ybar, ybar], which is what the proof of L:stochasticbarrier uses.");
-  c.findings.push_back(
-      "E:barrierbounds: the paper's bounds x_dagger + 2 ybar/alpha, 1/alpha, "
-      "fprime_bound_paper/alpha are " +
-      fmt_ratio(K0p, K0d) + ", " + fmt_ratio(K1p, K1d) + ", " + fmt_ratio(K2p, K2d) +
-      " times the certified sups.");
-  c.findings.push_back("E:phibds: the transition of phi has width varpi_dagger = " +
-                       fmt_interval(b.varpi) + ", so phi'' reaches " + fmt_interval(K2phi) +
-                       " there (sup abs(phi_dagger'') is only " + fmt_interval(K2d) + ").");
+  return rules;
+}
 
-  // The steps of the first piece (the only one for a point scenario): JSON, table, figure.
+std::vector<Constant> barrier_constant_list(BarrierCtx& x) {
+  return {
+      {"phi_dagger_min", x.phi_min(),
+       "sharp min of phi_dagger on [-ybar, ybar] = phi_dagger(ybar)"},
+      {"K_phi_dagger_0", x.K0d(),
+       "sup abs(phi_dagger) on [-ybar, ybar] = x_dagger (E:barrierbounds)"},
+      {"K_phi_dagger_1", x.K1d(), "sup abs(phi_dagger') = abs(f(x_dagger)) (E:barrierbounds)"},
+      {"K_phi_dagger_2", x.K2d(), "sup abs(phi_dagger'') (E:barrierbounds), branch and bound"},
+      {"K_phi_0", x.b.x_dagger, "sup abs(phi) on [-ybar, ybar] = x_dagger (E:phibds)"},
+      {"K_phi_1", x.K1phi, "sup abs(phi') on [-ybar, ybar] (E:phibds)"},
+      {"K_phi_2", x.K2phi, "sup abs(phi'') on [-ybar, ybar] (E:phibds), branch and bound"},
+  };
+}
+
+std::vector<std::string> barrier_findings(BarrierCtx& x) {
+  const Interval phi_min = x.phi_min();
+  const Interval K0d = x.K0d(), K1d = x.K1d(), K2d = x.K2d();
+  return {"Sharpness of E:philowerbound: phi_dagger_min = " + fmt_interval(phi_min) +
+              " against phi_lower = " + fmt_interval(x.b.phi_lower) + ", ratio " +
+              fmt_ratio(phi_min, x.b.phi_lower) + ".",
+          "E:lowerbarrier holds with equality at y = -ybar (both sides equal x_dagger); the strict "
+          "inequality holds on (-ybar, ybar], which is what the proof of L:stochasticbarrier uses.",
+          "E:barrierbounds: the paper's bounds x_dagger + 2 ybar/alpha, 1/alpha, "
+          "fprime_bound_paper/alpha are " +
+              fmt_ratio(x.K0p, K0d) + ", " + fmt_ratio(x.K1p, K1d) + ", " + fmt_ratio(x.K2p, K2d) +
+              " times the certified sups.",
+          "E:phibds: the transition of phi has width varpi_dagger = " + fmt_interval(x.b.varpi) +
+              ", so phi'' reaches " + fmt_interval(x.K2phi) +
+              " there (sup abs(phi_dagger'') is only " + fmt_interval(K2d) + ")."};
+}
+
+// The steps of the first piece (the only one for a point scenario): JSON, table, figure.
+void add_integrator_steps(const BarrierCtx& x, Certificate& c) {
+  const BarrierEnclosure& e = x.e;
   nlohmann::json steps = nlohmann::json::array();
   std::ostringstream md;
   md << "## phi_dagger: validated integrator against the closed form\n\n"
@@ -512,7 +570,7 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
                      {"enclosure", interval_pair(st.enclosure)},
                      {"end", interval_pair(st.end)},
                      {"closed_form_end", interval_pair(st.closed_end)}});
-    md << "| " << fmt_short((Interval(st.s.hi()) - b.ybar).mid()) << " | " << fmt_interval(st.end)
+    md << "| " << fmt_short((Interval(st.s.hi()) - x.b.ybar).mid()) << " | " << fmt_interval(st.end)
        << " | " << fmt_interval(st.closed_end) << " |\n";
   }
   md << "\n";
@@ -520,6 +578,26 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   c.extra["max_width_integrator"] = e.max_width_ode;
   c.extra["max_width_closed_form"] = e.max_width_closed;
   c.markdown_extra = md.str();
+}
+
+}  // namespace
+
+std::vector<ClaimDecl> barrier_claim_decls() {
+  return declarations(barrier_rules());
+}
+
+Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
+  BarrierCtx x = barrier_context(s, options);
+  Certificate c;
+  c.proof = "barrier";
+  c.scenario = s;
+  c.claims = run_claims(barrier_rules(), x);
+  if (!x.constants_why.empty()) {
+    for (Claim& cl : c.claims) cl.details["constants_not_enclosed"] = x.constants_why;
+  }
+  c.constants = barrier_constant_list(x);
+  c.findings = barrier_findings(x);
+  add_integrator_steps(x, c);
   return c;
 }
 

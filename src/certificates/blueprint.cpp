@@ -158,6 +158,17 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
   std::map<std::string, const BlueprintLabel*> label_of;
   for (const BlueprintLabel& l : labels) label_of[l.id] = &l;
 
+  // The label of a claim id: the label that names it (as a claim or a check), else the label
+  // of that id; the code's declared uses (claim_graph.hpp) become edges between labels.
+  std::map<std::string, std::string> label_of_claim;
+  for (const BlueprintLabel& l : labels) {
+    for (const std::string& id : l.claims) label_of_claim.emplace(id, l.id);
+    for (const std::string& id : l.checks) label_of_claim.emplace(id, l.id);
+  }
+  auto label_for = [&](const std::string& id) {
+    const auto it = label_of_claim.find(id);
+    return it != label_of_claim.end() ? it->second : label_of.count(id) ? id : std::string();
+  };
   std::map<std::string, nlohmann::json> done;
   std::function<const nlohmann::json&(const BlueprintLabel&)> derive =
       [&](const BlueprintLabel& l) -> const nlohmann::json& {
@@ -194,6 +205,20 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
           undecided.push_back(id + " (inconclusive)");
         }
         if (c->verdict == Verdict::consistent) empirical = true;
+      }
+    }
+    nlohmann::json code_uses = nlohmann::json::array();
+    for (const auto& [id, required] : wanted) {
+      const auto it = by_id.find(id);
+      if (it == by_id.end()) continue;
+      for (const Claim* c : it->second) {
+        for (const std::string& u : c->uses) {
+          const std::string ul = label_for(u);
+          const nlohmann::json e = ul.empty() ? nlohmann::json(u) : nlohmann::json(ul);
+          if (ul != l.id && std::find(code_uses.begin(), code_uses.end(), e) == code_uses.end()) {
+            code_uses.push_back(e);
+          }
+        }
       }
     }
     std::string status, reason;
@@ -236,10 +261,10 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
         status = "conditional";
       }
     }
-    nlohmann::json e = {{"id", l.id},          {"kind", l.kind},   {"statement", l.statement},
-                        {"status", status},    {"reason", reason}, {"declared", l.coverage},
-                        {"claims", named},     {"uses", l.uses},   {"note", l.note},
-                        {"planned", l.planned}};
+    nlohmann::json e = {{"id", l.id},       {"kind", l.kind},      {"statement", l.statement},
+                        {"status", status}, {"reason", reason},    {"declared", l.coverage},
+                        {"claims", named},  {"uses", l.uses},      {"code_uses", code_uses},
+                        {"note", l.note},   {"planned", l.planned}};
     return done.emplace(l.id, std::move(e)).first->second;
   };
 
@@ -337,6 +362,10 @@ std::string blueprint_markdown(const nlohmann::json& bp, const std::string& figu
     }
     std::vector<std::string> uses;
     for (const nlohmann::json& u : e["uses"]) uses.push_back("`" + u.get<std::string>() + "`");
+    for (const nlohmann::json& u : e.value("code_uses", nlohmann::json::array())) {
+      if (std::find(e["uses"].begin(), e["uses"].end(), u) != e["uses"].end()) continue;
+      uses.push_back("`" + u.get<std::string>() + "` (code)");
+    }
     std::string how = e["reason"].get<std::string>();
     if (!e["planned"].get<std::string>().empty() && e["status"] != "proved") {
       how += (how.empty() ? "" : "; ") + std::string("planned: ") + e["planned"].get<std::string>();
@@ -359,7 +388,10 @@ std::string blueprint_markdown(const nlohmann::json& bp, const std::string& figu
     }
   }
   md << "\n## Dependency graph\n\nAn arrow A -> B means that the proof of B uses A; nodes are "
-        "coloured by status. Graphviz source: [blueprint.dot](blueprint.dot).\n\n"
+        "coloured by status. Bold arrows are the uses the code declares for the claims it "
+        "computes (a claim is proved only when the claims it uses are); grey arrows are the "
+        "paper's other uses (blueprint/labels.json). Graphviz source: "
+        "[blueprint.dot](blueprint.dot).\n\n"
      << figure << "\n";
   return md.str();
 }
@@ -374,9 +406,22 @@ std::string blueprint_dot(const nlohmann::json& bp) {
     dot << "  \"" << e["id"].get<std::string>() << "\" [fillcolor=\"" << color_of(status)
         << "\", tooltip=\"" << e["kind"].get<std::string>() << ": " << status << "\"];\n";
   }
+  // Edges: the uses the code declares for the claims it computes (bold), and the paper's uses
+  // of labels.json that no code declaration covers (grey).
+  std::set<std::string> ids;
+  for (const nlohmann::json& e : bp["labels"]) ids.insert(e["id"].get<std::string>());
   for (const nlohmann::json& e : bp["labels"]) {
+    const std::string to = e["id"].get<std::string>();
+    std::set<std::string> code;
+    for (const nlohmann::json& u : e.value("code_uses", nlohmann::json::array())) {
+      const std::string from = u.get<std::string>();
+      if (!ids.count(from) || !code.insert(from).second) continue;
+      dot << "  \"" << from << "\" -> \"" << to
+          << "\" [penwidth=2, tooltip=\"declared in the code\"];\n";
+    }
     for (const nlohmann::json& u : e["uses"]) {
-      dot << "  \"" << u.get<std::string>() << "\" -> \"" << e["id"].get<std::string>() << "\";\n";
+      if (code.count(u.get<std::string>())) continue;
+      dot << "  \"" << u.get<std::string>() << "\" -> \"" << to << "\" [color=\"#9e9e9e\"];\n";
     }
   }
   dot << "  subgraph cluster_legend {\n    label=\"status\";\n";

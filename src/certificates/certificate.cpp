@@ -312,7 +312,8 @@ nlohmann::json Certificate::to_json() const {
                   {"margin", c.margin ? interval_json(*c.margin) : nlohmann::json()},
                   {"seconds", c.seconds},
                   {"witness", c.witness},
-                  {"details", c.details}});
+                  {"details", c.details},
+                  {"uses", c.uses}});
   }
   nlohmann::json j = {
       {"schema", "ovmcert/1"},      {"proof", proof},      {"scenario", scenario.to_json()},

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/guard.hpp"
 #include "ovm/certificates/identities.hpp"
 #include "ovm/model/model.hpp"
@@ -165,13 +166,29 @@ MaximumResult certify_fprime_sup(const Params<Interval>& p) {
   m.value = Interval(sup.lo(), std::fmax(sup.hi(), tail.hi()));
   return m;
 }
+namespace {
 
-Certificate certify_constants(const Scenario& s) {
-  const Params<Interval> p = s.enclosure();
-  Certificate c;
-  c.proof = "constants";
-  c.scenario = s;
+// What the claims of the constants certificate share: the parameter box, the constants, and
+// what E:xbar and E:fprimebound compute for the claims and constants after them.
+struct ConstantsCtx {
+  Scenario s;
+  Params<Interval> p;
+  Constant k_xi, k_h, k_yb, k_xd, k_pl, k_vp, k_db, k_fpb;
+  Interval xi, h, yb, xd, fpb;
+  XbarResult xb;
+  MaximumResult fps;
+  // sup |f| = 1/alpha: for y != 0, |f(y)| = 1/(alpha + beta u) with u = 1/y^2 in (0, inf).
+  Interval u_all, f_abs_all, f_at_far, f_sup;
+  double y_far = 0;
 
+  Interval xbar() const { return xb.krawczyk.proved ? xb.krawczyk.root : Interval(xi.lo(), kInf); }
+};
+
+ConstantsCtx constants_context(const Scenario& s) {
+  ConstantsCtx x;
+  x.s = s;
+  x.p = s.enclosure();
+  const Params<Interval>& p = x.p;
   // Each constant over the whole box, or over pieces of it where a formula's domain needs.
   const auto k_xi = constant_over_pieces("x_inf", "equilibrium gap d V^-1(v0) (E:equil)", p,
                                          [](const auto& q) { return x_inf(q); });
@@ -192,122 +209,179 @@ Certificate certify_constants(const Scenario& s) {
   const auto k_fpb =
       constant_over_pieces("fprime_bound_paper", "the paper's bound on |f'| (E:fprimebound)", p,
                            [](const auto& q) { return fprime_bound_paper(q); });
-  const Interval xi = k_xi.value, h = k_h.value, yb = k_yb.value, xd = k_xd.value;
-  const Interval fpb = k_fpb.value;
+  x.k_xi = k_xi, x.k_h = k_h, x.k_yb = k_yb, x.k_xd = k_xd, x.k_pl = k_pl, x.k_vp = k_vp;
+  x.k_db = k_db, x.k_fpb = k_fpb;
+  x.xi = k_xi.value, x.h = k_h.value, x.yb = k_yb.value, x.xd = k_xd.value;
+  x.fpb = k_fpb.value;
+  x.fps.value = Interval::whole();  // unless E:fprimebound encloses it
+  x.u_all = Interval(0.0, kInf);
+  x.f_abs_all = 1.0 / (p.alpha + p.beta * x.u_all);
+  x.y_far = (sqrt(p.beta / p.alpha) * 0x1p26).hi();
+  x.f_at_far = abs(f(p, Interval(x.y_far)));
+  x.f_sup = Interval(x.f_at_far.lo(), x.f_abs_all.hi());
+  return x;
+}
 
-  c.claims.push_back(guarded_claim("E:equil", [&] { return claim_equil(p, xi); }));
-  c.claims.push_back(guarded_claim("R:Pstructure", [&] { return claim_pstructure(p, xi); }));
+Claim claim_equil_rule(ConstantsCtx& x, const ClaimUses&) {
+  return claim_equil(x.p, x.xi);
+}
 
-  XbarResult xb;
-  c.claims.push_back(guarded_claim("E:xbar", [&] {
-    xb = certify_xbar(p);
-    Claim cl;
-    cl.id = "E:xbar";
-    cl.method =
-        "Krawczyk test on P(x) - (h0 + 1) (the model's explicit P) in a box X; no root on "
-        "[x_inf, X.lo] or [X.hi, inf) by bisection with monotone endpoint tests";
-    cl.statement = "P(x) = h0 + 1 has exactly one solution xbar in (x_inf, inf)";
-    cl.verdict = xb.proved() ? Verdict::proved : Verdict::inconclusive;
-    if (xb.krawczyk.proved) {
-      cl.statement += "; xbar in " + fmt_interval(xb.krawczyk.root);
-      cl.details = {{"krawczyk_box", interval_pair(xb.krawczyk.box)},
-                    {"exclusion_boxes", xb.left.boxes + xb.right.boxes}};
-    } else {
-      cl.details = {{"why", xb.krawczyk.why}};
-    }
-    return cl;
-  }));
-  const Interval xbar = xb.krawczyk.proved ? xb.krawczyk.root : Interval(xi.lo(), kInf);
+Claim claim_pstructure_rule(ConstantsCtx& x, const ClaimUses&) {
+  return claim_pstructure(x.p, x.xi);
+}
 
-  c.claims.push_back(guarded_claim("P:explicitformula", [&] {
-    std::vector<double> pts;
-    const double lo = (xd * 0.25).mid();
-    const double hi = xb.krawczyk.proved ? xbar.mid() : 2 * xi.mid();
-    for (int i = 0; i <= 8; ++i) pts.push_back(lo + (hi - lo) * i / 8.0);
-    return claim_explicit_formula(p, xi, pts);
-  }));
-  // Item 13 of issue 11: the identities behind P and phi_dagger on a whole cover of their
-  // domain. Only for a point: over a parameter box the two sides of an identity do not cancel
-  // in interval arithmetic, so the parameters would need a cover of their own.
-  if (!s.is_box()) {
-    c.claims.push_back(timed_claim([&] { return claim_potential_derivative(p, xbar.hi()); }));
-    c.claims.push_back(timed_claim([&] { return claim_barrier_closed_form(p); }));
+Claim claim_xbar(ConstantsCtx& x, const ClaimUses&) {
+  const Params<Interval>& p = x.p;
+  XbarResult& xb = x.xb;
+  xb = certify_xbar(p);
+  Claim cl;
+  cl.id = "E:xbar";
+  cl.method =
+      "Krawczyk test on P(x) - (h0 + 1) (the model's explicit P) in a box X; no root on "
+      "[x_inf, X.lo] or [X.hi, inf) by bisection with monotone endpoint tests";
+  cl.statement = "P(x) = h0 + 1 has exactly one solution xbar in (x_inf, inf)";
+  cl.verdict = xb.proved() ? Verdict::proved : Verdict::inconclusive;
+  if (xb.krawczyk.proved) {
+    cl.statement += "; xbar in " + fmt_interval(xb.krawczyk.root);
+    cl.details = {{"krawczyk_box", interval_pair(xb.krawczyk.box)},
+                  {"exclusion_boxes", xb.left.boxes + xb.right.boxes}};
+  } else {
+    cl.details = {{"why", xb.krawczyk.why}};
   }
+  return cl;
+}
 
-  c.claims.push_back(guarded_claim("E:levelsetscompact", [&] {
-    Claim cl;
-    cl.id = "E:levelsetscompact";
-    cl.statement = "{H <= h0} subset {H <= h0 + 1} subset (0, xbar] x [-ybar, ybar]";
-    cl.method =
-        "P >= P(x_inf) = 0 (R:Pstructure) gives y^2/2 <= h0 + 1 = ybar^2/2; P increasing on "
-        "(x_inf, inf) crossing h0 + 1 only at xbar (E:xbar) gives x <= xbar; x_inf < xbar";
-    const bool structure = c.claims[1].verdict == Verdict::proved;
-    const Interval ybar_check = sqr(yb) / 2.0 - (h + 1.0);
-    const bool ordered = xb.krawczyk.proved && xi.hi() < xbar.lo();
-    cl.margin = xbar - xi;
-    cl.details = {{"ybar_sq_half_minus_h0_plus_1", interval_pair(ybar_check)}};
-    cl.verdict = structure && xb.proved() && ordered && ybar_check.contains(0.0)
-                     ? Verdict::proved
-                     : Verdict::inconclusive;
-    return cl;
-  }));
+Claim claim_explicit_formula_rule(ConstantsCtx& x, const ClaimUses&) {
+  const Params<Interval>& p = x.p;
+  const XbarResult& xb = x.xb;
+  const Interval xbar = x.xbar(), xi = x.xi, xd = x.xd;
+  std::vector<double> pts;
+  const double lo = (xd * 0.25).mid();
+  const double hi = xb.krawczyk.proved ? xbar.mid() : 2 * xi.mid();
+  for (int i = 0; i <= 8; ++i) pts.push_back(lo + (hi - lo) * i / 8.0);
+  return claim_explicit_formula(p, xi, pts);
+}
 
-  // sup |f| = 1/alpha: for y != 0, |f(y)| = 1/(alpha + beta u) with u = 1/y^2 in (0, inf).
-  const Interval u_all(0.0, kInf);
-  const Interval f_abs_all = 1.0 / (p.alpha + p.beta * u_all);
-  const double y_far = (sqrt(p.beta / p.alpha) * 0x1p26).hi();
-  const Interval f_at_far = abs(f(p, Interval(y_far)));
-  const Interval f_sup(f_at_far.lo(), f_abs_all.hi());
-  c.claims.push_back(guarded_claim("E:fbound", [&] {
-    Claim cl;
-    cl.id = "E:fbound";
-    cl.statement = "|f(y)| <= 1/alpha for all real y (the paper's bound; it is the sharp sup)";
-    // alpha |f(y)| = 1/(1 + (beta/alpha) u) with u = 1/y^2, for every parameter in the box.
-    const Interval scaled = 1.0 / (1.0 + (p.beta / p.alpha) * u_all);
-    cl.method =
-        "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
-        "0) gives " +
-        fmt_interval(scaled) + "; the sup is approached: |f(" + fmt_short(y_far) +
-        ")| >= " + fmt_double(f_at_far.lo());
-    cl.verdict = verdict_le(scaled, Interval(1.0));
-    cl.margin = 1.0 - scaled;
-    return cl;
-  }));
+// Item 13 of issue 11: the identities behind P and phi_dagger on a whole cover of their
+// domain (only for a point, see constants_rules).
+Claim claim_potential_derivative_rule(ConstantsCtx& x, const ClaimUses&) {
+  return claim_potential_derivative(x.p, x.xbar().hi());
+}
 
-  MaximumResult fps;
-  fps.value = Interval::whole();  // unless the claim encloses it
-  c.claims.push_back(guarded_claim("E:fprimebound", [&] {
-    fps = certify_fprime_sup(p);
-    Claim cl;
-    cl.id = "E:fprimebound";
-    cl.statement = "|f'(y)| <= 1/sqrt(alpha beta) + (alpha/8) sqrt(27/(alpha^3 beta)) for all y";
-    cl.method =
-        "branch and bound on f'^2 (mean-value form with order-1 jets of the model's f') "
-        "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); " +
-        std::to_string(fps.boxes) + " boxes";
-    cl.verdict = verdict_le(fps.value, fpb);
-    cl.margin = fpb - fps.value;
-    cl.details = {{"sup_fprime", interval_pair(fps.value)},
-                  {"argmax", fps.argmax},
-                  {"ratio_paper_to_sharp", interval_pair(fpb / fps.value)}};
-    if (cl.verdict == Verdict::refuted) cl.witness = {{"y", fps.argmax}};
-    return cl;
-  }));
+Claim claim_barrier_closed_form_rule(ConstantsCtx& x, const ClaimUses&) {
+  return claim_barrier_closed_form(x.p);
+}
 
-  c.constants = {
-      k_xi,
-      k_h,
-      k_yb,
-      {"xbar", xbar, "root of P(x) = h0 + 1 on (x_inf, inf), Krawczyk"},
-      k_xd,
-      k_pl,
-      k_vp,
-      k_db,
-      {"f_sup", f_sup, "sup |f| over R (paper: 1/alpha, E:fbound)"},
-      k_fpb,
-      {"fprime_sup", fps.value, "sharp sup |f'| over R, branch and bound"},
+Claim claim_levelsetscompact(ConstantsCtx& x, const ClaimUses& u) {
+  const XbarResult& xb = x.xb;
+  const Interval xbar = x.xbar(), xi = x.xi, yb = x.yb, h = x.h;
+  Claim cl;
+  cl.id = "E:levelsetscompact";
+  cl.statement = "{H <= h0} subset {H <= h0 + 1} subset (0, xbar] x [-ybar, ybar]";
+  cl.method =
+      "P >= P(x_inf) = 0 (R:Pstructure) gives y^2/2 <= h0 + 1 = ybar^2/2; P increasing on "
+      "(x_inf, inf) crossing h0 + 1 only at xbar (E:xbar) gives x <= xbar; x_inf < xbar";
+  const bool structure = u.proved("R:Pstructure");
+  const Interval ybar_check = sqr(yb) / 2.0 - (h + 1.0);
+  const bool ordered = xb.krawczyk.proved && xi.hi() < xbar.lo();
+  cl.margin = xbar - xi;
+  cl.details = {{"ybar_sq_half_minus_h0_plus_1", interval_pair(ybar_check)}};
+  cl.verdict = structure && xb.proved() && ordered && ybar_check.contains(0.0)
+                   ? Verdict::proved
+                   : Verdict::inconclusive;
+  return cl;
+}
+
+Claim claim_fbound(ConstantsCtx& x, const ClaimUses&) {
+  const Params<Interval>& p = x.p;
+  const Interval& u_all = x.u_all;
+  const Interval& f_at_far = x.f_at_far;
+  const double y_far = x.y_far;
+  Claim cl;
+  cl.id = "E:fbound";
+  cl.statement = "|f(y)| <= 1/alpha for all real y (the paper's bound; it is the sharp sup)";
+  // alpha |f(y)| = 1/(1 + (beta/alpha) u) with u = 1/y^2, for every parameter in the box.
+  const Interval scaled = 1.0 / (1.0 + (p.beta / p.alpha) * u_all);
+  cl.method =
+      "alpha |f(y)| = 1/(1 + (beta/alpha) u), u = 1/y^2, evaluated over u in [0, inf] (f(0) = "
+      "0) gives " +
+      fmt_interval(scaled) + "; the sup is approached: |f(" + fmt_short(y_far) +
+      ")| >= " + fmt_double(f_at_far.lo());
+  cl.verdict = verdict_le(scaled, Interval(1.0));
+  cl.margin = 1.0 - scaled;
+  return cl;
+}
+
+Claim claim_fprimebound(ConstantsCtx& x, const ClaimUses&) {
+  const Params<Interval>& p = x.p;
+  const Interval& fpb = x.fpb;
+  MaximumResult& fps = x.fps;
+  fps = certify_fprime_sup(p);
+  Claim cl;
+  cl.id = "E:fprimebound";
+  cl.statement = "|f'(y)| <= 1/sqrt(alpha beta) + (alpha/8) sqrt(27/(alpha^3 beta)) for all y";
+  cl.method =
+      "branch and bound on f'^2 (mean-value form with order-1 jets of the model's f') "
+      "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); " +
+      std::to_string(fps.boxes) + " boxes";
+  cl.verdict = verdict_le(fps.value, fpb);
+  cl.margin = fpb - fps.value;
+  cl.details = {{"sup_fprime", interval_pair(fps.value)},
+                {"argmax", fps.argmax},
+                {"ratio_paper_to_sharp", interval_pair(fpb / fps.value)}};
+  if (cl.verdict == Verdict::refuted) cl.witness = {{"y", fps.argmax}};
+  return cl;
+}
+
+// The claims in the order of the certificate, each with the claims it uses (claim_graph.hpp).
+// The identity checks on a cover only for a point: over a parameter box the two sides of an
+// identity do not cancel in interval arithmetic, so the parameters would need a cover of their
+// own.
+std::vector<ClaimRule<ConstantsCtx>> constants_rules(bool point) {
+  std::vector<ClaimRule<ConstantsCtx>> rules = {
+      {{"E:equil", {}, ""}, claim_equil_rule},
+      {{"R:Pstructure", {"E:equil"}, ""}, claim_pstructure_rule},
+      {{"E:xbar", {}, ""}, claim_xbar},
+      {{"P:explicitformula", {}, ""}, claim_explicit_formula_rule},
+      {{"P:explicitformula/derivative", {}, ""}, claim_potential_derivative_rule},
+      {{"E:stochasticbarrier/closed-form", {}, ""}, claim_barrier_closed_form_rule},
+      {{"E:levelsetscompact",
+        {"R:Pstructure", "E:xbar"},
+        "E:xbar: a claim of the same label, whose root the verdict reads"},
+       claim_levelsetscompact},
+      {{"E:fbound", {}, ""}, claim_fbound},
+      {{"E:fprimebound", {}, ""}, claim_fprimebound},
   };
+  if (!point) {
+    std::erase_if(rules, [](const auto& r) {
+      return r.decl.id == "P:explicitformula/derivative" ||
+             r.decl.id == "E:stochasticbarrier/closed-form";
+    });
+  }
+  return rules;
+}
 
+std::vector<Constant> constant_list(const ConstantsCtx& x) {
+  const Interval xbar = x.xbar();
+  return {
+      x.k_xi,
+      x.k_h,
+      x.k_yb,
+      {"xbar", xbar, "root of P(x) = h0 + 1 on (x_inf, inf), Krawczyk"},
+      x.k_xd,
+      x.k_pl,
+      x.k_vp,
+      x.k_db,
+      {"f_sup", x.f_sup, "sup |f| over R (paper: 1/alpha, E:fbound)"},
+      x.k_fpb,
+      {"fprime_sup", x.fps.value, "sharp sup |f'| over R, branch and bound"},
+  };
+}
+
+void add_constants_findings(const ConstantsCtx& x, Certificate& c) {
+  const Params<Interval>& p = x.p;
+  const Interval &fpb = x.fpb, &xd = x.xd;
+  const MaximumResult& fps = x.fps;
   add_finding(c, [&] {
     return "E:fprimebound is valid but loose: the paper's bound is " +
            fmt_interval(fpb / fps.value) +
@@ -330,6 +404,22 @@ Certificate certify_constants(const Scenario& s) {
   c.findings.push_back(
       "E:fbound |f| <= 1/alpha is sharp: |f(y)| -> 1/alpha as |y| -> inf, "
       "but the sup is not attained.");
+}
+
+}  // namespace
+
+std::vector<ClaimDecl> constants_claim_decls() {
+  return declarations(constants_rules(true));
+}
+
+Certificate certify_constants(const Scenario& s) {
+  ConstantsCtx x = constants_context(s);
+  Certificate c;
+  c.proof = "constants";
+  c.scenario = s;
+  c.claims = run_claims(constants_rules(!s.is_box()), x);
+  c.constants = constant_list(x);
+  add_constants_findings(x, c);
   return c;
 }
 

@@ -7,6 +7,7 @@
 
 #include "ovm/arithmetic/jet.hpp"
 #include "ovm/certificates/flow.hpp"
+#include "ovm/certificates/part_claims.hpp"
 #include "ovm/io/figure.hpp"
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/model/flow_model.hpp"
@@ -505,6 +506,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
 
   c.claims = {absorbing, decreasing, collision, upperinvariant, driftright,
               bottombox, yinc,       xi_claim,  avoid,          identity};
+  apply_declared_uses(c);  // part_claims.cpp: each claim proved only when its uses are
 
   // ---------------------------------------------------------------- constants and findings
   double t_cap = 0, w_cap = 0;

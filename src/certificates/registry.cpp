@@ -5,6 +5,7 @@
 
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/blueprint.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/constants.hpp"
 #include "ovm/certificates/flow.hpp"
 #include "ovm/certificates/stochastic.hpp"
@@ -55,6 +56,11 @@ Certificate assemble_report(const Scenario& s, const std::vector<Certificate>& p
     md << "| " << c.proof << " | **" << to_string(c.verdict()) << "** | " << c.claims.size()
        << " | " << fmt_seconds(c.seconds) << " | [" << c.proof << ".md](" << c.proof << ".md) |\n";
   }
+  // The uses that cross parts (a barrier claim using a constants claim), over the whole report
+  // (certify-all resolves them on the parts before; this keeps a report of other parts honest).
+  std::vector<std::string> part_of;
+  for (const Certificate& c : parts) part_of.insert(part_of.end(), c.claims.size(), c.proof);
+  apply_uses_across(r.claims, part_of);
   r.extra["blueprint"] = blueprint_json(blueprint_labels(), r.claims);
   r.extra["errata"] = blueprint_errata(blueprint_labels(), parts);
   md << "\n" << blueprint_summary_markdown(r.extra["blueprint"]);

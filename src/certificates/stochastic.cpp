@@ -18,6 +18,7 @@
 
 #include "ovm/arithmetic/jet.hpp"
 #include "ovm/certificates/barrier.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/small_noise.hpp"
 #include "ovm/io/figure.hpp"
 #include "ovm/io/progress.hpp"
@@ -358,25 +359,54 @@ struct FloorStats {
   }
 };
 
-}  // namespace
+// What the claims, findings and tables of the part share: the options, the constants of the
+// bounds (with the barrier certificate the part runs for its K) and the simulations' counts.
+struct StochCtx {
+  Scenario s;
+  StochasticOptions o;
+  Params<Interval> pe;
+  Params<double> p;
+  double level = 0;
+  double ybar_hi = 0, phil_lo = 0, xdag_hi = 0;
+  BarrierK K{};
+  Certificate barrier;
+  bool k_certified = false;
+  double K1 = 0, K2 = 0, C1 = 0, C2 = 0;
+  std::string k_source;
+  SmallNoiseConstants snk;
+  Interval r_D;
+  double L_max = 0;
+  std::int64_t steps = 0;
+  std::vector<double> eps_sorted, L_sorted, stress_dts;
+  Params<double> ps;  // the stress start for the side-by-side of the schemes
+  std::uint64_t stress_paths = 0, cons_paths = 0;
+  std::string start;
+  std::vector<Row> rows, stress_rows;
+  FloorStats floor, floor_stress, floor_naive, all_floor;
+  double eps_c = 0, dplus = 0, dminus = 0;  // P:consistency
+  std::uint64_t mismatch = 0, order_bad = 0, exits = 0;
+  double max_dev = 0;
 
-Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
-  validate_stochastic_options(o);
-  Certificate cert;
-  cert.proof = "stochastic";
-  cert.scenario = s;
-  const Params<Interval> pe = s.enclosure();
-  const Params<double> p = midpoint(pe);
-  const double level = o.level;
+  std::optional<double> hbound(double eps, double L) const {
+    if (eps * eps * L > 1.0) return std::nullopt;
+    return (4.0 * sqr(Interval(eps)) * sqr(Interval(ybar_hi)) * Interval(L)).hi();
+  }
+  double dbound(double eps, double L) const {
+    return (4.0 / sqr(Interval(phil_lo)) * (Interval(C1) + Interval(C2)) * sqr(Interval(eps)) *
+            Interval(L))
+        .hi();
+  }
+};
 
-  // Rigorous ends of the constants the bounds use (for a box: over the whole box).
-  const double ybar_hi = ybar(pe).hi();
-  const double phil_lo = phi_lower(pe).lo();
-  const double xdag_hi = x_dagger(pe).hi();
-  // The K bounds of phi: the hi ends of the barrier certificate's K_phi_1, K_phi_2 when it
-  // proves E:phibds; else the floating-point estimates (which are always shown beside).
-  const BarrierK K = barrier_K_estimates(p);
-  const Certificate barrier = certify_barrier(s);
+// The K bounds of phi: the hi ends of the barrier certificate's K_phi_1, K_phi_2 when it
+// proves E:phibds; else the floating-point estimates (which are always shown beside).
+void barrier_K(StochCtx& x) {
+  const Scenario& s = x.s;
+  const Params<double>& p = x.p;
+  x.K = barrier_K_estimates(p);
+  const BarrierK& K = x.K;
+  x.barrier = certify_barrier(s);
+  const Certificate& barrier = x.barrier;
   bool k_certified = false;
   for (const Claim& cl : barrier.claims) {
     if (cl.id == "E:phibds") k_certified = cl.verdict == Verdict::proved;
@@ -384,112 +414,149 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
   const Constant* kc1 = barrier.constant("K_phi_1");
   const Constant* kc2 = barrier.constant("K_phi_2");
   k_certified = k_certified && kc1 != nullptr && kc2 != nullptr;
-  const double K1 = k_certified ? kc1->value.hi() : K.K1;
-  const double K2 = k_certified ? kc2->value.hi() : K.K2;
-  const double C1 = (Interval(xdag_hi) * Interval(K2)).hi();
-  const double C2 = sqr(Interval(K1)).hi();
-  const std::string k_source =
-      k_certified ? "hi ends of the barrier certificate's enclosures (E:phibds proved)"
-                  : "floating-point estimates (the barrier certificate did not prove E:phibds)";
-  auto hbound = [&](double eps, double L) -> std::optional<double> {
-    if (eps * eps * L > 1.0) return std::nullopt;
-    return (4.0 * sqr(Interval(eps)) * sqr(Interval(ybar_hi)) * Interval(L)).hi();
-  };
+  x.k_certified = k_certified;
+  x.K1 = k_certified ? kc1->value.hi() : K.K1;
+  x.K2 = k_certified ? kc2->value.hi() : K.K2;
+  x.C1 = (Interval(x.xdag_hi) * Interval(x.K2)).hi();
+  x.C2 = sqr(Interval(x.K1)).hi();
+  x.k_source = k_certified
+                   ? "hi ends of the barrier certificate's enclosures (E:phibds proved)"
+                   : "floating-point estimates (the barrier certificate did not prove E:phibds)";
+}
+
+StochCtx stochastic_context(const Scenario& s, const StochasticOptions& o) {
+  StochCtx x;
+  x.s = s;
+  x.o = o;
+  x.pe = s.enclosure();
+  x.p = midpoint(x.pe);
+  x.level = o.level;
+  const Params<Interval>& pe = x.pe;
+  const Params<double>& p = x.p;
+  // Rigorous ends of the constants the bounds use (for a box: over the whole box).
+  x.ybar_hi = ybar(pe).hi();
+  x.phil_lo = phi_lower(pe).lo();
+  x.xdag_hi = x_dagger(pe).hi();
+  barrier_K(x);
   // The sharper bounds of small_noise.hpp (derived in the report), at the threshold tau^D
   // counts (the double phi_lower/2 of the simulation) and the exact phi_lower/2 together.
-  const SmallNoiseConstants snk = small_noise_constants(pe);
-  const Interval r_D =
-      Interval::hull(Interval(sde::default_levels(p).x_danger), phi_lower(pe) / 2.0);
-  auto dbound = [&](double eps, double L) {
-    return (4.0 / sqr(Interval(phil_lo)) * (Interval(C1) + Interval(C2)) * sqr(Interval(eps)) *
-            Interval(L))
-        .hi();
-  };
-
-  const double L_max = *std::max_element(o.L.begin(), o.L.end());
-  const std::int64_t steps = sde::steps_for(L_max, o.dt);
-  std::vector<double> eps_sorted = o.eps;
-  std::sort(eps_sorted.begin(), eps_sorted.end(), std::greater<>());
-  std::vector<double> L_sorted = o.L;
-  std::sort(L_sorted.begin(), L_sorted.end());
-
+  x.snk = small_noise_constants(pe);
+  x.r_D = Interval::hull(Interval(sde::default_levels(p).x_danger), phi_lower(pe) / 2.0);
+  x.L_max = *std::max_element(o.L.begin(), o.L.end());
+  x.steps = sde::steps_for(x.L_max, o.dt);
+  x.eps_sorted = o.eps;
+  std::sort(x.eps_sorted.begin(), x.eps_sorted.end(), std::greater<>());
+  x.L_sorted = o.L;
+  std::sort(x.L_sorted.begin(), x.L_sorted.end());
   // The stress start for the side-by-side of the schemes: x0 = 0.1, y0 = -10.
-  Params<double> ps = p;
-  ps.x0 = 0.1;
-  ps.y0 = -10.0;
-  const std::uint64_t stress_paths = std::min<std::uint64_t>(o.paths, 1000);
-  const std::vector<double> stress_dts = {o.dt, 10.0 * o.dt};
-  const std::uint64_t cons_paths = std::min<std::uint64_t>(o.paths, 128);
+  x.ps = p;
+  x.ps.x0 = 0.1;
+  x.ps.y0 = -10.0;
+  x.stress_paths = std::min<std::uint64_t>(o.paths, 1000);
+  x.stress_dts = {o.dt, 10.0 * o.dt};
+  x.cons_paths = std::min<std::uint64_t>(o.paths, 128);
+  x.start = "scenario (x0 = " + num(p.x0, 17) + ", y0 = " + num(p.y0, 17) + ")";
+  return x;
+}
 
+double total_path_steps(const StochCtx& x) {
+  const StochasticOptions& o = x.o;
+  const std::int64_t steps = x.steps;
+  const std::uint64_t stress_paths = x.stress_paths, cons_paths = x.cons_paths;
+  const double L_max = x.L_max;
+  const std::vector<double>& stress_dts = x.stress_dts;
   double total = static_cast<double>(o.eps.size() * o.paths) * static_cast<double>(steps);
   for (double dts : stress_dts) {
     total += 2.0 * static_cast<double>(o.eps.size() * stress_paths) *
              static_cast<double>(sde::steps_for(L_max, dts));
   }
   total += 3.0 * static_cast<double>(cons_paths) * static_cast<double>(steps);
-  ProgressLine progress(o.progress, total);
+  return total;
+}
 
-  std::vector<Row> rows;
-  FloorStats floor;
-  const std::string start = "scenario (x0 = " + num(p.x0, 17) + ", y0 = " + num(p.y0, 17) + ")";
-  for (double eps : eps_sorted) {
-    const sde::Config c = base_config(p, o, o.scheme, eps, o.dt, steps);
+// The rows of one eps of the scenario-start simulation, for every L.
+void add_cell_rows(StochCtx& x, double eps, const std::vector<sde::PathResult>& res) {
+  const StochasticOptions& o = x.o;
+  const SmallNoiseConstants& snk = x.snk;
+  const Interval& r_D = x.r_D;
+  const std::string& start = x.start;
+  const double level = x.level;
+  std::vector<Row>& rows = x.rows;
+  auto hbound = [&](double e, double L) { return x.hbound(e, L); };
+  auto dbound = [&](double e, double L) { return x.dbound(e, L); };
+  const std::vector<double>& L_sorted = x.L_sorted;
+  for (double L : L_sorted) {
+    const std::int64_t N = sde::steps_for(L, o.dt);
+    std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
+    for (const sde::PathResult& r : res) {
+      nH += sde::before(r.n_H, N);
+      nDany += sde::before(r.n_D, N);
+      nR += sde::before(r.n_r, N);
+      nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
+      nC += sde::before(r.n_collision, N);
+    }
+    const std::optional<double> hb = hbound(eps, L);
+    rows.push_back(make_row("T:Hbounded", "check", start, o.scheme, eps, L, o.dt, o.paths, nH,
+                            level, hb,
+                            hb ? (*hb >= 1 ? "(vacuous: >= 1)" : "") : "(eps^2 L > 1: no bound)"));
+    const double db = dbound(eps, L);
+    rows.push_back(make_row("P:longcollision", "check", start, o.scheme, eps, L, o.dt, o.paths, nD,
+                            level, db, db >= 1 ? "(vacuous: >= 1)" : ""));
+    Row m = make_row("T:main", "check", start, o.scheme, eps, L, o.dt, o.paths, nC, level, 0.0,
+                     "(exact: the structural identity)");
+    m.more["paper_bound"] = hb ? json(*hb + db) : json();
+    rows.push_back(m);
+    // The sharper bounds beside the paper's, on the same counts.
+    const double hx = exceedance_bound(snk, eps, L);
+    Row hr = make_row(kHexp, "check", start, o.scheme, eps, L, o.dt, o.paths, nH, level, hx,
+                      hx >= 1 ? "(vacuous: >= 1)" : "");
+    hr.more["paper_bound"] = hb ? json(*hb) : json();
+    rows.push_back(hr);
+    const double dx = near_collision_bound(snk, r_D, eps, L, true);
+    Row dr = make_row(kDstruct, "check", start, o.scheme, eps, L, o.dt, o.paths, nD, level, dx,
+                      dx >= 1 ? "(vacuous: >= 1)" : "");
+    dr.more["paper_bound"] = db;
+    rows.push_back(dr);
+    const double nx =
+        std::min(near_collision_bound(snk, r_D, eps, L, false), std::min(1.0, dx + hx));
+    Row nr = make_row(kNear, "check", start, o.scheme, eps, L, o.dt, o.paths, nDany, level, nx,
+                      nx >= 1 ? "(vacuous: >= 1)" : "");
+    nr.more["paper_bound"] = hb ? json(*hb + db) : json();
+    rows.push_back(nr);
+    if (o.r > 0) {
+      const double rb = near_collision_bound(snk, Interval(o.r), eps, L, false);
+      Row near = make_row("X<r", "check", start, o.scheme, eps, L, o.dt, o.paths, nR, level, rb,
+                          rb >= 1 ? "(vacuous: >= 1)" : "(the structural bound (b))");
+      near.more["r"] = o.r;
+      rows.push_back(near);
+    }
+  }
+}
+
+void simulate_scenario(StochCtx& x, ProgressLine& progress) {
+  const StochasticOptions& o = x.o;
+  const std::int64_t steps = x.steps;
+  for (double eps : x.eps_sorted) {
+    const sde::Config c = base_config(x.p, o, o.scheme, eps, o.dt, steps);
     std::atomic<std::uint64_t> done{0};
     progress.begin(&done, steps);
     const std::vector<sde::PathResult> res = sde::simulate(c, o.paths, o.threads, &done);
     progress.end();
-    if (o.scheme == Scheme::xu) floor.add(res, true);
-    for (double L : L_sorted) {
-      const std::int64_t N = sde::steps_for(L, o.dt);
-      std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
-      for (const sde::PathResult& r : res) {
-        nH += sde::before(r.n_H, N);
-        nDany += sde::before(r.n_D, N);
-        nR += sde::before(r.n_r, N);
-        nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
-        nC += sde::before(r.n_collision, N);
-      }
-      const std::optional<double> hb = hbound(eps, L);
-      rows.push_back(
-          make_row("T:Hbounded", "check", start, o.scheme, eps, L, o.dt, o.paths, nH, level, hb,
-                   hb ? (*hb >= 1 ? "(vacuous: >= 1)" : "") : "(eps^2 L > 1: no bound)"));
-      const double db = dbound(eps, L);
-      rows.push_back(make_row("P:longcollision", "check", start, o.scheme, eps, L, o.dt, o.paths,
-                              nD, level, db, db >= 1 ? "(vacuous: >= 1)" : ""));
-      Row m = make_row("T:main", "check", start, o.scheme, eps, L, o.dt, o.paths, nC, level, 0.0,
-                       "(exact: the structural identity)");
-      m.more["paper_bound"] = hb ? json(*hb + db) : json();
-      rows.push_back(m);
-      // The sharper bounds beside the paper's, on the same counts.
-      const double hx = exceedance_bound(snk, eps, L);
-      Row hr = make_row(kHexp, "check", start, o.scheme, eps, L, o.dt, o.paths, nH, level, hx,
-                        hx >= 1 ? "(vacuous: >= 1)" : "");
-      hr.more["paper_bound"] = hb ? json(*hb) : json();
-      rows.push_back(hr);
-      const double dx = near_collision_bound(snk, r_D, eps, L, true);
-      Row dr = make_row(kDstruct, "check", start, o.scheme, eps, L, o.dt, o.paths, nD, level, dx,
-                        dx >= 1 ? "(vacuous: >= 1)" : "");
-      dr.more["paper_bound"] = db;
-      rows.push_back(dr);
-      const double nx =
-          std::min(near_collision_bound(snk, r_D, eps, L, false), std::min(1.0, dx + hx));
-      Row nr = make_row(kNear, "check", start, o.scheme, eps, L, o.dt, o.paths, nDany, level, nx,
-                        nx >= 1 ? "(vacuous: >= 1)" : "");
-      nr.more["paper_bound"] = hb ? json(*hb + db) : json();
-      rows.push_back(nr);
-      if (o.r > 0) {
-        const double rb = near_collision_bound(snk, Interval(o.r), eps, L, false);
-        Row near = make_row("X<r", "check", start, o.scheme, eps, L, o.dt, o.paths, nR, level, rb,
-                            rb >= 1 ? "(vacuous: >= 1)" : "(the structural bound (b))");
-        near.more["r"] = o.r;
-        rows.push_back(near);
-      }
-    }
+    if (o.scheme == Scheme::xu) x.floor.add(res, true);
+    add_cell_rows(x, eps, res);
   }
+}
 
-  // Side by side: the default scheme's zero and the naive scheme's false collisions.
-  std::vector<Row> stress_rows;
-  FloorStats floor_stress, floor_naive;
+// Side by side: the default scheme's zero and the naive scheme's false collisions.
+void simulate_stress(StochCtx& x, ProgressLine& progress) {
+  const StochasticOptions& o = x.o;
+  const Params<double>& ps = x.ps;
+  const std::uint64_t stress_paths = x.stress_paths;
+  const double level = x.level, L_max = x.L_max;
+  const std::vector<double>& eps_sorted = x.eps_sorted;
+  const std::vector<double>& stress_dts = x.stress_dts;
+  std::vector<Row>& stress_rows = x.stress_rows;
+  FloorStats &floor_stress = x.floor_stress, &floor_naive = x.floor_naive;
   const std::string stress_start = "stress (x0 = 0.1, y0 = -10)";
   for (double dts : stress_dts) {
     const std::int64_t st = sde::steps_for(L_max, dts);
@@ -514,11 +581,19 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
       }
     }
   }
+}
 
-  // P:consistency on paths: B^(delta+) and B^(delta-) driven by the same noise agree (bit for
-  // bit) up to the discrete tau^{eps,delta+}; the default scheme agrees up to discretisation.
-  const double eps_c = eps_sorted.front();
-  const double dplus = delta_bar(p), dminus = dplus / 2.0;
+// P:consistency on paths: B^(delta+) and B^(delta-) driven by the same noise agree (bit for
+// bit) up to the discrete tau^{eps,delta+}; the default scheme agrees up to discretisation.
+void simulate_consistency(StochCtx& x, ProgressLine& progress) {
+  const StochasticOptions& o = x.o;
+  const Params<double>& p = x.p;
+  const std::int64_t steps = x.steps;
+  const std::uint64_t cons_paths = x.cons_paths;
+  x.eps_c = x.eps_sorted.front();
+  x.dplus = delta_bar(p);
+  x.dminus = x.dplus / 2.0;
+  const double eps_c = x.eps_c, dplus = x.dplus, dminus = x.dminus;
   sde::Config cp = base_config(p, o, Scheme::regularised, eps_c, o.dt, steps);
   cp.delta = dplus;
   cp.levels.agree_delta = dplus;
@@ -534,8 +609,8 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
   const std::vector<sde::Trajectory> tx = sde::trajectories(cx, 0, cons_paths);
   cons_done = cons_paths;
   progress.end();
-  std::uint64_t mismatch = 0, order_bad = 0, exits = 0;
-  double max_dev = 0;
+  std::uint64_t &mismatch = x.mismatch, &order_bad = x.order_bad, &exits = x.exits;
+  double& max_dev = x.max_dev;
   for (std::uint64_t i = 0; i < cons_paths; ++i) {
     const std::int64_t np = tp[i].result.n_agree, nm = tm[i].result.n_agree;
     const std::int64_t upto = np < 0 ? steps : np;
@@ -552,12 +627,28 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                          std::fabs(tp[i].x[n] - tx[i].x[n]) + std::fabs(tp[i].y[n] - tx[i].y[n]));
     }
   }
+}
 
-  // ------------------------------------------------------------------------------ claims
-  auto count_rows = [&](const std::string& claim, auto pred) {
-    return std::count_if(rows.begin(), rows.end(),
-                         [&](const Row& r) { return r.claim == claim && pred(r); });
-  };
+// The pathwise floor over the default scheme's paths of both starts.
+void merge_floor(StochCtx& x) {
+  const FloorStats& floor = x.floor;
+  FloorStats all_floor = x.floor_stress;
+  all_floor.paths += floor.paths;
+  all_floor.violations += floor.violations;
+  all_floor.min_slack = std::min(all_floor.min_slack, floor.min_slack);
+  all_floor.min_x = std::min(all_floor.min_x, floor.min_x);
+  x.all_floor = all_floor;
+}
+
+template <class Pred>
+long count_rows(const StochCtx& x, const std::string& claim, Pred pred) {
+  return std::count_if(x.rows.begin(), x.rows.end(),
+                       [&](const Row& r) { return r.claim == claim && pred(r); });
+}
+
+std::string mc_method(const StochCtx& x) {
+  const StochasticOptions& o = x.o;
+  const double level = x.level;
   const std::string grid = std::to_string(o.eps.size()) + " x " + std::to_string(o.L.size()) +
                            " cells (eps, L), " + std::to_string(o.paths) +
                            " paths each, dt = " + num(o.dt) + ", scheme " +
@@ -566,148 +657,208 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                              std::to_string(o.seed) + ", path); " + num(level * 100, 3) +
                              "% Clopper-Pearson intervals; refuted only when the "
                              "interval lies wholly above the bound. Sampling never proves.";
-  {
-    Claim c;
-    c.id = "T:Hbounded";
-    const auto applicable =
-        count_rows("T:Hbounded", [](const Row& r) { return r.bound.has_value(); });
-    const auto nonvacuous =
-        count_rows("T:Hbounded", [](const Row& r) { return r.bound && *r.bound < 1; });
-    const auto seen = count_rows("T:Hbounded", [](const Row& r) { return r.events > 0; });
-    c.statement =
-        "P(tau^H < L) <= 4 eps^2 ybar^2 L where eps^2 L <= 1 (ybar <= " + num(ybar_hi, 17) +
-        "); the bound applies in " + std::to_string(applicable) + " cells (below 1 in " +
-        std::to_string(nonvacuous) + "); events seen in " + std::to_string(seen) +
-        " cells, elsewhere the interval is an upper confidence bound only";
-    c.verdict = worst(rows, "T:Hbounded");
-    c.method = method + " tau^H with the Brownian-bridge correction between grid points.";
-    cert.claims.push_back(c);
-  }
-  {
-    Claim c;
-    c.id = "P:longcollision";
-    const auto seen = count_rows("P:longcollision", [](const Row& r) { return r.events > 0; });
-    const auto nonvacuous =
-        count_rows("P:longcollision", [](const Row& r) { return *r.bound < 1; });
-    c.statement =
-        "P(tau^D < L ^ tau^H) <= (4/phi_lower^2)(C1 + C2) eps^2 L with C1 = x_dagger K_phi_2 = " +
-        num(C1) + ", C2 = K_phi_1^2 = " + num(C2) + " (K: " + k_source +
-        "; the derivation is in the report); the bound is below 1 in " +
-        std::to_string(nonvacuous) + " cells; events seen in " + std::to_string(seen) +
-        " cells (tau^D is too rare to see elsewhere: upper confidence bounds only)";
-    c.verdict = worst(rows, "P:longcollision");
-    c.method = method;
-    cert.claims.push_back(c);
-  }
-  // The sharper bounds (small_noise.hpp), each checked against the same counts.
-  auto bound_claim = [&](const std::string& id, const std::string& statement) {
-    Claim c;
-    c.id = id;
-    const auto cells = count_rows(id, [](const Row&) { return true; });
-    const auto nonvacuous = count_rows(id, [](const Row& r) { return r.bound && *r.bound < 1; });
-    const auto seen = count_rows(id, [](const Row& r) { return r.events > 0; });
-    c.statement = statement + "; the bound is below 1 in " + std::to_string(nonvacuous) + " of " +
-                  std::to_string(cells) + " cells; events seen in " + std::to_string(seen) +
-                  " cells";
-    c.verdict = worst(rows, id);
-    c.method = method +
-               " The bound: outward-rounded interval arithmetic (hi ends; erfc from MPFR rounded "
-               "up); its derivation is in the report (Small-noise bounds).";
-    cert.claims.push_back(c);
-  };
-  bound_claim(kHexp,
-              "P(tau^H < L) <= exp(-(2 alpha/eps^2)(1 - eps^2 L/2)), sharpened for short L by "
-              "the exponential martingale inequality with <M> <= eps^2 ybar^2 L (derivation (a))");
-  bound_claim(kDstruct,
-              "P(tau^D < L, tau^D <= tau^H) <= P(max_{t<=L} eps W_t + A_H t >= m), m = U0 - "
-              "(alpha r - beta/r), r = phi_lower/2, A_H = P'(xbar) (derivation (b)), in place of "
-              "the paper's (4/phi_lower^2)(C1 + C2) eps^2 L");
-  bound_claim(kNear,
-              "P(min_{t<=L} X_t < phi_lower/2) <= min{(b) with A_+ = alpha (1 + tanh 2 - v0), "
-              "(b) with A_H + (a)}, a non-asymptotic near-collision form of T:main");
-  if (o.r > 0) {
-    bound_claim("X<r", "P(min_{t<=L} X_t < r) <= (b) with A_+ at r = " + num(o.r, 6));
-  }
-  {
-    Claim c;
-    c.id = "T:main";
-    std::uint64_t col = 0, naive_col = 0, naive_paths = 0;
-    for (const Row& r : rows) col += r.claim == "T:main" ? r.events : 0;
-    for (const Row& r : stress_rows) {
-      if (r.role == "check") col += r.events;
-      if (r.role == "baseline") naive_col += r.events, naive_paths += r.paths;
-    }
-    c.statement =
-        "P(tau^eps < L) -> 0; in fact P(tau^eps < L) = 0 (MATH.md's structural identity). "
-        "Collisions with the " +
-        sde::scheme_name(o.scheme) + " scheme: " + std::to_string(col) +
-        " (scenario start and stress start x0 = 0.1, y0 = -10); "
-        "the naive Euler-Maruyama baseline from the stress start: " +
-        std::to_string(naive_col) + " false collisions in " + std::to_string(naive_paths) +
-        " paths";
-    Verdict v = worst(rows, "T:main");
-    for (const Row& r : stress_rows) {
-      if (r.role == "check" && r.verdict == Verdict::refuted) v = Verdict::refuted;
-    }
-    c.verdict = v;
-    c.method = method + " Bound 0 from the structural identity; the paper's bound is in the rows.";
-    cert.claims.push_back(c);
-  }
-  {
-    Claim c;
-    c.id = "P:consistency";
-    c.statement =
-        "B^(delta+) and B^(delta-) paths (delta+ = delta_bar = " + num(dplus) +
-        ", delta- = delta+/2, eps = " + num(eps_c) + ", " + std::to_string(cons_paths) +
-        " paths, same noise) agree up to the discrete tau^{eps,delta+}: " +
-        std::to_string(mismatch) + " mismatching grid values, " + std::to_string(order_bad) +
-        " paths with tau^{eps,delta-} < tau^{eps,delta+} (" + std::to_string(exits) +
-        " paths left agree_delta+); E:finaleq tau^D ^ tau^H <= "
-        "tau^{eps,delta_bar} failed on " +
-        std::to_string(floor.finaleq_violations) + " paths; the default scheme stays within " +
-        num(max_dev, 3) +
-        " (|dX| + |dY|) of the B^(delta+) path before tau^{eps,delta+}. B^(delta+) and "
-        "B^(delta-) coincide on agree_delta+ by construction (c_delta and max(x^2, delta^2) "
-        "are the identity there), so this checks the implementation, not the proposition";
-    c.verdict = (mismatch == 0 && order_bad == 0 && floor.finaleq_violations == 0)
-                    ? Verdict::consistent
-                    : Verdict::refuted;
-    c.method =
-        "Euler-Maruyama on B^(delta) (the model template) for both deltas with the same "
-        "Philox increments; exact comparison of the grid values; E:finaleq on the main "
-        "simulation's stopping times";
-    c.details = {{"mismatches", mismatch},
-                 {"order_violations", order_bad},
-                 {"exits", exits},
-                 {"finaleq_violations", floor.finaleq_violations},
-                 {"max_deviation_default_vs_regularised", max_dev}};
-    cert.claims.push_back(c);
-  }
-  FloorStats all_floor = floor_stress;
-  all_floor.paths += floor.paths;
-  all_floor.violations += floor.violations;
-  all_floor.min_slack = std::min(all_floor.min_slack, floor.min_slack);
-  all_floor.min_x = std::min(all_floor.min_x, floor.min_x);
-  {
-    Claim c;
-    c.id = "structural-identity";
-    c.statement =
-        "every simulated path of the default scheme satisfies the pathwise floor "
-        "min_{s<=t} X_s >= min{x0, r(max_{s<=t} -U_s)}: " +
-        std::to_string(all_floor.paths - all_floor.violations) + " of " +
-        std::to_string(all_floor.paths) + " paths (min slack " + num(all_floor.min_slack, 3) +
-        " in U units, smallest gap " + num(all_floor.min_x, 4) +
-        "); the naive scheme breaks it on " + std::to_string(floor_naive.violations) + " of " +
-        std::to_string(floor_naive.paths) + " paths";
-    c.verdict = all_floor.violations == 0 ? Verdict::consistent : Verdict::refuted;
-    c.method = "checked at every new running minimum of X and at the end of each path";
-    if (o.scheme != Scheme::xu) {
-      c.statement = "(only the stress-start paths of the default scheme: --scheme is " +
-                    sde::scheme_name(o.scheme) + ") " + c.statement;
-    }
-    cert.claims.push_back(c);
-  }
+  return method;
+}
 
+Claim claim_hbounded(StochCtx& x, const ClaimUses&) {
+  const std::vector<Row>& rows = x.rows;
+  const double ybar_hi = x.ybar_hi;
+  auto count = [&](const std::string& id, auto pred) { return count_rows(x, id, pred); };
+  Claim c;
+  c.id = "T:Hbounded";
+  const auto applicable = count("T:Hbounded", [](const Row& r) { return r.bound.has_value(); });
+  const auto nonvacuous = count("T:Hbounded", [](const Row& r) { return r.bound && *r.bound < 1; });
+  const auto seen = count("T:Hbounded", [](const Row& r) { return r.events > 0; });
+  c.statement = "P(tau^H < L) <= 4 eps^2 ybar^2 L where eps^2 L <= 1 (ybar <= " + num(ybar_hi, 17) +
+                "); the bound applies in " + std::to_string(applicable) + " cells (below 1 in " +
+                std::to_string(nonvacuous) + "); events seen in " + std::to_string(seen) +
+                " cells, elsewhere the interval is an upper confidence bound only";
+  c.verdict = worst(rows, "T:Hbounded");
+  c.method = mc_method(x) + " tau^H with the Brownian-bridge correction between grid points.";
+  return c;
+}
+
+Claim claim_longcollision(StochCtx& x, const ClaimUses&) {
+  const std::vector<Row>& rows = x.rows;
+  const double C1 = x.C1, C2 = x.C2;
+  const std::string& k_source = x.k_source;
+  auto count = [&](const std::string& id, auto pred) { return count_rows(x, id, pred); };
+  Claim c;
+  c.id = "P:longcollision";
+  const auto seen = count("P:longcollision", [](const Row& r) { return r.events > 0; });
+  const auto nonvacuous = count("P:longcollision", [](const Row& r) { return *r.bound < 1; });
+  c.statement =
+      "P(tau^D < L ^ tau^H) <= (4/phi_lower^2)(C1 + C2) eps^2 L with C1 = x_dagger K_phi_2 = " +
+      num(C1) + ", C2 = K_phi_1^2 = " + num(C2) + " (K: " + k_source +
+      "; the derivation is in the report); the bound is below 1 in " + std::to_string(nonvacuous) +
+      " cells; events seen in " + std::to_string(seen) +
+      " cells (tau^D is too rare to see elsewhere: upper confidence bounds only)";
+  c.verdict = worst(rows, "P:longcollision");
+  c.method = mc_method(x);
+  return c;
+}
+
+// The sharper bounds (small_noise.hpp), each checked against the same counts.
+Claim bound_claim(const StochCtx& x, const std::string& id, const std::string& statement) {
+  const std::vector<Row>& rows = x.rows;
+  Claim c;
+  c.id = id;
+  const auto cells = count_rows(x, id, [](const Row&) { return true; });
+  const auto nonvacuous = count_rows(x, id, [](const Row& r) { return r.bound && *r.bound < 1; });
+  const auto seen = count_rows(x, id, [](const Row& r) { return r.events > 0; });
+  c.statement = statement + "; the bound is below 1 in " + std::to_string(nonvacuous) + " of " +
+                std::to_string(cells) + " cells; events seen in " + std::to_string(seen) + " cells";
+  c.verdict = worst(rows, id);
+  c.method = mc_method(x) +
+             " The bound: outward-rounded interval arithmetic (hi ends; erfc from MPFR rounded "
+             "up); its derivation is in the report (Small-noise bounds).";
+  return c;
+}
+
+Claim claim_hbounded_exponential(StochCtx& x, const ClaimUses&) {
+  return bound_claim(
+      x, kHexp,
+      "P(tau^H < L) <= exp(-(2 alpha/eps^2)(1 - eps^2 L/2)), sharpened for short L by "
+      "the exponential martingale inequality with <M> <= eps^2 ybar^2 L (derivation (a))");
+}
+
+Claim claim_longcollision_structural(StochCtx& x, const ClaimUses&) {
+  return bound_claim(
+      x, kDstruct,
+      "P(tau^D < L, tau^D <= tau^H) <= P(max_{t<=L} eps W_t + A_H t >= m), m = U0 - "
+      "(alpha r - beta/r), r = phi_lower/2, A_H = P'(xbar) (derivation (b)), in place of "
+      "the paper's (4/phi_lower^2)(C1 + C2) eps^2 L");
+}
+
+Claim claim_near_collision(StochCtx& x, const ClaimUses&) {
+  return bound_claim(
+      x, kNear,
+      "P(min_{t<=L} X_t < phi_lower/2) <= min{(b) with A_+ = alpha (1 + tanh 2 - v0), "
+      "(b) with A_H + (a)}, a non-asymptotic near-collision form of T:main");
+}
+
+Claim claim_below_r(StochCtx& x, const ClaimUses&) {
+  return bound_claim(x, "X<r", "P(min_{t<=L} X_t < r) <= (b) with A_+ at r = " + num(x.o.r, 6));
+}
+
+Claim claim_main(StochCtx& x, const ClaimUses&) {
+  const StochasticOptions& o = x.o;
+  const std::vector<Row>& rows = x.rows;
+  const std::vector<Row>& stress_rows = x.stress_rows;
+  Claim c;
+  c.id = "T:main";
+  std::uint64_t col = 0, naive_col = 0, naive_paths = 0;
+  for (const Row& r : rows) col += r.claim == "T:main" ? r.events : 0;
+  for (const Row& r : stress_rows) {
+    if (r.role == "check") col += r.events;
+    if (r.role == "baseline") naive_col += r.events, naive_paths += r.paths;
+  }
+  c.statement =
+      "P(tau^eps < L) -> 0; in fact P(tau^eps < L) = 0 (MATH.md's structural identity). "
+      "Collisions with the " +
+      sde::scheme_name(o.scheme) + " scheme: " + std::to_string(col) +
+      " (scenario start and stress start x0 = 0.1, y0 = -10); "
+      "the naive Euler-Maruyama baseline from the stress start: " +
+      std::to_string(naive_col) + " false collisions in " + std::to_string(naive_paths) + " paths";
+  Verdict v = worst(rows, "T:main");
+  for (const Row& r : stress_rows) {
+    if (r.role == "check" && r.verdict == Verdict::refuted) v = Verdict::refuted;
+  }
+  c.verdict = v;
+  c.method =
+      mc_method(x) + " Bound 0 from the structural identity; the paper's bound is in the rows.";
+  return c;
+}
+
+Claim claim_consistency(StochCtx& x, const ClaimUses&) {
+  const double dplus = x.dplus, eps_c = x.eps_c, max_dev = x.max_dev;
+  const std::uint64_t cons_paths = x.cons_paths, mismatch = x.mismatch, order_bad = x.order_bad,
+                      exits = x.exits;
+  const FloorStats& floor = x.floor;
+  Claim c;
+  c.id = "P:consistency";
+  c.statement =
+      "B^(delta+) and B^(delta-) paths (delta+ = delta_bar = " + num(dplus) +
+      ", delta- = delta+/2, eps = " + num(eps_c) + ", " + std::to_string(cons_paths) +
+      " paths, same noise) agree up to the discrete tau^{eps,delta+}: " + std::to_string(mismatch) +
+      " mismatching grid values, " + std::to_string(order_bad) +
+      " paths with tau^{eps,delta-} < tau^{eps,delta+} (" + std::to_string(exits) +
+      " paths left agree_delta+); E:finaleq tau^D ^ tau^H <= "
+      "tau^{eps,delta_bar} failed on " +
+      std::to_string(floor.finaleq_violations) + " paths; the default scheme stays within " +
+      num(max_dev, 3) +
+      " (|dX| + |dY|) of the B^(delta+) path before tau^{eps,delta+}. B^(delta+) and "
+      "B^(delta-) coincide on agree_delta+ by construction (c_delta and max(x^2, delta^2) "
+      "are the identity there), so this checks the implementation, not the proposition";
+  c.verdict = (mismatch == 0 && order_bad == 0 && floor.finaleq_violations == 0)
+                  ? Verdict::consistent
+                  : Verdict::refuted;
+  c.method =
+      "Euler-Maruyama on B^(delta) (the model template) for both deltas with the same "
+      "Philox increments; exact comparison of the grid values; E:finaleq on the main "
+      "simulation's stopping times";
+  c.details = {{"mismatches", mismatch},
+               {"order_violations", order_bad},
+               {"exits", exits},
+               {"finaleq_violations", floor.finaleq_violations},
+               {"max_deviation_default_vs_regularised", max_dev}};
+  return c;
+}
+
+Claim claim_structural_identity(StochCtx& x, const ClaimUses&) {
+  const StochasticOptions& o = x.o;
+  const FloorStats &all_floor = x.all_floor, &floor_naive = x.floor_naive;
+  Claim c;
+  c.id = "structural-identity";
+  c.statement =
+      "every simulated path of the default scheme satisfies the pathwise floor "
+      "min_{s<=t} X_s >= min{x0, r(max_{s<=t} -U_s)}: " +
+      std::to_string(all_floor.paths - all_floor.violations) + " of " +
+      std::to_string(all_floor.paths) + " paths (min slack " + num(all_floor.min_slack, 3) +
+      " in U units, smallest gap " + num(all_floor.min_x, 4) + "); the naive scheme breaks it on " +
+      std::to_string(floor_naive.violations) + " of " + std::to_string(floor_naive.paths) +
+      " paths";
+  c.verdict = all_floor.violations == 0 ? Verdict::consistent : Verdict::refuted;
+  c.method = "checked at every new running minimum of X and at the end of each path";
+  if (o.scheme != Scheme::xu) {
+    c.statement = "(only the stress-start paths of the default scheme: --scheme is " +
+                  sde::scheme_name(o.scheme) + ") " + c.statement;
+  }
+  return c;
+}
+
+// The claims in the order of the certificate, each with the claims it uses (claim_graph.hpp):
+// uses are resolved among these, then among the barrier certificate's claims (the part runs
+// it for its K), and E:digammaclaim (region) by certify-all.
+std::vector<ClaimRule<StochCtx>> stochastic_rules(bool below_r) {
+  std::vector<ClaimRule<StochCtx>> rules = {
+      {{"T:Hbounded", {}, ""}, claim_hbounded},
+      {{"P:longcollision", {"E:phibds", "L:phiprops", "E:digammaclaim"}, ""}, claim_longcollision},
+      {{kHexp, {}, ""}, claim_hbounded_exponential},
+      {{kDstruct, {}, ""}, claim_longcollision_structural},
+      {{kNear, {}, ""}, claim_near_collision},
+      {{"X<r", {}, ""}, claim_below_r},
+      {{"T:main",
+        {"T:Hbounded", "P:longcollision", "structural-identity"},
+        "structural-identity: the bound 0 of the check is the structural identity's"},
+       claim_main},
+      {{"P:consistency", {}, ""}, claim_consistency},
+      {{"structural-identity", {}, ""}, claim_structural_identity},
+  };
+  if (!below_r) std::erase_if(rules, [](const auto& r) { return r.decl.id == "X<r"; });
+  return rules;
+}
+
+std::vector<std::string> stochastic_findings(const StochCtx& x) {
+  const Scenario& s = x.s;
+  const StochasticOptions& o = x.o;
+  const Params<double>& p = x.p;
+  const FloorStats &all_floor = x.all_floor, &floor_naive = x.floor_naive;
+  const std::vector<double>& stress_dts = x.stress_dts;
+  const BarrierK& K = x.K;
+  const double K1 = x.K1, K2 = x.K2;
+  const std::string& k_source = x.k_source;
+  Certificate cert;
   // ----------------------------------------------------------------------------- findings
   cert.findings.push_back(
       "Structural identity (MATH.md): -beta Y/X^2 dt = d(beta/X), so U = Y + alpha X - beta/X "
@@ -751,8 +902,17 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                             ", which agrees with the SDE only up to "
                             "tau^{eps,delta}.");
   }
+  return cert.findings;
+}
 
-  // ---------------------------------------------------------------------------- markdown
+std::string md_rows(const StochCtx& x) {
+  const Scenario& s = x.s;
+  const StochasticOptions& o = x.o;
+  const double level = x.level;
+  const std::string& start = x.start;
+  const std::vector<Row>& rows = x.rows;
+  const SmallNoiseConstants& snk = x.snk;
+  const Interval& r_D = x.r_D;
   std::ostringstream md;
   md << "## Rows\n\nScenario start for the simulation: " << start
      << (s.is_box() ? " (box centre)" : "") << ". Each interval is a " << num(level * 100, 3)
@@ -786,6 +946,12 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
     md << "\n";
   }
   md << small_noise_derivations_md(snk, r_D);
+  return md.str();
+}
+
+std::string md_stress(const StochCtx& x) {
+  const std::vector<Row>& stress_rows = x.stress_rows;
+  std::ostringstream md;
   md << "### T:main from the stress start: default scheme beside naive Euler-Maruyama\n\n"
         "Rows marked baseline test the naive scheme, not the theorem: a collision is impossible "
         "for the SDE, so every collision it reports is false.\n\n"
@@ -800,6 +966,12 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                                 : "**" + to_string(r.verdict) + "**")
        << " |\n";
   }
+  return md.str();
+}
+
+// P:longcollision: the constants from Ito's formula, and where the paper's display differs.
+std::string md_ito_derivation() {
+  std::ostringstream md;
   md << "\n## P:longcollision: the constants from Ito's formula\n\n"
         "With D(x, y) = phi(y) - x and dX = Y dt, dY = B_2 dt - eps dW (Ito):\n\n"
         "    dD = (digamma + (eps^2/2) phi''(Y)) dt - eps phi'(Y) dW,   d<D> = eps^2 phi'(Y)^2 "
@@ -825,8 +997,18 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
         "coefficient is eps^2 (its own limit smooth -> 2 1{D >= 0} times 1/2); the paper's next "
         "line bounds it by K^2 eps^2 L, which is the right size; (4) the paper uses one K for all "
         "of "
-        "sup|phi|, |phi'|, |phi''|: C1 = x_dagger K, C2 = K^2; here each has its own.\n\n"
-     << "| constant | value | source |\n|---|---|---|\n"
+        "sup|phi|, |phi'|, |phi''|: C1 = x_dagger K, C2 = K^2; here each has its own.\n\n";
+  return md.str();
+}
+
+std::string md_longcollision_constants(const StochCtx& x) {
+  const Params<double>& p = x.p;
+  const BarrierK& K = x.K;
+  const double ybar_hi = x.ybar_hi, phil_lo = x.phil_lo, xdag_hi = x.xdag_hi;
+  const double K1 = x.K1, K2 = x.K2, C1 = x.C1, C2 = x.C2;
+  const std::string& k_source = x.k_source;
+  std::ostringstream md;
+  md << "| constant | value | source |\n|---|---|---|\n"
      << "| ybar | <= " << num(ybar_hi, 17) << " | interval enclosure (hi end) |\n"
      << "| phi_lower | >= " << num(phil_lo, 17) << " | interval enclosure (lo end) |\n"
      << "| x_dagger | <= " << num(xdag_hi, 17) << " | interval enclosure (hi end) |\n"
@@ -840,6 +1022,12 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
      << "| C2 = K_phi_1^2 | " << num(C2, 6) << " | |\n"
      << "| 4 (C1 + C2) / phi_lower^2 | " << num(4 * (C1 + C2) / (phil_lo * phil_lo), 6)
      << " | the factor of eps^2 L |\n\n";
+  return md.str();
+}
+
+std::string md_consistency_and_method(const StochCtx& x) {
+  const Scenario& s = x.s;
+  std::ostringstream md;
   md << "## What P:consistency checks\n\n"
         "B^(delta+) and B^(delta-) are equal on agree_delta+ = [2 delta+, inf) x [-1/(2 delta+), "
         "1/(2 delta+)] by construction: there |y| <= 1/(2 delta+) < 1/delta- so c_delta is the "
@@ -870,9 +1058,18 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
         "- The paper's bounds use the interval enclosures' ends of ybar and phi_lower; the "
         "simulation uses the parameter point "
      << (s.is_box() ? "at the box's centre" : "of the scenario") << ".\n\n";
-  cert.markdown_extra = md.str();
+  return md.str();
+}
 
-  // -------------------------------------------------------------------------------- extra
+void add_extra(const StochCtx& x, Certificate& cert) {
+  const StochasticOptions& o = x.o;
+  const BarrierK& K = x.K;
+  const double level = x.level, ybar_hi = x.ybar_hi, phil_lo = x.phil_lo, xdag_hi = x.xdag_hi;
+  const double K1 = x.K1, K2 = x.K2, C1 = x.C1, C2 = x.C2;
+  const bool k_certified = x.k_certified;
+  const std::string& k_source = x.k_source;
+  const FloorStats &all_floor = x.all_floor, &floor_naive = x.floor_naive;
+  const std::vector<Row>&rows = x.rows, &stress_rows = x.stress_rows;
   json jrows = json::array();
   for (const Row& r : rows) jrows.push_back(row_json(r));
   for (const Row& r : stress_rows) jrows.push_back(row_json(r));
@@ -901,6 +1098,32 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
                                   {"min_slack", all_floor.min_slack},
                                   {"naive_paths", floor_naive.paths},
                                   {"naive_violations", floor_naive.violations}};
+}
+
+}  // namespace
+
+std::vector<ClaimDecl> stochastic_claim_decls() {
+  return declarations(stochastic_rules(true));
+}
+
+Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
+  validate_stochastic_options(o);
+  StochCtx x = stochastic_context(s, o);
+  {
+    ProgressLine progress(o.progress, total_path_steps(x));
+    simulate_scenario(x, progress);
+    simulate_stress(x, progress);
+    simulate_consistency(x, progress);
+  }
+  merge_floor(x);
+  Certificate cert;
+  cert.proof = "stochastic";
+  cert.scenario = s;
+  cert.claims = run_claims(stochastic_rules(o.r > 0), x, x.barrier.claims);
+  cert.findings = stochastic_findings(x);
+  cert.markdown_extra = md_rows(x) + md_stress(x) + md_ito_derivation() +
+                        md_longcollision_constants(x) + md_consistency_and_method(x);
+  add_extra(x, cert);
   return cert;
 }
 

@@ -11,6 +11,7 @@
 
 #include "ovm/arithmetic/jet.hpp"
 #include "ovm/certificates/guard.hpp"
+#include "ovm/certificates/part_claims.hpp"
 #include "ovm/io/progress.hpp"
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/model/model.hpp"
@@ -353,6 +354,7 @@ Certificate certify_region(const Scenario& s, int max_parameter_boxes, int threa
     }
     return cl;
   }));
+  apply_declared_uses(c);  // part_claims.cpp: its uses are the barrier part's claims
   c.constants.push_back(
       {"digamma_max", cover.value, "sup digamma over the danger region (E:digammaclaim)"});
   const bool proved = c.claims[0].verdict == Verdict::proved;

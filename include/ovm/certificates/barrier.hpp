@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/provers/ode.hpp"
@@ -59,7 +60,9 @@ SupResult sup_abs(const std::function<Interval(const Interval&)>& enclose, doubl
 SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Interval>& b,
                          int derivative, double rel_tol = 1e-12);
 
-// The barrier certificate; `options` set the validated integrator (order, tol, h_min).
+// The barrier certificate; `options` set the validated integrator (order, tol, h_min). Each
+// claim is one function (claim_graph.hpp); barrier_claim_decls() are their declarations.
+std::vector<ClaimDecl> barrier_claim_decls();
 Certificate certify_barrier(const Scenario& s, const ode::Options& options = {});
 
 // barrier.json/.md plus the figure: barrier.gp, barrier-curves.dat, barrier-widths.dat and,

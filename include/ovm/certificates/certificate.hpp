@@ -35,6 +35,7 @@ struct Claim {
   double seconds = 0.0;
   nlohmann::json witness;  // null, or a point that refutes the claim / an undecided box
   nlohmann::json details;  // anything else worth recording (null when nothing)
+  std::vector<std::string> uses;  // the claims its verdict rests on (claim_graph.hpp)
 };
 
 struct Certificate {

@@ -8,6 +8,7 @@
 
 #include "ovm/arithmetic/interval.hpp"
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/params.hpp"
 #include "ovm/provers/prover.hpp"
@@ -25,6 +26,9 @@ XbarResult certify_xbar(const Params<Interval>& p);
 // sup |f'| over R: lo from a rigorously evaluated point, hi from branch and bound.
 MaximumResult certify_fprime_sup(const Params<Interval>& p);
 
+// Each claim is one function (claim_graph.hpp); constants_claim_decls() are their
+// declarations (with the identity checks, which a run has only for a point scenario).
+std::vector<ClaimDecl> constants_claim_decls();
 Certificate certify_constants(const Scenario& s);
 
 // The constant names of the constants certificate, in order.

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/params.hpp"
 #include "ovm/simulation/sde.hpp"
@@ -47,6 +48,9 @@ struct BarrierK {
 };
 BarrierK barrier_K_estimates(const Params<double>& p);
 
+// Each claim is one function (claim_graph.hpp); stochastic_claim_decls() are their
+// declarations (with "X<r", which a run has only with r > 0).
+std::vector<ClaimDecl> stochastic_claim_decls();
 Certificate check_stochastic(const Scenario& s, const StochasticOptions& o);
 // The default grid with the scenario's keys (the driver's entry).
 Certificate check_stochastic_default(const Scenario& s);

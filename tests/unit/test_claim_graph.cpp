@@ -1,0 +1,236 @@
+// The claim graph (claim_graph.hpp, part_claims.hpp): claims evaluated in dependency order, a
+// claim proved only when the claims it uses are, cycles and unknown ids found, and every
+// registered part's declarations checked against the paper's uses (blueprint/labels.json).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "ovm/certificates/barrier.hpp"
+#include "ovm/certificates/blueprint.hpp"
+#include "ovm/certificates/claim_graph.hpp"
+#include "ovm/certificates/constants.hpp"
+#include "ovm/certificates/part_claims.hpp"
+#include "ovm/certificates/registry.hpp"
+#include "ovm/certificates/stochastic.hpp"
+
+namespace {
+
+using ovm::Claim;
+using ovm::ClaimDecl;
+using ovm::ClaimRule;
+using ovm::ClaimUses;
+using ovm::Verdict;
+
+// A fake part: each claim's own verdict is set by the test; the order of evaluation recorded.
+struct FakeCtx {
+  std::map<std::string, Verdict> own;
+  std::vector<std::string> evaluated;
+  std::string read_by_C;  // what claim C read of its use
+};
+
+Claim fake(FakeCtx& x, const std::string& id) {
+  x.evaluated.push_back(id);
+  Claim c;
+  c.id = id;
+  c.verdict = x.own.at(id);
+  c.margin = ovm::Interval(1.0);
+  c.details = {{"own_result", 42}};
+  return c;
+}
+Claim fake_A(FakeCtx& x, const ClaimUses&) {
+  return fake(x, "A");
+}
+Claim fake_B(FakeCtx& x, const ClaimUses&) {
+  return fake(x, "B");
+}
+Claim fake_C(FakeCtx& x, const ClaimUses& u) {
+  x.read_by_C = to_string(u.claim("B").verdict);
+  return fake(x, "C");
+}
+Claim fake_D(FakeCtx& x, const ClaimUses& u) {
+  u.claim("A");  // not declared: an internal error
+  return fake(x, "D");
+}
+
+// C uses B uses A; listed out of order so that the evaluation order must be computed.
+const std::vector<ClaimRule<FakeCtx>> kRules = {
+    {{"C", {"B"}, ""}, fake_C},
+    {{"B", {"A", "elsewhere"}, ""}, fake_B},
+    {{"A", {}, ""}, fake_A},
+};
+
+std::map<std::string, Claim> by_id(const std::vector<Claim>& claims) {
+  std::map<std::string, Claim> m;
+  for (const Claim& c : claims) m[c.id] = c;
+  return m;
+}
+
+}  // namespace
+
+TEST(ClaimGraph, EvaluatesInDependencyOrderAndKeepsTheTableOrder) {
+  FakeCtx x{{{"A", Verdict::proved}, {"B", Verdict::proved}, {"C", Verdict::proved}}, {}, {}};
+  const std::vector<Claim> out = ovm::run_claims(kRules, x);
+  EXPECT_EQ(x.evaluated, (std::vector<std::string>{"A", "B", "C"}));
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].id, "C");
+  EXPECT_EQ(out[2].id, "A");
+  for (const Claim& c : out) EXPECT_EQ(c.verdict, Verdict::proved) << c.id;
+  EXPECT_EQ(out[1].uses, (std::vector<std::string>{"A", "elsewhere"}));
+  // A use no claim of the part answers is listed, unchecked, for certify-all.
+  EXPECT_EQ(out[1].details["uses_elsewhere"], nlohmann::json::array({"elsewhere"}));
+  EXPECT_FALSE(out[0].details.contains("uses_elsewhere"));
+}
+
+TEST(ClaimGraph, AClaimWhoseUseFailsIsNotProved) {
+  for (const Verdict bad : {Verdict::refuted, Verdict::inconclusive, Verdict::consistent}) {
+    FakeCtx x{{{"A", bad}, {"B", Verdict::proved}, {"C", Verdict::proved}}, {}, {}};
+    const auto out = by_id(ovm::run_claims(kRules, x));
+    EXPECT_EQ(out.at("A").verdict, bad);
+    // B is proved by its own computation, but it uses A: inconclusive, with the reason.
+    EXPECT_EQ(out.at("B").verdict, Verdict::inconclusive) << to_string(bad);
+    EXPECT_EQ(out.at("B").details["why"], "it uses A, which is " + to_string(bad));
+    EXPECT_EQ(out.at("B").details["verdict_before_uses"], "proved");
+    EXPECT_EQ(out.at("B").details["own_result"], 42);  // its own results stay
+    ASSERT_TRUE(out.at("B").margin.has_value());
+    // Transitively: C reads B's verdict after the downgrade, and is not proved either.
+    EXPECT_EQ(x.read_by_C, "inconclusive");
+    EXPECT_EQ(out.at("C").verdict, Verdict::inconclusive);
+    EXPECT_EQ(out.at("C").details["why"], "it uses B, which is inconclusive");
+  }
+}
+
+TEST(ClaimGraph, EmpiricalChecksRestOnEmpiricalOnesButProofsDoNot) {
+  FakeCtx x{
+      {{"A", Verdict::consistent}, {"B", Verdict::consistent}, {"C", Verdict::refuted}}, {}, {}};
+  const auto out = by_id(ovm::run_claims(kRules, x));
+  EXPECT_EQ(out.at("B").verdict, Verdict::consistent);
+  EXPECT_EQ(out.at("C").verdict, Verdict::refuted);  // a refutation needs no premise
+  EXPECT_FALSE(out.at("C").details.contains("verdict_before_uses"));
+  x = FakeCtx{
+      {{"A", Verdict::refuted}, {"B", Verdict::consistent}, {"C", Verdict::proved}}, {}, {}};
+  const auto out2 = by_id(ovm::run_claims(kRules, x));
+  EXPECT_EQ(out2.at("B").verdict, Verdict::inconclusive);
+  EXPECT_EQ(out2.at("B").details["verdict_before_uses"], "consistent");
+}
+
+TEST(ClaimGraph, CyclesDuplicatesAndUndeclaredReadsAreInternalErrors) {
+  const std::vector<ClaimDecl> cycle = {{"A", {"C"}, ""}, {"B", {"A"}, ""}, {"C", {"B"}, ""}};
+  const std::vector<std::string> c = ovm::claim_cycle(cycle);
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_EQ(c.front(), c.back());
+  EXPECT_THROW(ovm::claim_order(cycle), std::logic_error);
+  EXPECT_THROW(ovm::claim_order({{"A", {}, ""}, {"A", {}, ""}}), std::logic_error);
+  EXPECT_THROW(ovm::claim_order({{"A", {"A"}, ""}}), std::logic_error);
+  EXPECT_TRUE(ovm::claim_cycle({{"A", {"B"}, ""}, {"B", {}, ""}}).empty());
+  FakeCtx x{{{"A", Verdict::proved}, {"D", Verdict::proved}}, {}, {}};
+  const std::vector<ClaimRule<FakeCtx>> undeclared = {{{"A", {}, ""}, fake_A},
+                                                      {{"D", {}, ""}, fake_D}};
+  EXPECT_THROW(ovm::run_claims(undeclared, x), std::logic_error);
+}
+
+// Every registered part declares its claims; the declarations are acyclic, name known claims,
+// and cover the paper's uses: for a claim whose id is a label, every label that label uses
+// (blueprint/labels.json) and that some part computes is a declared use. A declared use beyond
+// the paper's is documented (the declaration's note says why).
+TEST(ClaimGraph, EveryRegisteredPartDeclaresItsClaimsAndThePapersUses) {
+  std::set<std::string> computed;
+  for (const ovm::PartClaims& pc : ovm::part_claims()) {
+    EXPECT_NO_THROW(ovm::claim_order(pc.claims)) << pc.part;
+    for (const ClaimDecl& d : pc.claims) computed.insert(d.id);
+  }
+  for (const ovm::RegisteredProof& rp : ovm::registered_proofs()) {
+    EXPECT_NE(ovm::find_part_claims(rp.name), nullptr) << rp.name << " declares no claims";
+  }
+  std::map<std::string, const ovm::BlueprintLabel*> label;
+  for (const ovm::BlueprintLabel& l : ovm::blueprint_labels()) label[l.id] = &l;
+  for (const ovm::PartClaims& pc : ovm::part_claims()) {
+    for (const ClaimDecl& d : pc.claims) {
+      for (const std::string& u : d.uses) {
+        EXPECT_TRUE(computed.count(u)) << pc.part << ": " << d.id << " uses unknown " << u;
+      }
+      const auto it = label.find(d.id);
+      if (it == label.end()) continue;
+      const std::vector<std::string>& paper = it->second->uses;
+      for (const std::string& u : paper) {
+        if (!computed.count(u)) continue;
+        EXPECT_NE(std::find(d.uses.begin(), d.uses.end(), u), d.uses.end())
+            << d.id << " does not declare the paper's use " << u;
+      }
+      for (const std::string& u : d.uses) {
+        if (std::find(paper.begin(), paper.end(), u) != paper.end()) continue;
+        EXPECT_NE(d.note.find(u), std::string::npos)
+            << d.id << " uses " << u << " beyond the paper without a note";
+      }
+    }
+  }
+}
+
+TEST(ClaimGraph, ThePartsComputeWhatTheyDeclare) {
+  const ovm::Certificate b = ovm::certify_barrier(ovm::default_scenario());
+  const auto decls = ovm::barrier_claim_decls();
+  ASSERT_EQ(b.claims.size(), decls.size());
+  for (std::size_t i = 0; i < decls.size(); ++i) {
+    EXPECT_EQ(b.claims[i].id, decls[i].id);
+    EXPECT_EQ(b.claims[i].uses, decls[i].uses);
+    EXPECT_EQ(b.claims[i].verdict, Verdict::proved) << b.claims[i].id;
+  }
+  const nlohmann::json j = b.to_json();
+  EXPECT_EQ(j["claims"][1]["uses"],
+            nlohmann::json::array({"E:stochasticbarrier", "E:fbound", "E:fprimebound"}));
+  EXPECT_EQ(j["claims"][1]["details"]["uses_elsewhere"],
+            nlohmann::json::array({"E:fbound", "E:fprimebound"}));
+}
+
+// A real dependency failing: the constants part's E:fprimebound tampered to inconclusive; in
+// certify-all the barrier claims that use it (and what uses them) are no longer proved, and
+// the report's graph has the declared edges.
+TEST(ClaimGraph, ADependencyOfAnotherPartFailingDowngradesItsUsers) {
+  const ovm::Scenario s = ovm::default_scenario();
+  std::vector<ovm::Certificate> parts = {ovm::certify_constants(s), ovm::certify_barrier(s)};
+  std::vector<ovm::Certificate> honest = parts;
+  ovm::resolve_uses_across_parts(honest);
+  for (const Claim& c : honest[1].claims) {
+    EXPECT_EQ(c.verdict, Verdict::proved) << c.id;
+    EXPECT_FALSE(c.details.contains("uses_elsewhere")) << c.id;
+  }
+  for (Claim& c : parts[0].claims) {
+    if (c.id == "E:fprimebound") c.verdict = Verdict::inconclusive;
+  }
+  const ovm::Certificate report = ovm::assemble_report(s, parts);
+  ovm::resolve_uses_across_parts(parts);
+  const auto out = by_id(parts[1].claims);
+  EXPECT_EQ(out.at("E:stochasticbarrier").verdict, Verdict::proved);
+  EXPECT_EQ(out.at("L:stochasticbarrier").verdict, Verdict::inconclusive);
+  EXPECT_EQ(out.at("L:stochasticbarrier").details["why"],
+            "it uses E:fprimebound, which is inconclusive");
+  for (const char* id : {"E:philowerbound", "E:barrierbounds", "L:phiprops", "E:phibds"}) {
+    EXPECT_EQ(out.at(id).verdict, Verdict::inconclusive) << id;
+  }
+  for (const Claim& c : report.claims) {
+    if (c.id == "E:phibds") {
+      EXPECT_EQ(c.verdict, Verdict::inconclusive);
+    }
+  }
+  // The graph: the declared uses of each computed claim are edges (bold).
+  const std::string dot = ovm::blueprint_dot(report.extra["blueprint"]);
+  EXPECT_NE(dot.find("\"E:fprimebound\" -> \"L:stochasticbarrier\" [penwidth=2"),
+            std::string::npos);
+  EXPECT_NE(dot.find("\"L:stochasticbarrier\" -> \"E:lowerbarrier\" [penwidth=2"),
+            std::string::npos);  // declared in the code beyond the paper's uses
+}
+
+TEST(ClaimGraph, TheStochasticPartResolvesTheBarrierClaimsItHolds) {
+  ovm::StochasticOptions o = ovm::stochastic_options(ovm::default_scenario());
+  o.eps = {1.0};
+  o.L = {0.05};
+  o.paths = 40;
+  const ovm::Certificate c = ovm::check_stochastic(ovm::default_scenario(), o);
+  const auto out = by_id(c.claims);
+  const Claim& lc = out.at("P:longcollision");
+  EXPECT_EQ(lc.uses, (std::vector<std::string>{"E:phibds", "L:phiprops", "E:digammaclaim"}));
+  EXPECT_EQ(lc.details["uses_elsewhere"], nlohmann::json::array({"E:digammaclaim"}));
+  EXPECT_EQ(lc.verdict, Verdict::consistent);
+  EXPECT_EQ(out.at("T:main").verdict, Verdict::consistent);
+}
