@@ -141,7 +141,7 @@ TEST(Blueprint, StatusFollowsTheClaimsAndTheLabelsUsed) {
   nlohmann::json bp = ovm::blueprint_json(labels, claims);
   EXPECT_EQ(status(bp, "E:philowerbound"), "proved");
   EXPECT_EQ(status(bp, "E:digammaclaim"), "proved");
-  EXPECT_EQ(status(bp, "T:absorbing"), "proved");  // the planned flow claims light it up
+  EXPECT_EQ(status(bp, "T:absorbing"), "proved");  // the flow claims light it up
   EXPECT_EQ(status(bp, "T:Hbounded"), "empirical");
   EXPECT_EQ(status(bp, "S:PSPD"), "structural");
   EXPECT_EQ(bp["counts"]["conditional"], 0) << bp["labels"].dump(1);
@@ -158,13 +158,16 @@ TEST(Blueprint, StatusFollowsTheClaimsAndTheLabelsUsed) {
   bp = ovm::blueprint_json(labels, claims);
   EXPECT_EQ(status(bp, "E:philowerbound"), "refuted");
 
-  // Without the flow part its labels are planned, and the arguments that use them conditional.
+  // Without the flow part its labels are not covered, and what uses them conditional.
   claims = all_claims(ovm::Verdict::proved);
   std::erase_if(claims, [](const ovm::Claim& c) {
-    return c.id == "T:absorbing" || c.id == "L:upperinvariant" || c.id == "P:decreasing";
+    return c.id == "T:absorbing" || c.id == "L:upperinvariant" || c.id == "P:decreasing" ||
+           c.id == "E:compactset";
   });
   bp = ovm::blueprint_json(labels, claims);
-  EXPECT_EQ(status(bp, "T:absorbing"), "planned");
+  EXPECT_EQ(status(bp, "T:absorbing"), "not covered");
+  // Argued (its claim is not computed yet), but it uses P:decreasing, which is not covered.
+  EXPECT_EQ(status(bp, "E:compactset"), "conditional");
   EXPECT_EQ(status(bp, "L:upperdriftright"), "conditional");
 
   // A proved label whose claim is missing from the report is not covered; users are not proved.
