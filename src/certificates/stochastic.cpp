@@ -669,10 +669,11 @@ Claim claim_hbounded(StochCtx& x, const ClaimUses&) {
   const auto applicable = count("T:Hbounded", [](const Row& r) { return r.bound.has_value(); });
   const auto nonvacuous = count("T:Hbounded", [](const Row& r) { return r.bound && *r.bound < 1; });
   const auto seen = count("T:Hbounded", [](const Row& r) { return r.events > 0; });
-  c.statement = "P(tau^H < L) <= 4 eps^2 ybar^2 L where eps^2 L <= 1 (ybar <= " + num(ybar_hi, 17) +
-                "); the bound applies in " + std::to_string(applicable) + " cells (below 1 in " +
-                std::to_string(nonvacuous) + "); events seen in " + std::to_string(seen) +
-                " cells, elsewhere the interval is an upper confidence bound only";
+  c.statement =
+      "P(tau^H < L) <= 4 eps^2 ybar^2 L where eps^2 L <= 1 (ybar <= " + fmt_upper(ybar_hi) +
+      "); the bound applies in " + std::to_string(applicable) + " cells (below 1 in " +
+      std::to_string(nonvacuous) + "); events seen in " + std::to_string(seen) +
+      " cells, elsewhere the interval is an upper confidence bound only";
   c.verdict = worst(rows, "T:Hbounded");
   c.method = mc_method(x) + " tau^H with the Brownian-bridge correction between grid points.";
   return c;
@@ -883,7 +884,7 @@ std::vector<std::string> stochastic_findings(const StochCtx& x) {
       "Delta >= phi_lower^2/4 (not >).");
   cert.findings.push_back(
       "The K bounds of phi used in the P:longcollision bound: " + k_source +
-      ": K_phi_1 <= " + num(K1, 17) + ", K_phi_2 <= " + num(K2, 17) +
+      ": K_phi_1 <= " + fmt_upper(K1) + ", K_phi_2 <= " + fmt_upper(K2) +
       ". A floating-point cross-check (the barrier model's phi in double, grid maxima refined "
       "by golden-section search) gives K_phi_0 = " +
       num(K.K0, 12) + ", K_phi_1 = " + num(K.K1, 12) + ", K_phi_2 = " + num(K.K2, 12) +

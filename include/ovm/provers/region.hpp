@@ -3,9 +3,11 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "ovm/certificates/certificate.hpp"
 #include "ovm/io/scenario.hpp"
+#include "ovm/model/barrier_model.hpp"
 #include "ovm/provers/prover2d.hpp"
 
 namespace ovm {
@@ -14,8 +16,41 @@ namespace ovm {
 // interval enclosures of phi and phi' (barrier_model.hpp): the part y <= 0 reduced to one
 // dimension, the transition in t = y/varpi_dagger split into a fixed list of slices that run
 // on `threads` threads (0: every hardware thread); the result does not depend on `threads`.
+// `cover` (optional) gets the cover the search ended with, so that check_digamma_cover can
+// re-verify the bound without searching.
+struct DigammaCover;
 Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 30000,
-                                    int threads = 0);
+                                    int threads = 0, DigammaCover* cover = nullptr);
+
+// The boxes on which certify_digamma_max bounded digamma, as the preorders of its bisection
+// trees (split_tree.hpp): the 64 slices of [-ybar, 0] on which digamma is increasing in x
+// ('l' a leaf, 's' a split), the 1-D tree over the values of phi there, and one tree over
+// (x, t) for each of the 32 slices of the transition ('x', 't' a split).
+struct DigammaCover {
+  std::string left_slopes, left_values;
+  std::vector<std::string> transition;
+};
+// Re-verifies digamma <= bound on the danger region from a cover, without search: the fixed
+// decomposition (y <= 0, the transition's slices, y >= varpi), each tree walked from its root
+// (the splits at midpoints, x clipped to the region as the prover clips it), and each leaf
+// decided by one evaluation of the prover's bound on it. "" when every leaf is bounded, else
+// the first leaf that is not (or what is malformed).
+std::string check_digamma_cover(const Params<Interval>& p, const DigammaCover& cover, double bound);
+
+// The claim with the paper's two choices as inputs (the sharpness atlas): the transition width
+// varpi = m varpi_dagger in place of varpi_dagger (E:barrierdef) and the cut x >= c phi_lower in
+// place of x >= phi_lower/2. Boxes m, c mean every m in m and every c in c (c > 0). The
+// defaults m = 1, c = 1/2 give the paper's claim, bit for bit as certify_digamma_max(p).
+struct DangerShape {
+  Interval m{1.0};
+  Interval c{0.5};
+};
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape& shape,
+                                    long max_boxes = 30000, int threads = 0,
+                                    DigammaCover* cover = nullptr);
+// The barrier constants with varpi = m varpi_dagger (and phi_varpi = phi_dagger(varpi)).
+BarrierConstants<Interval> shaped_barrier_constants(const Params<Interval>& p,
+                                                    const DangerShape& shape);
 
 // The same over a parameter box, bisecting the box (widest parameter first) where the sign is
 // undecided, up to max_parameter_boxes pieces. value is the hull over the pieces.
@@ -29,6 +64,8 @@ struct RegionCover {
 };
 RegionCover certify_digamma_max_cover(const Params<Interval>& p, int max_parameter_boxes,
                                       int threads = 0);
+RegionCover certify_digamma_max_cover(const Params<Interval>& p, const DangerShape& shape,
+                                      int max_parameter_boxes, int threads = 0);
 
 Certificate certify_region(const Scenario& s, int max_parameter_boxes = 64, int threads = 0);
 
