@@ -57,7 +57,13 @@ TEST_F(StochasticMpi, TwoRanksCountWhatOneProcessCounts) {
   ASSERT_FALSE(a["rows"].empty());
   EXPECT_EQ(a["rows"], b["rows"]);
   EXPECT_EQ(a["pathwise_floor"], b["pathwise_floor"]);
-  EXPECT_EQ(a["claims"], b["claims"]);
+  // Every field of every claim but its timing.
+  auto untimed = [](nlohmann::json claims) {
+    for (auto& c : claims) c.erase("seconds");
+    return claims;
+  };
+  ASSERT_EQ(a["claims"].size(), b["claims"].size());
+  EXPECT_EQ(untimed(a["claims"]), untimed(b["claims"]));
   EXPECT_EQ(a["verdict"], b["verdict"]);
   long events = 0;
   for (const auto& r : a["rows"]) events += r["events"].get<long>();
