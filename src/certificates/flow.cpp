@@ -197,6 +197,28 @@ ode::Box<2> FlowPiece::xy(const ode::Box<2>& u) const {
   return u;
 }
 
+bool FlowPiece::in_band(std::size_t j) const {
+  for (const Band& b : bands) {
+    if (j >= b.first && j < b.first + b.count) return true;
+  }
+  return false;
+}
+
+double FlowPiece::slack(std::size_t j) const {
+  double s = 0;
+  for (const Band& b : bands) {
+    if (j >= b.first + b.count) s = (b.exit_time - Interval(b.exit_time.lo())).hi();
+  }
+  return s;
+}
+
+Interval FlowPiece::duration(std::size_t j) const {
+  for (const Band& b : bands) {
+    if (j >= b.first && j < b.first + b.count) return b.durations[j - b.first];
+  }
+  return Interval(steps[j].t.hi()) - Interval(steps[j].t.lo());
+}
+
 namespace {
 
 // One piece: from the box `start` at t = 0 until capture (and the sublevel set that does not
@@ -207,6 +229,13 @@ using Clock = std::chrono::steady_clock;
 
 bool past(Clock::time_point deadline) {
   return Clock::now() > deadline;
+}
+
+// The (x, y) box of a band in the piece's coordinates.
+ode::Box<2> to_coordinates(const Params<Interval>& p, FlowCoordinates coords,
+                           const ode::Box<2>& z) {
+  if (coords == FlowCoordinates::xU) return {z[0], U_of(p, z[0], z[1])};
+  return z;
 }
 
 FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
@@ -223,44 +252,97 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
   }
   try {
     const ode::Integrator<2> integ = make_integrator(p, coords, o);
-    const double start_width = std::fmax(start[0].width(), start[1].width());
-    const double too_wide = std::fmax(16.0 * start_width, 1e-3 * S.x_range.width());
     bool captured = false, done = false, wide = false;
     double seen = p.x0.hi();  // an upper bound of the gaps seen so far
     long count = 0;
-    const ode::Result<2> r = integ.integrate(start, 0.0, o.t_max, [&](const ode::Step<2>& st) {
-      if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
-      const ode::Box<2> z = piece.xy(st.end);
-      seen = std::fmin(seen, z[0].hi());
-      if (!captured && S.contains(p, z[0], z[1])) {
-        captured = true;
-        piece.capture_time = st.t.hi();
-        piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
-      }
-      if (captured) {
-        // The smallest sublevel set holding the end box; done when it lies right of the gaps
-        // seen (or after a long time).
-        const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
-        if (S.contains(p, z[0], z[1], w) &&
-            (lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w ||
-             st.t.hi() > piece.capture_time + 1000.0)) {
-          const Interval xr = S.x_range_at(p, w);
-          if (xr.lo() > seen || st.t.hi() > piece.capture_time + 1000.0) {
-            piece.final_time = st.t.hi();
-            piece.final_level = w;
-            piece.final_x_range = xr;
-            piece.final_y_range = S.y_range_at(p, w, xr);
-            return done = true;
-          }
+    // Segments: integrated from `from` at time t0 (true times up to `slack` later) until
+    // capture, failure, or a band entry; a band's exit starts the next segment.
+    ode::Box<2> from = start;
+    double t0 = 0, slack = 0;
+    ode::Result<2> r;
+    bool bands = o.bands;
+    const Interval xi = x_inf(p);
+    double band_below = xi.lo() / 2;
+    const double b_stop = o.band.stiff * (p.alpha + p.beta / sqr(xi)).hi();
+    BandOptions first_slab = o.band;
+    first_slab.max_slabs = 1;
+    while (true) {
+      const double from_width = std::fmax(from[0].width(), from[1].width());
+      const double too_wide = std::fmax(16.0 * from_width, 1e-3 * S.x_range.width());
+      bool band_next = false;
+      r = integ.integrate(from, t0, o.t_max, [&](const ode::Step<2>& st) {
+        if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
+        const ode::Box<2> z = piece.xy(st.end);
+        seen = std::fmin(seen, z[0].hi());
+        if (!captured && S.contains(p, z[0], z[1])) {
+          captured = true;
+          piece.capture_time = st.t.hi() + slack;
+          piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
         }
-        return false;
+        if (captured) {
+          // The smallest sublevel set holding the end box; done when it lies right of the gaps
+          // seen (or after a long time).
+          const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
+          if (S.contains(p, z[0], z[1], w) &&
+              (lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w ||
+               st.t.hi() > piece.capture_time + 1000.0)) {
+            const Interval xr = S.x_range_at(p, w);
+            if (xr.lo() > seen || st.t.hi() > piece.capture_time + 1000.0) {
+              piece.final_time = st.t.hi() + slack;
+              piece.final_level = w;
+              piece.final_x_range = xr;
+              piece.final_y_range = S.y_range_at(p, w, xr);
+              return done = true;
+            }
+          }
+          return false;
+        }
+        // A band is tried left of where the last one ended (the cheap tests first).
+        if (bands && z[1].lo() > 0 && z[0].hi() < band_below &&
+            (p.alpha + p.beta / sqr(z[0])).lo() > b_stop && band_worthwhile(p, z, o.band) &&
+            !trapping_band(p, z, first_slab).slabs.empty()) {
+          return band_next = true;
+        }
+        return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
+      });
+      piece.steps.insert(piece.steps.end(), r.steps.begin(), r.steps.end());
+      if (!band_next) break;
+      const TrappingBand band = trapping_band(p, piece.xy(r.end), o.band);
+      if (band.slabs.empty()) {
+        // (Not expected: its first slab was proved.) Go on integrating without bands.
+        bands = false;
+        from = r.end;
+        t0 = r.t_reached;
+        continue;
       }
-      return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
-    });
-    piece.steps = r.steps;
+      FlowPiece::Band b;
+      b.first = piece.steps.size();
+      b.count = band.slabs.size();
+      // The entry time is r.t_reached + [0, slack].
+      Interval t_in = Interval(r.t_reached) + Interval(0.0, slack);
+      for (const BandSlab& s : band.slabs) {
+        ode::Step<2> st;
+        const Interval t_out = t_in + s.duration;
+        st.t = Interval(t_in.lo(), t_out.hi());
+        st.enclosure = to_coordinates(p, coords, s.over);
+        st.end = to_coordinates(p, coords, s.exit);
+        st.order = 0;
+        piece.steps.push_back(st);
+        b.durations.push_back(s.duration);
+        seen = std::fmin(seen, s.exit[0].hi());
+        t_in = t_out;
+      }
+      b.exit_time = t_in;
+      band_below = std::fmin(band_below, band.slabs.front().x.lo());
+      piece.bands.push_back(b);
+      from = piece.steps.back().end;
+      t0 = t_in.lo();
+      slack = (t_in - t0).hi();
+      if (!(t0 < o.t_max)) break;
+    }
     if (captured && !done && r.ok) {
       // t_max reached after capture: the capture set itself.
-      piece.final_time = r.t_reached;
+      piece.final_time = r.t_reached + slack;
       piece.final_level = S.level;
       piece.final_x_range = S.x_range;
       piece.final_y_range = S.y_range;
@@ -272,8 +354,10 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
       piece.diagnostic = "the time budget of " + fmt_short(o.max_seconds) +
                          " s (--max-seconds) was spent at t = " + fmt_short(r.t_reached);
     } else if (wide) {
-      piece.diagnostic = "the enclosure grew wider than " + fmt_short(too_wide) +
-                         " at t = " + fmt_short(r.t_reached) + " before capture";
+      piece.diagnostic =
+          "the enclosure grew wider than 16 times its start (or 1e-3 of the "
+          "capture set) at t = " +
+          fmt_short(r.t_reached) + " before capture";
     } else if (!r.ok) {
       piece.diagnostic = r.diagnostic;
     } else {
@@ -425,6 +509,12 @@ EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const F
     const ode::Step<2>& st = pc.steps[j];
     const ode::Box<2> over = pc.xy(st.enclosure);
     if (over[0].lo() > level.hi() || over[0].hi() < level.lo() || over[1].lo() >= 0) continue;
+    if (pc.in_band(j)) {  // (y > 0 in a band, so not reached; the box itself otherwise)
+      const Interval y(over[1].lo(), std::fmin(over[1].hi(), 0.0));
+      r.y = r.entered ? Interval::hull(r.y, y) : y;
+      r.entered = true;
+      continue;
+    }
     const StepTaylorForm f = taylor_form(integ, j == 0 ? pc.start : pc.steps[j - 1].end, st);
     // Bisection in time: keep the parts where x can equal the level with y < 0.
     std::vector<std::pair<Interval, int>> stack{{Interval(0.0, f.h), 0}};
@@ -486,8 +576,9 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
     const ode::Box<2>& end = e.pieces[top.piece].steps[top.step].end;
     const double tol = 1e-14 * std::fabs(ub) + std::fmax(end[0].width(), end[1].width());
     if (ub - top.lower <= tol || ++pops > 40000) break;
-    queue.pop();
     const FlowPiece& pc = e.pieces[top.piece];
+    if (pc.in_band(top.step)) break;  // a band's slab: its lower bound cannot be refined
+    queue.pop();
     const auto key = std::make_pair(top.piece, top.step);
     auto it = forms.find(key);
     if (it == forms.end()) {
@@ -525,12 +616,15 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
       continue;
     }
     const ode::Step<2>& st = e.pieces[en.piece].steps[en.step];
+    // Times after a band are known up to its slack.
+    const double slack = e.pieces[en.piece].slack(en.step);
     if (en.S.hi() == kInf) {
       t_lo = std::fmin(t_lo, st.t.lo());
-      t_hi = std::fmax(t_hi, st.t.hi());
+      t_hi = std::fmax(t_hi, (Interval(st.t.hi()) + slack).hi());
     } else {
       t_lo = std::fmin(t_lo, (st.t.lo() + en.S).lo());
-      t_hi = std::fmax(t_hi, std::fmin((st.t.lo() + en.S).hi(), st.t.hi()));
+      t_hi =
+          std::fmax(t_hi, (std::fmin((st.t.lo() + en.S).hi(), st.t.hi()) + Interval(slack)).hi());
     }
   }
   g.t_range = t_lo <= t_hi ? Interval(t_lo, t_hi) : Interval(g.t_at);

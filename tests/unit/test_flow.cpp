@@ -29,33 +29,98 @@ ovm::Params<Interval> point(double x0, double y0) {
   return ovm::make_params<Interval>(1.0, 1.0, 1.0, 1.0, x0, y0);
 }
 
-// The reference from (x0, y0) at three times of every step of `pc`, checked against the step's
-// (x, y) enclosure, and at the step end against the end box (up to the reference's own error).
-// Returns the smallest x the reference visits.
-double check_reference(const ovm::FlowPiece& pc, double x0, double y0, double end_tol) {
+using Ref = std::vector<ode::ReferencePoint<2>>;
+
+Ref reference(double x0, double y0, const std::array<double, 2>& u, double t0,
+              const std::vector<double>& times) {
   const ovm::Params<double> pd = ovm::make_params(1.0, 1.0, 1.0, 1.0, x0, y0);
-  std::vector<double> times;
-  for (const auto& st : pc.steps) {
-    const double a = st.t.lo(), b = st.t.hi();
-    for (double f : {0.25, 0.5, 0.75, 1.0}) times.push_back(a + f * (b - a));
-  }
-  const auto ref = ode::odeint_reference<2>([&](const auto& u) { return ovm::B(pd, u[0], u[1]); },
-                                            {x0, y0}, 0.0, times);
-  double min_x = x0;
-  for (std::size_t i = 0; i < pc.steps.size(); ++i) {
-    const ode::Box<2> over = pc.xy(pc.steps[i].enclosure);
-    const ode::Box<2> end = pc.xy(pc.steps[i].end);
-    for (int j = 0; j < 4; ++j) {
-      const auto& x = ref[4 * i + j].x;
-      min_x = std::fmin(min_x, x[0]);
-      EXPECT_TRUE(over[0].contains(x[0]) && over[1].contains(x[1]))
-          << "step " << i << " at t = " << ref[4 * i + j].t << ": (" << x[0] << ", " << x[1]
-          << ") outside " << ode::format_box<2>(over);
+  return ode::odeint_reference<2>([&](const auto& v) { return ovm::B(pd, v[0], v[1]); }, u, t0,
+                                  times);
+}
+
+// The reference from (x0, y0) at three times of every Taylor step of `pc`, checked against the
+// step's (x, y) enclosure, and at the step end against the end box (up to the reference's own
+// error). Across a trapping band it is sampled densely: every sample with x in a slab lies in
+// that slab's box, and where it crosses the band's exit x (by interpolation between fine
+// samples) its time lies in the band's exit time and its y in the exit box; the steps after the
+// band are checked against the reference restarted there, on their own clock. Returns the
+// smallest x the reference visits.
+double check_reference(const ovm::FlowPiece& pc, double x0, double y0, double end_tol) {
+  std::array<double, 2> u{x0, y0};
+  double t_start = 0, min_x = x0;
+  std::size_t j = 0;
+  for (std::size_t k = 0; k <= pc.bands.size(); ++k) {
+    const std::size_t stop = k < pc.bands.size() ? pc.bands[k].first : pc.steps.size();
+    std::vector<double> times;
+    for (std::size_t i = j; i < stop; ++i) {
+      const double a = pc.steps[i].t.lo(), b = pc.steps[i].t.hi();
+      for (double f : {0.25, 0.5, 0.75, 1.0}) times.push_back(a + f * (b - a));
     }
-    const auto& x = ref[4 * i + 3].x;
-    EXPECT_TRUE((end[0] + Interval(-end_tol, end_tol)).contains(x[0]) &&
-                (end[1] + Interval(-end_tol, end_tol)).contains(x[1]))
-        << "step " << i << " end: (" << x[0] << ", " << x[1] << ") vs " << ode::format_box<2>(end);
+    const Ref ref = reference(x0, y0, u, t_start, times);
+    for (std::size_t i = j; i < stop; ++i) {
+      const ode::Box<2> over = pc.xy(pc.steps[i].enclosure);
+      const ode::Box<2> end = pc.xy(pc.steps[i].end);
+      for (std::size_t f = 0; f < 4; ++f) {
+        const auto& x = ref[4 * (i - j) + f].x;
+        min_x = std::fmin(min_x, x[0]);
+        EXPECT_TRUE(over[0].contains(x[0]) && over[1].contains(x[1]))
+            << "step " << i << " at t = " << ref[4 * (i - j) + f].t << ": (" << x[0] << ", " << x[1]
+            << ") outside " << ode::format_box<2>(over);
+      }
+      const auto& x = ref[4 * (i - j) + 3].x;
+      EXPECT_TRUE((end[0] + Interval(-end_tol, end_tol)).contains(x[0]) &&
+                  (end[1] + Interval(-end_tol, end_tol)).contains(x[1]))
+          << "step " << i << " end: (" << x[0] << ", " << x[1] << ") vs "
+          << ode::format_box<2>(end);
+    }
+    if (k == pc.bands.size()) break;
+    // The band.
+    const ovm::FlowPiece::Band& band = pc.bands[k];
+    EXPECT_GT(stop, j);
+    const std::array<double, 2> in = stop > j ? ref.back().x : u;
+    const double t_in = stop > j ? ref.back().t : t_start;
+    const double c = pc.xy(pc.steps[stop + band.count - 1].end)[0].mid();
+    std::vector<double> dense;
+    const double span = band.exit_time.hi() - t_in;
+    for (int i = 1; i <= 20000; ++i) dense.push_back(t_in + 1.05 * span * i / 20000.0);
+    const Ref coarse = reference(x0, y0, in, t_in, dense);
+    std::size_t hit = coarse.size();
+    for (std::size_t i = 0; i < coarse.size() && hit == coarse.size(); ++i) {
+      const auto& x = coarse[i].x;
+      if (x[0] >= c) {
+        hit = i;
+        break;
+      }
+      for (std::size_t s = stop; s < stop + band.count; ++s) {
+        const ode::Box<2> over = pc.xy(pc.steps[s].enclosure);
+        if (!over[0].contains(x[0])) continue;
+        EXPECT_TRUE(over[1].contains(x[1]))
+            << "band slab " << s - stop << " at t = " << coarse[i].t << ": (" << x[0] << ", "
+            << x[1] << ") outside " << ode::format_box<2>(over);
+      }
+    }
+    EXPECT_LT(hit, coarse.size()) << "the reference does not leave the band by its exit time";
+    EXPECT_GT(hit, 0u);
+    if (hit == 0 || hit == coarse.size()) return min_x;
+    // Between the two samples around the crossing: fine samples, then linear interpolation.
+    std::vector<double> fine;
+    const double ta = coarse[hit - 1].t, tb = coarse[hit].t;
+    for (int i = 1; i <= 1000; ++i) fine.push_back(ta + (tb - ta) * i / 1000.0);
+    const Ref f = reference(x0, y0, coarse[hit - 1].x, ta, fine);
+    std::size_t m = 0;
+    while (f[m].x[0] < c) ++m;
+    const auto& a = m == 0 ? coarse[hit - 1] : f[m - 1];
+    const double w = (c - a.x[0]) / (f[m].x[0] - a.x[0]);
+    const double t_c = a.t + w * (f[m].t - a.t), y_c = a.x[1] + w * (f[m].x[1] - a.x[1]);
+    const ode::Box<2> exit = pc.xy(pc.steps[stop + band.count - 1].end);
+    EXPECT_TRUE((band.exit_time + Interval(-end_tol, end_tol)).contains(t_c))
+        << "band exit at t = " << t_c << " outside [" << band.exit_time.lo() << ", "
+        << band.exit_time.hi() << "]";
+    EXPECT_TRUE((exit[1] + Interval(-end_tol, end_tol)).contains(y_c))
+        << "band exit y = " << y_c << " outside " << ode::format_box<2>(exit);
+    u = {c, y_c};
+    t_start = band.exit_time.lo();
+    j = stop + band.count;
   }
   return min_x;
 }
@@ -71,7 +136,9 @@ TEST(Flow, ReferenceTrajectoryInsideEnclosuresAndMinGap) {
   for (const Start& s : {Start{1.0, -1.0, 1e-11, ovm::FlowCoordinates::xy},
                          Start{1.0, -3.0, 1e-11, ovm::FlowCoordinates::xy},
                          Start{0.1, -10.0, 1e-9, ovm::FlowCoordinates::xy},
-                         Start{0.1, -10.0, 1e-9, ovm::FlowCoordinates::xU}}) {
+                         Start{0.1, -10.0, 1e-9, ovm::FlowCoordinates::xU},
+                         Start{0.01, -3.0, 1e-9, ovm::FlowCoordinates::xy},
+                         Start{0.01, -3.0, 1e-9, ovm::FlowCoordinates::xU}}) {
     const auto p = point(s.x0, s.y0);
     ovm::FlowOptions o;
     o.coordinates = s.coordinates;
@@ -198,6 +265,82 @@ TEST(Flow, BoxOfInitialDataContainsCornerAndCentreTrajectories) {
   }
 }
 
+// Near collision the stiff phase is crossed by proved trapping bands (flow_band.hpp): few
+// steps, and the same min_gap as the integrator alone.
+TEST(Flow, NearCollisionCrossesAProvedTrappingBand) {
+  const ovm::FlowEnclosure e = ovm::enclose_flow(point(0.01, -3.0));
+  ASSERT_TRUE(e.captured) << e.diagnostic;
+  const ovm::FlowPiece& pc = e.pieces.front();
+  ASSERT_FALSE(pc.bands.empty());
+  EXPECT_LT(pc.steps.size(), 2000u);  // about 10^5 without the band
+  for (const auto& b : pc.bands) {
+    for (std::size_t s = b.first; s < b.first + b.count; ++s) {
+      EXPECT_TRUE(pc.in_band(s));
+      EXPECT_GT(pc.steps[s].enclosure[1].lo(), 0.0);
+      if (s + 1 < b.first + b.count) {
+        EXPECT_EQ(pc.steps[s].end[0].hi(), pc.steps[s + 1].enclosure[0].lo());
+      }
+    }
+    EXPECT_GT(pc.slack(b.first + b.count), 0.0);
+    EXPECT_FALSE(pc.in_band(b.first + b.count));
+  }
+  // (0.1, -10): with and without bands (1211 steps), the enclosures of min_gap agree.
+  ovm::FlowOptions plain;
+  plain.bands = false;
+  const ovm::FlowEnclosure with = ovm::enclose_flow(point(0.1, -10.0));
+  const ovm::FlowEnclosure without = ovm::enclose_flow(point(0.1, -10.0), plain);
+  ASSERT_TRUE(with.captured && without.captured);
+  EXPECT_FALSE(with.pieces.front().bands.empty());
+  EXPECT_TRUE(without.pieces.front().bands.empty());
+  EXPECT_LT(with.pieces.front().steps.size(), without.pieces.front().steps.size() / 3);
+  const ovm::MinGap g1 = ovm::certify_min_gap(with), g2 = ovm::certify_min_gap(without, plain);
+  EXPECT_TRUE(g1.value.overlaps(g2.value)) << g1.value.lo() << " " << g2.value.lo();
+  EXPECT_LT(g1.value.width(), 1e-9);
+}
+
+// The band is refused where its premises fail: y <= 0, an entry box far from the nullcline,
+// a flow that is not stiff, or a band narrower than the inequality allows.
+TEST(Flow, TrappingBandRefusesWhatItCannotProve) {
+  const auto p = point(0.01, -3.0);
+  const Interval x(0.01);
+  const Interval n = ovm::y_nullcline(p, x);
+  EXPECT_GT(n.lo(), 0.0);
+  EXPECT_FALSE(ovm::trapping_band(p, {x, n * 1.001}).slabs.empty());
+  EXPECT_TRUE(ovm::trapping_band(p, {x, -n}).slabs.empty());
+  EXPECT_TRUE(ovm::trapping_band(p, {x, n * 2.0}).slabs.empty());
+  EXPECT_TRUE(
+      ovm::trapping_band(p, {Interval(1.0), ovm::y_nullcline(p, Interval(1.0))}).slabs.empty());
+  ovm::BandOptions narrow;
+  narrow.eps_max = 1e-9;  // below 4 |n'| / b at x = 0.01
+  EXPECT_TRUE(ovm::trapping_band(p, {x, n * (1.0 + 1e-12)}, narrow).slabs.empty());
+}
+
+// A box of near-collision starts: every corner and the centre stay in the enclosures, bands
+// included.
+TEST(Flow, NearCollisionBoxContainsCornerAndCentreTrajectories) {
+  auto p = point(0.05, -5.0);
+  p.x0 = Interval(0.05, 0.0505);
+  p.y0 = Interval(-5.0, -4.95);
+  const ovm::FlowEnclosure e = ovm::enclose_flow(p);
+  ASSERT_TRUE(e.captured) << e.diagnostic;
+  const ovm::MinGap g = ovm::certify_min_gap(e);
+  bool banded = false;
+  for (double x0 : {0.05, 0.05025, 0.0505}) {
+    for (double y0 : {-5.0, -4.975, -4.95}) {
+      if ((x0 == 0.05025) != (y0 == -4.975)) continue;
+      int covering = 0;
+      for (const ovm::FlowPiece& pc : e.pieces) {
+        if (!(pc.p.x0.contains(x0) && pc.p.y0.contains(y0))) continue;
+        ++covering;
+        banded = banded || !pc.bands.empty();
+        EXPECT_GE(check_reference(pc, x0, y0, 1e-9), g.value.lo());
+      }
+      EXPECT_GE(covering, 1) << x0 << " " << y0;
+    }
+  }
+  EXPECT_TRUE(banded);
+}
+
 TEST(Flow, CertificateProvesTheDefaultScenario) {
   const ovm::Certificate c = ovm::certify_flow(ovm::default_scenario());
   EXPECT_EQ(c.verdict(), ovm::Verdict::proved);
@@ -294,6 +437,7 @@ TEST(Flow, SpentTimeBudgetIsInconclusiveWithAReason) {
   s.y0 = {"-3", "-3"};
   ovm::FlowOptions o;
   o.max_seconds = 0.05;
+  o.bands = false;  // the integrator alone needs about 10^5 steps there
   const ovm::Certificate c = ovm::certify_flow(s, o);
   EXPECT_EQ(c.verdict(), ovm::Verdict::inconclusive);
   EXPECT_EQ(c.claims.front().verdict, ovm::Verdict::inconclusive);

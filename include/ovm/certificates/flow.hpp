@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/flow_band.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/params.hpp"
 #include "ovm/provers/ode.hpp"
@@ -24,6 +25,8 @@ enum class FlowCoordinates { xy, xU };
 
 struct FlowOptions {
   FlowCoordinates coordinates = FlowCoordinates::xy;
+  bool bands = true;  // cross the near-collision phase by trapping bands (flow_band.hpp)
+  BandOptions band;
   double t_max = 5000;       // give up (inconclusive) when not captured by then
   int max_pieces = 1024;     // pieces of the box of initial data (and parameters)
   long max_steps = 400000;   // per piece
@@ -74,6 +77,20 @@ struct FlowPiece {
   Interval final_x_range, final_y_range;
   // (x, y) enclosures of a step over its whole time interval and at its end.
   ode::Box<2> xy(const ode::Box<2>& u) const;
+  // Near collision the trajectory crosses proved trapping bands (flow_band.hpp) instead of
+  // being integrated: steps [first, first + count) are the band's slabs (enclosure: the slab's
+  // box, end: its exit box, t: the hull of the times the solution can be in it), not Taylor
+  // steps. Every later step is timed from the lower end of the band's exit time: its true
+  // times are st.t + [0, slack(j)].
+  struct Band {
+    std::size_t first = 0, count = 0;
+    Interval exit_time;
+    std::vector<Interval> durations;  // per slab
+  };
+  std::vector<Band> bands;
+  bool in_band(std::size_t j) const;
+  double slack(std::size_t j) const;
+  Interval duration(std::size_t j) const;  // an enclosure of the time step j takes
 };
 
 struct FlowEnclosure {

@@ -32,6 +32,14 @@ std::array<S, 2> B_xU(const Params<P>& p, const S& x, const S& U) {
   return {y_of_U(p, x, U), -potential_prime(p, x)};
 }
 
+// The y-nullcline of E:B_dynamic: dy/dt = -P'(x) - (alpha + beta/x^2) y vanishes at
+// y = n(x) = -P'(x) / (alpha + beta/x^2); near collision the flow relaxes onto it at the rate
+// alpha + beta/x^2 (the stiffness) and then creeps along it.
+template <class P, class S>
+S y_nullcline(const Params<P>& p, const S& x) {
+  return -potential_prime(p, x) / (p.alpha + p.beta / sqr(x));
+}
+
 // The pathwise floor: min_t x_t >= min{x0, r(m)} with m = sup_t (-U_t) and r(m) the positive
 // root of alpha r - beta/r = -m.
 template <class P, class S>
