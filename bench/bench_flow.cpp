@@ -1,5 +1,6 @@
 // certify-flow's work on the scenarios of issue 8 (targets on the 2-core machine: default point
-// under 50 ms, each near-collision start under 0.5 s, the first box under 5 s). Counters:
+// under 50 ms, each near-collision start under 0.5 s, the first box under 5 s; the near-collision
+// starts cross their stiff phase by trapping bands, flow_band.hpp). Counters:
 // `pieces` of the box of initial data, `steps` of the validated integrator, `captured`.
 #include <benchmark/benchmark.h>
 
@@ -17,10 +18,12 @@ ovm::Scenario scenario(const char* x0_lo, const char* x0_hi, const char* y0_lo, 
 }
 
 // The whole certificate (enclosure, min_gap, every claim).
-void certify(benchmark::State& state, const ovm::Scenario& s) {
+void certify(benchmark::State& state, const ovm::Scenario& s, bool bands = true) {
   ovm::Certificate c;
+  ovm::FlowOptions o;
+  o.bands = bands;
   for (auto _ : state) {
-    c = ovm::certify_flow(s);
+    c = ovm::certify_flow(s, o);
     benchmark::DoNotOptimize(c);
   }
   const nlohmann::json d = c.claims.front().details;
@@ -41,6 +44,10 @@ void BM_FlowNearCollisionFast(benchmark::State& state) {
 void BM_FlowBoxFollowers(benchmark::State& state) {
   certify(state, scenario("0.5", "1", "-1.5", "-1"));
 }
+// The integrator alone (no trapping bands), for comparison.
+void BM_FlowCloseCallNoBands(benchmark::State& state) {
+  certify(state, scenario("0.1", "0.1", "-10", "-10"), false);
+}
 
 }  // namespace
 
@@ -48,4 +55,5 @@ BENCHMARK(BM_FlowDefaultPoint)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlowCloseCall)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FlowNearCollisionFast)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_FlowBoxFollowers)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_FlowCloseCallNoBands)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -17,11 +17,14 @@ int main(int argc, char** argv) {
       "the certified minimum gap min_gap. Writes OUT/flow.json, OUT/flow.md and the phase "
       "portrait (OUT/flow.png when gnuplot is installed).";
   ovm::FlowOptions options;
-  std::string coords = "xy";
+  std::string coords = "xy", bands = "on";
   program.add_options = [&](CLI::App& app) {
     app.add_option("--coordinates", coords,
                    "state of the integrator: xy (default) or xU (x and U = y + alpha x - "
                    "beta/x)");
+    app.add_option("--bands", bands,
+                   "on (default): cross the stiff near-collision phase by proved trapping bands "
+                   "around the y-nullcline; off: the validated integrator alone");
     app.add_option("--t-max", options.t_max,
                    "give up (inconclusive) when not captured by this time (default 5000)");
     app.add_option("--max-pieces", options.max_pieces,
@@ -41,6 +44,9 @@ int main(int argc, char** argv) {
     } else {
       throw ovm::BadInput("--coordinates must be xy or xU, got " + coords);
     }
+    if (bands != "on" && bands != "off")
+      throw ovm::BadInput("--bands must be on or off, got " + bands);
+    options.bands = bands == "on";
     if (!(options.t_max > 0 && options.t_max <= 1e6)) {
       throw ovm::BadInput("--t-max must be in (0, 1e6]");
     }

@@ -17,10 +17,11 @@
 namespace ovm {
 
 // The state the integrator carries: (x, y) of E:B_dynamic, or (x, U) of the structural identity
-// (MATH.md), where dU/dt is bounded. Measured on the near-collision starts (0.1, -10) and
-// (0.01, -3): (x, y) takes fewer steps (1212 and 98836 against 1719 and 112532) and gives a
-// tighter min_gap, since the stiffness (rate beta/x^2 towards the slow manifold) is the same in
-// both; so (x, y) is the default.
+// (MATH.md), where dU/dt is bounded. Measured with the integrator alone (--bands off) on the
+// near-collision starts (0.1, -10) and (0.01, -3): (x, y) takes fewer steps (1212 and 98836
+// against 1719 and 112532) and gives a tighter min_gap, since the stiffness (rate beta/x^2
+// towards the slow manifold) is the same in both; so (x, y) is the default. What removes the
+// stiffness is the trapping band (flow_band.hpp), in either coordinates.
 enum class FlowCoordinates { xy, xU };
 
 struct FlowOptions {
