@@ -107,7 +107,8 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& options
 // of every step (c_k at the step's start, c_{n+1} over its a-priori enclosure), with the
 // capture sets' x-ranges for t after capture. value.lo proved, value.hi attained (evaluated at a
 // time t_at); t_range contains every time where x can be below value.hi (hi = inf when the
-// capture set's range cannot be excluded).
+// capture set's range cannot be excluded; after a band, t_at is on the piece's clock, which
+// lags the true time by at most FlowPiece::slack, and t_range includes that slack).
 struct MinGap {
   Interval value, t_range;
   double t_at = 0;
