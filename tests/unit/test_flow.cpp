@@ -393,9 +393,10 @@ TEST_F(FlowCli, BadOptionsAndBoxesExitTwoWithNothingWritten) {
                              {"v0", "1"},   {"x0", "1"},    {"y0", "-1"}};
   const std::string good = scenario(ok);
   const fs::path out = dir_ / "out";
-  for (const std::string& args : {std::string("--coordinates polar"), std::string("--t-max -1"),
-                                  std::string("--max-pieces 0"), std::string("--order 99"),
-                                  std::string("--tol 0"), std::string("--max-seconds 0")}) {
+  for (const std::string& args :
+       {std::string("--coordinates polar"), std::string("--t-max -1"),
+        std::string("--max-pieces 0"), std::string("--order 99"), std::string("--tol 0"),
+        std::string("--max-seconds 0"), std::string("--bands maybe")}) {
     const auto r =
         testing_support::run(exe() + " --scenario " + good + " --out " + out.string() + " " + args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
