@@ -21,12 +21,18 @@ foreach(kind unit slow)
 endforeach()
 
 if(MPIEXEC_EXECUTABLE AND MPI_CXX_FOUND)
-  target_compile_definitions(test_atlas PRIVATE OVM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  foreach(t test_atlas test_stochastic_mpi)
+    target_compile_definitions(${t} PRIVATE OVM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endforeach()
+endif()
+if(MPI_CXX_FOUND)
+  target_compile_definitions(test_stochastic_mpi PRIVATE OVM_BUILT_WITH_MPI)
 endif()
 
 # Every proof executable also runs on the default scenario (label "proof"). Extra arguments
 # for one executable: set OVM_PROOF_ARGS_<name> below.
 set(OVM_PROOF_ARGS_check-stochastic --paths 2000)
+set(OVM_PROOF_ARGS_certify-sharpness --rel-tol 1e-3 --figure-points 6)
 set(OVM_PROOF_ARGS_check-atlas --atlas ${CMAKE_BINARY_DIR}/test-reports/certify-atlas/atlas.json)
 set(OVM_PROOF_ARGS_check-rare --eps 0.8,0.4 --dt 2e-3 --particles 30 --replicas 8 --mc-paths 20000 --skip-rate)
 foreach(proof ${OVM_PROOF_TARGETS})
