@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/flow_band.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/params.hpp"
 #include "ovm/provers/ode.hpp"
@@ -16,14 +17,17 @@
 namespace ovm {
 
 // The state the integrator carries: (x, y) of E:B_dynamic, or (x, U) of the structural identity
-// (MATH.md), where dU/dt is bounded. Measured on the near-collision starts (0.1, -10) and
-// (0.01, -3): (x, y) takes fewer steps (1212 and 98836 against 1719 and 112532) and gives a
-// tighter min_gap, since the stiffness (rate beta/x^2 towards the slow manifold) is the same in
-// both; so (x, y) is the default.
+// (MATH.md), where dU/dt is bounded. Measured with the integrator alone (--bands off) on the
+// near-collision starts (0.1, -10) and (0.01, -3): (x, y) takes fewer steps (1212 and 98836
+// against 1719 and 112532) and gives a tighter min_gap, since the stiffness (rate beta/x^2
+// towards the slow manifold) is the same in both; so (x, y) is the default. What removes the
+// stiffness is the trapping band (flow_band.hpp), in either coordinates.
 enum class FlowCoordinates { xy, xU };
 
 struct FlowOptions {
   FlowCoordinates coordinates = FlowCoordinates::xy;
+  bool bands = true;  // cross the near-collision phase by trapping bands (flow_band.hpp)
+  BandOptions band;
   double t_max = 5000;       // give up (inconclusive) when not captured by then
   int max_pieces = 1024;     // pieces of the box of initial data (and parameters)
   long max_steps = 400000;   // per piece
@@ -74,6 +78,20 @@ struct FlowPiece {
   Interval final_x_range, final_y_range;
   // (x, y) enclosures of a step over its whole time interval and at its end.
   ode::Box<2> xy(const ode::Box<2>& u) const;
+  // Near collision the trajectory crosses proved trapping bands (flow_band.hpp) instead of
+  // being integrated: steps [first, first + count) are the band's slabs (enclosure: the slab's
+  // box, end: its exit box, t: the hull of the times the solution can be in it), not Taylor
+  // steps. Every later step is timed from the lower end of the band's exit time: its true
+  // times are st.t + [0, slack(j)].
+  struct Band {
+    std::size_t first = 0, count = 0;
+    Interval exit_time;
+    std::vector<Interval> durations;  // per slab
+  };
+  std::vector<Band> bands;
+  bool in_band(std::size_t j) const;
+  double slack(std::size_t j) const;
+  Interval duration(std::size_t j) const;  // an enclosure of the time step j takes
 };
 
 struct FlowEnclosure {
@@ -89,7 +107,8 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& options
 // of every step (c_k at the step's start, c_{n+1} over its a-priori enclosure), with the
 // capture sets' x-ranges for t after capture. value.lo proved, value.hi attained (evaluated at a
 // time t_at); t_range contains every time where x can be below value.hi (hi = inf when the
-// capture set's range cannot be excluded).
+// capture set's range cannot be excluded; after a band, t_at is on the piece's clock, which
+// lags the true time by at most FlowPiece::slack, and t_range includes that slack).
 struct MinGap {
   Interval value, t_range;
   double t_at = 0;
