@@ -358,12 +358,16 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     } else if (undecided > 0 || !have_gap) {
       cl.verdict = Verdict::inconclusive;
     } else {
-      // For a box, min_gap's lower end is the branch and bound's, loose by the enclosure
-      // widths, and the floor may be the sharper lower bound: then the check is that it stays
-      // below the attained upper end.
-      const Verdict v = verdict_le(floor, gap.value);
-      const bool sharper = s.is_box() && floor.hi() <= gap.value.hi();
-      cl.verdict = v == Verdict::inconclusive && sharper ? Verdict::proved : v;
+      // floor <= min_gap is proved only when every floor value lies below every value of
+      // min_gap. Over a box both are ranges over different trajectories, so overlapping ranges
+      // decide nothing (floor.lo stays a lower bound of min_gap by the pathwise-floor theorem,
+      // but that is the argument, not this check).
+      cl.verdict = verdict_le(floor, gap.value);
+      if (cl.verdict == Verdict::inconclusive) {
+        cl.details["why"] =
+            "the floor's range and min_gap's range overlap (over a box they belong to "
+            "different trajectories)";
+      }
       cl.statement +=
           ": floor " + fmt_lower(floor.lo(), 6) + " <= min_gap " + fmt_interval(gap.value);
       cl.margin = gap.value - floor;
