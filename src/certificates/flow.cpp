@@ -18,11 +18,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// P''(X) = alpha V'(X/d)/d enclosed over X, from the model's P' by an order-1 jet.
-Interval potential_second(const Params<Interval>& p, const Interval& X) {
-  return potential_prime(p, Jet<Interval>::variable(X, 1))[1];
-}
-
 // The parameters as constants of a recorded vector field.
 Params<ode::Var> tape_params(const ode::Var& like, const Params<Interval>& p) {
   auto c = [&](const Interval& v) { return ode::constant(like, v); };

@@ -25,10 +25,6 @@ std::string coords_name(FlowCoordinates c) {
   return c == FlowCoordinates::xU ? "(x, U)" : "(x, y)";
 }
 
-Interval potential_second(const Params<Interval>& p, const Interval& X) {
-  return potential_prime(p, Jet<Interval>::variable(X, 1))[1];
-}
-
 }  // namespace
 
 Certificate certify_flow(const Scenario& s, const FlowOptions& o) {

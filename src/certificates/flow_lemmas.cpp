@@ -63,10 +63,6 @@ SignResult sup_below(G&& g, const Interval& X0, const Interval& Y0, double below
   return r;
 }
 
-Interval potential_second(const Params<Interval>& p, const Interval& X) {
-  return potential_prime(p, Jet<Interval>::variable(X, 1))[1];
-}
-
 }  // namespace
 
 FlowLemmas flow_parameter_lemmas(const Params<Interval>& p) {

@@ -33,8 +33,8 @@ struct Claim {
   std::string method;              // how the verdict was reached
   std::optional<Interval> margin;  // slack of the inequality, when there is one
   double seconds = 0.0;
-  nlohmann::json witness;  // null, or a point that refutes the claim / an undecided box
-  nlohmann::json details;  // anything else worth recording (null when nothing)
+  nlohmann::json witness;         // null, or a point that refutes the claim / an undecided box
+  nlohmann::json details;         // anything else worth recording (null when nothing)
   std::vector<std::string> uses;  // the claims its verdict rests on (claim_graph.hpp)
 };
 

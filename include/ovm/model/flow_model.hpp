@@ -6,6 +6,7 @@
 
 #include <array>
 
+#include "ovm/arithmetic/jet.hpp"
 #include "ovm/model/model.hpp"
 
 namespace ovm {
@@ -90,6 +91,11 @@ S lyapunov_W(const Params<P>& p, double kappa, const S& x, const S& y) {
 template <class P, class S>
 S lyapunov_W_min_over_y(const Params<P>& p, double kappa, const S& x) {
   return potential(p, x) - (kappa * kappa / 2.0) * sqr(x - x_inf(p));
+}
+
+// P''(x) = alpha V'(x/d)/d over X, from an order-1 jet of the model's P'.
+inline Interval potential_second(const Params<Interval>& p, const Interval& X) {
+  return potential_prime(p, Jet<Interval>::variable(X, 1))[1];
 }
 
 }  // namespace ovm
