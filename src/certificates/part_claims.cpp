@@ -4,29 +4,12 @@
 
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/constants.hpp"
+#include "ovm/certificates/flow.hpp"
 #include "ovm/certificates/stochastic.hpp"
 
 namespace ovm {
 
 namespace {
-
-// The flow part's claims (flow_certificate.cpp), with the paper's uses that are computed.
-std::vector<ClaimDecl> flow_claim_decls() {
-  return {
-      {"T:absorbing",
-       {"L:collision", "L:bottombox", "L:yinc", "L:collision_avoid", "P:decreasing"},
-       ""},
-      {"P:decreasing", {"E:equil"}, ""},
-      {"L:collision", {}, ""},
-      {"L:upperinvariant", {"R:Pstructure"}, ""},
-      {"L:upperdriftright", {"L:upperinvariant"}, ""},
-      {"L:bottombox", {"L:upperinvariant", "L:upperdriftright", "L:collision"}, ""},
-      {"L:yinc", {"L:bottombox", "R:Pstructure"}, ""},
-      {"L:collision_avoid/xi_prime", {}, ""},
-      {"L:collision_avoid", {"R:Pstructure"}, ""},
-      {"structural-identity", {}, ""},
-  };
-}
 
 // The region part's claim (region.cpp): its uses are claims of the barrier part.
 std::vector<ClaimDecl> region_claim_decls() {

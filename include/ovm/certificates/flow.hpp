@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/flow_band.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/params.hpp"
@@ -142,6 +143,8 @@ struct EntryVelocity {
 EntryVelocity entry_velocity(const FlowPiece& piece, const Interval& level,
                              const FlowOptions& options = {});
 
+// Each claim is one function (claim_graph.hpp); flow_claim_decls() are their declarations.
+std::vector<ClaimDecl> flow_claim_decls();
 Certificate certify_flow(const Scenario& s, const FlowOptions& options = {});
 
 // flow.json/.md plus the phase portrait: flow.gp and its data files, and flow.png when gnuplot

@@ -1,7 +1,7 @@
 // The declared claims of every registered part (claim_graph.hpp), and the resolution of the
-// uses that cross parts. Barrier, stochastic and constants compute one function per claim
-// from their declarations; flow and region still compute their claims inline and apply their
-// declarations afterwards (apply_declared_uses), with the same rule.
+// uses that cross parts. Barrier, stochastic, constants and flow compute one function per
+// claim from their declarations; region still computes its claim inline and applies its
+// declaration afterwards (apply_declared_uses), with the same rule.
 #pragma once
 
 #include <string>
