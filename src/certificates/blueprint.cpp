@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ovm/blueprint_labels.hpp"
+#include "ovm/certificates/dependency_cycle.hpp"
 #include "ovm/io/figure.hpp"
 
 namespace ovm {
@@ -122,33 +123,7 @@ const std::vector<BlueprintLabel>& blueprint_labels() {
 }
 
 std::vector<std::string> blueprint_cycle(const std::vector<BlueprintLabel>& labels) {
-  std::map<std::string, const BlueprintLabel*> by_id;
-  for (const BlueprintLabel& l : labels) by_id[l.id] = &l;
-  std::map<std::string, int> state;  // 0 new, 1 on the stack, 2 done
-  std::vector<std::string> stack;
-  std::vector<std::string> cycle;
-  std::function<bool(const std::string&)> visit = [&](const std::string& id) {
-    state[id] = 1;
-    stack.push_back(id);
-    const auto it = by_id.find(id);
-    if (it != by_id.end()) {
-      for (const std::string& u : it->second->uses) {
-        if (state[u] == 1) {
-          cycle.assign(std::find(stack.begin(), stack.end(), u), stack.end());
-          cycle.push_back(u);
-          return true;
-        }
-        if (state[u] == 0 && visit(u)) return true;
-      }
-    }
-    stack.pop_back();
-    state[id] = 2;
-    return false;
-  };
-  for (const BlueprintLabel& l : labels) {
-    if (state[l.id] == 0 && visit(l.id)) return cycle;
-  }
-  return {};
+  return dependency_cycle(labels);
 }
 
 nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,

@@ -3,33 +3,12 @@
 #include <algorithm>
 #include <functional>
 
+#include "ovm/certificates/dependency_cycle.hpp"
+
 namespace ovm {
 
 std::vector<std::string> claim_cycle(const std::vector<ClaimDecl>& decls) {
-  std::map<std::string, const ClaimDecl*> by_id;
-  for (const ClaimDecl& d : decls) by_id[d.id] = &d;
-  std::map<std::string, int> state;  // 0 new, 1 on the stack, 2 done
-  std::vector<std::string> stack, cycle;
-  std::function<bool(const std::string&)> visit = [&](const std::string& id) {
-    state[id] = 1;
-    stack.push_back(id);
-    for (const std::string& u : by_id.at(id)->uses) {
-      if (!by_id.count(u)) continue;  // another part's claim
-      if (state[u] == 1) {
-        cycle.assign(std::find(stack.begin(), stack.end(), u), stack.end());
-        cycle.push_back(u);
-        return true;
-      }
-      if (state[u] == 0 && visit(u)) return true;
-    }
-    stack.pop_back();
-    state[id] = 2;
-    return false;
-  };
-  for (const ClaimDecl& d : decls) {
-    if (state[d.id] == 0 && visit(d.id)) return cycle;
-  }
-  return {};
+  return dependency_cycle(decls);
 }
 
 std::vector<std::size_t> claim_order(const std::vector<ClaimDecl>& decls) {
