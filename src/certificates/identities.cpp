@@ -16,7 +16,7 @@ namespace {
 Claim cover_claim(Claim cl, const CoverResult& r, const std::string& domain) {
   cl.verdict = r.complete ? Verdict::proved : Verdict::inconclusive;
   cl.statement +=
-      " (|residual| <= " + fmt_short(r.tol) + " on every box of a cover of " + domain + ")";
+      " (|residual| <= " + fmt_upper(r.tol, 6) + " on every box of a cover of " + domain + ")";
   cl.margin = Interval(0.0, r.worst);
   cl.details = {{"boxes", r.boxes}, {"max_abs_residual", r.worst}, {"tolerance", r.tol}};
   if (!r.complete) {
@@ -28,8 +28,8 @@ Claim cover_claim(Claim cl, const CoverResult& r, const std::string& domain) {
 
 Claim cover_claim_2d(Claim cl, const CoverResult2d& r, const std::string& domain) {
   cl.verdict = r.complete ? Verdict::proved : Verdict::inconclusive;
-  cl.statement +=
-      " (|scaled residual| <= " + fmt_short(r.tol) + " on every box of a cover of " + domain + ")";
+  cl.statement += " (|scaled residual| <= " + fmt_upper(r.tol, 6) + " on every box of a cover of " +
+                  domain + ")";
   cl.margin = Interval(0.0, r.worst);
   cl.details = {{"boxes", r.boxes}, {"max_abs_residual", r.worst}, {"tolerance", r.tol}};
   if (!r.complete) {

@@ -154,8 +154,9 @@ std::string param_text(const Params<Interval>& q) {
   for (const auto& [name, x] : fields) {
     if (!out.empty()) out += ", ";
     out += std::string(name) + " = " +
-           (x->is_point() ? fmt_short(x->lo())
-                          : "[" + fmt_short(x->lo()) + ", " + fmt_short(x->hi()) + "]");
+           // A piece of a proved "for every parameter" statement is printed inward.
+           (x->is_point() ? fmt_double(x->lo())
+                          : "[" + fmt_upper(x->lo(), 6) + ", " + fmt_lower(x->hi(), 6) + "]");
   }
   return out;
 }
@@ -193,7 +194,7 @@ std::optional<double> refuted_value(const ShapeBracket& b) {
 }
 std::string fmt_ratio(const Interval& a, const Interval& b) {
   const Interval r = enclosure_or_whole([&] { return a / b; });
-  return "[" + fmt_short(r.lo()) + ", " + fmt_short(r.hi()) + "]";
+  return "[" + fmt_lower(r.lo(), 6) + ", " + fmt_upper(r.hi(), 6) + "]";
 }
 std::string fmt_opt(const std::optional<double>& v) {
   return v ? fmt_double(*v) : std::string("none");
@@ -460,10 +461,10 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
       cl.statement =
           "E:digammaclaim with varpi = m varpi_dagger (cut x >= phi_lower/2) holds for "
           "every m in [1, " +
-          fmt_short(m_every) + "]" + where +
+          fmt_lower(m_every, 6) + "]" + where +
           (m_witnesses.empty()
                ? "; no m up to the cap " + fmt_short(o.bracket.m_cap) + " refutes it"
-               : " and fails at m = " + fmt_short(m_ref_min) + at_centre +
+               : " and fails at m = " + fmt_double(m_ref_min) + at_centre +
                      " (a witness where digamma > 0, re-checked)");
       cl.verdict = Verdict::proved;
     }
@@ -490,9 +491,9 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
       cl.statement =
           "E:digammaclaim on {c phi_lower <= x <= phi(y), abs(y) <= ybar} (varpi = varpi_dagger) "
           "holds for every c >= " +
-          fmt_short(c_every) + where +
+          fmt_upper(c_every, 6) + where +
           (c_witnesses.empty() ? "; no c down to " + fmt_short(o.bracket.c_floor) + " refutes it"
-                               : " and fails at c = " + fmt_short(c_ref_max) + at_centre +
+                               : " and fails at c = " + fmt_double(c_ref_max) + at_centre +
                                      " (a witness where digamma > 0, re-checked)");
       cl.verdict = Verdict::proved;
     }
@@ -510,7 +511,7 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
   const std::string worst = box ? " (worst case over the box)" : "";
   add_finding(c, [&] {
     std::string f = "Transition width: E:digammaclaim holds for every varpi in [1, " +
-                    fmt_short(m_every) + "] varpi_dagger" + where;
+                    fmt_lower(m_every, 6) + "] varpi_dagger" + where;
     if (!all_m_proved) return f + ": not proved at the paper's varpi_dagger.";
     if (m_witnesses.empty())
       return f + "; no refutation up to m = " + fmt_short(o.bracket.m_cap) + ".";
@@ -527,7 +528,7 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
   });
   add_finding(c, [&] {
     std::string f =
-        "Cut: the claim holds on x >= c phi_lower for every c >= " + fmt_short(c_every) + where +
+        "Cut: the claim holds on x >= c phi_lower for every c >= " + fmt_upper(c_every, 6) + where +
         " (the paper's c = 1/2)";
     if (!all_c_proved) return f + ": not proved for any c.";
     if (c_witnesses.empty())
