@@ -190,34 +190,181 @@ DigammaCover cover_from_json(const nlohmann::json& j) {
   return c;
 }
 
+namespace {
+
+// The recorded nodes by path, and the tree rebuilt from the scenario's box; throws Mismatch.
+struct Cover {
+  std::map<std::string, const nlohmann::json*> recorded;
+  Rebuilt tree;
+};
+
+Cover read_cover(const nlohmann::json& file, const Scenario& s) {
+  Cover v;
+  const nlohmann::json& at = file.at("atlas");
+  if (at.at("schema") != "ovmcert/atlas/1") throw Mismatch("unknown atlas schema");
+  for (const auto& n : at.at("nodes")) {
+    const std::string p = n.at("path").get<std::string>();
+    if (p.find_first_not_of("01") != std::string::npos) throw Mismatch("bad piece path " + p);
+    if (!v.recorded.emplace(p, &n).second) throw Mismatch("piece '" + p + "' recorded twice");
+  }
+  const Box root = box_from_json(at.at("root"));
+  // The root must contain the box of the theorem, read from the scenario here.
+  const bool reduced = at.at("options").value("reduce_d", false);
+  const Box want = reduced ? reduce_d(box_of(s.enclosure())) : box_of(s.enclosure());
+  for (int k = 0; k < 6; ++k) {
+    if (!(root[k].lo() <= want[k].lo() && want[k].hi() <= root[k].hi())) {
+      throw Mismatch("the atlas's root does not contain the scenario's " + param_names()[k]);
+    }
+  }
+  v.tree = rebuild(v.recorded, root);
+  return v;
+}
+
+const nlohmann::json& result_of(const Cover& v, const std::string& p) {
+  return v.recorded.at(p)->at("result");
+}
+
+// The node whose result of `part` serves leaf `leaf`: itself, or the nearest ancestor that
+// ran the part when that one proved every claim of it; "-" when none ran it.
+std::string source(const Cover& v, const std::string& leaf, const std::string& part) {
+  for (std::string p = leaf;; p.pop_back()) {
+    const nlohmann::json& r = result_of(v, p);
+    if (!r.is_null() && r.at("parts").contains(part)) return p;
+    if (p.empty()) return "-";
+  }
+}
+
+// Which (node, part) evaluations the leaves rely on.
+using Job = std::pair<std::string, std::string>;
+std::vector<Job> jobs_of(const Cover& v) {
+  std::set<Job> jobs;
+  for (const std::string& leaf : v.tree.leaves) {
+    for (const std::string& part : part_names()) {
+      const std::string p = source(v, leaf, part);
+      if (p != "-") jobs.insert({p, part});
+    }
+  }
+  return {jobs.begin(), jobs.end()};
+}
+
+// One evaluation re-verified: "" when it holds, else the discrepancy. `covers` counts the
+// E:digammaclaim records checked from their cover.
+std::string check_job(const Cover& v, const Job& job, const Options& o, std::atomic<long>& covers) {
+  const auto& [p, part] = job;
+  const nlohmann::json& recorded = result_of(v, p)["parts"][part];
+  if (part == "region" && recorded.contains("cover")) {
+    ++covers;
+    std::string why;
+    try {
+      why = check_region_cover(v.tree.boxes.at(p), recorded);
+    } catch (const std::exception& e) {  // a malformed record
+      why = e.what();
+    }
+    return why.empty() ? why : "piece '" + p + "': E:digammaclaim from its cover: " + why;
+  }
+  const nlohmann::json again = evaluate_piece(v.tree.boxes.at(p), {part}, o);
+  if (comparable(again["parts"][part]) == comparable(recorded)) return "";
+  return "piece '" + p + "': the " + part +
+         " verdicts, margins or constants recorded differ from a re-run on its box";
+}
+
+// The jobs on `threads` threads, stopping at the first discrepancy; the first in job order
+// of those found ("" when none), and the number of covers checked.
+std::pair<std::string, long> check_jobs(const Cover& v, const std::vector<Job>& jobs,
+                                        const Options& o, int threads) {
+  std::vector<std::string> found(jobs.size());
+  std::size_t next = 0;
+  std::mutex m;
+  std::atomic<long> covers{0};
+  bool failed = false;
+  auto work = [&] {
+    for (;;) {
+      std::size_t i;
+      {
+        std::lock_guard<std::mutex> lk(m);
+        if (failed || next >= jobs.size()) return;
+        i = next++;
+      }
+      std::string why = check_job(v, jobs[i], o, covers);
+      if (why.empty()) continue;
+      std::lock_guard<std::mutex> lk(m);
+      found[i] = std::move(why);
+      failed = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, threads); ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  for (const std::string& f : found) {
+    if (!f.empty()) return {f, covers.load()};
+  }
+  return {"", covers.load()};
+}
+
+// The verdict of claim `id` of `part` on the box from the source node of every leaf, with
+// the number of leaves that proved it.
+std::pair<std::string, long> verdict_over_leaves(const Cover& v, const std::string& part,
+                                                 const std::string& id) {
+  long proved = 0, refuted = 0;
+  for (const std::string& leaf : v.tree.leaves) {
+    const std::string p = source(v, leaf, part);
+    std::string verdict = "inconclusive";
+    if (p != "-") {
+      for (const auto& cl : result_of(v, p)["parts"][part]["claims"]) {
+        if (cl.at("id") == id) verdict = cl.at("verdict").get<std::string>();
+      }
+    }
+    if (p != leaf && verdict != "proved") verdict = "inconclusive";  // an undecided ancestor
+    proved += verdict == "proved";
+    refuted += verdict == "refuted";
+  }
+  const long n = static_cast<long>(v.tree.leaves.size());
+  return {refuted > 0 ? "refuted" : proved == n ? "proved" : "inconclusive", proved};
+}
+
+std::string recorded_verdict(const nlohmann::json& claims, const std::string& id) {
+  std::string out = "(absent)";
+  for (const auto& cl : claims) {
+    if (cl.at("id") == id) out = cl.at("verdict").get<std::string>();
+  }
+  return out;
+}
+
+// Per claim: proved only when every leaf proved it (inconclusive when a piece failed its
+// re-verification); `summary_why` gets the first claim recorded otherwise.
+std::vector<Claim> summary_claims(const nlohmann::json& file, const Cover& v, bool pieces_ok,
+                                  std::string& summary_why) {
+  std::vector<Claim> out;
+  for (const auto& [part, id] : atlas_claim_keys(file["atlas"].at("nodes"))) {
+    const auto [verdict, proved] = verdict_over_leaves(v, part, id);
+    const std::string recorded = recorded_verdict(file.at("claims"), id);
+    if (recorded != verdict && summary_why.empty()) {
+      summary_why = "claim " + id + " is recorded " + recorded + " but the pieces give " + verdict;
+    }
+    Claim cl;
+    cl.id = id;
+    cl.statement = "holds for every parameter of the box: " + std::to_string(proved) + " of " +
+                   std::to_string(v.tree.leaves.size()) + " pieces proved it";
+    cl.method = "check-atlas: the re-verified pieces of the rebuilt cover";
+    cl.verdict = !pieces_ok             ? Verdict::inconclusive
+                 : verdict == "proved"  ? Verdict::proved
+                 : verdict == "refuted" ? Verdict::refuted
+                                        : Verdict::inconclusive;
+    out.push_back(cl);
+  }
+  return out;
+}
+
+}  // namespace
+
 Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threads) {
   Certificate c;
   c.proof = "check-atlas";
   c.scenario = s;
-  std::string cover_why, pieces_why, summary_why;
-  Rebuilt tree;
-  std::map<std::string, const nlohmann::json*> recorded;
-  nlohmann::json nodes;
-  Box root{};
+  std::string cover_why;
+  Cover v;
   try {
-    const nlohmann::json& at = file.at("atlas");
-    if (at.at("schema") != "ovmcert/atlas/1") throw Mismatch("unknown atlas schema");
-    nodes = at.at("nodes");
-    for (const auto& n : nodes) {
-      const std::string p = n.at("path").get<std::string>();
-      if (p.find_first_not_of("01") != std::string::npos) throw Mismatch("bad piece path " + p);
-      if (!recorded.emplace(p, &n).second) throw Mismatch("piece '" + p + "' recorded twice");
-    }
-    root = box_from_json(at.at("root"));
-    // The root must contain the box of the theorem, read from the scenario here.
-    const bool reduced = at.at("options").value("reduce_d", false);
-    const Box want = reduced ? reduce_d(box_of(s.enclosure())) : box_of(s.enclosure());
-    for (int k = 0; k < 6; ++k) {
-      if (!(root[k].lo() <= want[k].lo() && want[k].hi() <= root[k].hi())) {
-        throw Mismatch("the atlas's root does not contain the scenario's " + param_names()[k]);
-      }
-    }
-    tree = rebuild(recorded, root);
+    v = read_cover(file, s);
   } catch (const std::exception& e) {
     cover_why = e.what();
   }
@@ -230,124 +377,22 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
     c.claims.push_back(verdict_claim("atlas:pieces", "every piece re-verified", "no valid cover"));
     return c;
   }
-  // Which (node, part) evaluations the leaves rely on.
-  const nlohmann::json& options = file["atlas"].at("options");
   Options o;
-  o.region_boxes = options.at("region_boxes").get<long>();
-  std::set<std::pair<std::string, std::string>> jobs_set;
-  auto result_of = [&](const std::string& p) -> const nlohmann::json& {
-    return recorded.at(p)->at("result");
-  };
-  // The node whose result of `part` serves leaf `leaf`: itself, or the nearest ancestor that
-  // ran the part when that one proved every claim of it.
-  auto source = [&](const std::string& leaf, const std::string& part) -> std::string {
-    for (std::string p = leaf;; p.pop_back()) {
-      const nlohmann::json& r = result_of(p);
-      if (!r.is_null() && r.at("parts").contains(part)) return p;
-      if (p.empty()) return "-";
-    }
-  };
-  for (const std::string& leaf : tree.leaves) {
-    for (const std::string& part : part_names()) {
-      const std::string p = source(leaf, part);
-      if (p != "-") jobs_set.insert({p, part});
-    }
-  }
-  std::vector<std::pair<std::string, std::string>> jobs(jobs_set.begin(), jobs_set.end());
-  std::vector<std::string> found(jobs.size());
-  std::size_t next = 0;
-  std::mutex m;
-  std::atomic<long> covers{0};
-  bool failed = false;  // stop at the first discrepancy
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, threads); ++t) {
-    pool.emplace_back([&] {
-      for (;;) {
-        std::size_t i;
-        {
-          std::lock_guard<std::mutex> lk(m);
-          if (failed || next >= jobs.size()) return;
-          i = next++;
-        }
-        const auto& [p, part] = jobs[i];
-        const nlohmann::json& recorded = result_of(p)["parts"][part];
-        std::string why;
-        if (part == "region" && recorded.contains("cover")) {
-          ++covers;
-          try {
-            why = check_region_cover(tree.boxes.at(p), recorded);
-          } catch (const std::exception& e) {  // a malformed record
-            why = e.what();
-          }
-          if (!why.empty()) why = "piece '" + p + "': E:digammaclaim from its cover: " + why;
-        } else {
-          const nlohmann::json again = evaluate_piece(tree.boxes.at(p), {part}, o);
-          if (comparable(again["parts"][part]) != comparable(recorded)) {
-            why = "piece '" + p + "': the " + part +
-                  " verdicts, margins or constants recorded differ from a re-run on its box";
-          }
-        }
-        if (!why.empty()) {
-          std::lock_guard<std::mutex> lk(m);
-          found[i] = why;
-          failed = true;
-        }
-      }
-    });
-  }
-  for (auto& t : pool) t.join();
-  for (const std::string& f : found) {
-    if (!f.empty() && pieces_why.empty()) pieces_why = f;
-  }
+  o.region_boxes = file["atlas"].at("options").at("region_boxes").get<long>();
+  const std::vector<Job> jobs = jobs_of(v);
+  const auto [pieces_why, covers] = check_jobs(v, jobs, o, threads);
   c.claims.push_back(verdict_claim(
       "atlas:pieces",
       "every piece's recorded verdicts, margins and constants hold on the box the checker "
       "rebuilt: E:digammaclaim from the piece's stored cover, leaf by leaf without search (" +
-          std::to_string(covers.load()) + " covers), the other parts re-run (" +
-          std::to_string(jobs.size() - static_cast<std::size_t>(covers.load())) + " evaluations)",
+          std::to_string(covers) + " covers), the other parts re-run (" +
+          std::to_string(jobs.size() - static_cast<std::size_t>(covers)) + " evaluations)",
       pieces_why));
-  // Per claim: proved only when every leaf proved it, from the source node's verdict.
-  const auto keys = atlas_claim_keys(nodes);
-  const nlohmann::json& claims = file.at("claims");
-  for (const auto& [part, id] : keys) {
-    long proved = 0, refuted = 0;
-    for (const std::string& leaf : tree.leaves) {
-      const std::string p = source(leaf, part);
-      std::string v = "inconclusive";
-      if (p != "-") {
-        for (const auto& cl : result_of(p)["parts"][part]["claims"]) {
-          if (cl.at("id") == id) v = cl.at("verdict").get<std::string>();
-        }
-      }
-      if (p != leaf && v != "proved") v = "inconclusive";  // an undecided ancestor
-      proved += v == "proved";
-      refuted += v == "refuted";
-    }
-    const long n = static_cast<long>(tree.leaves.size());
-    const std::string verdict = refuted > 0 ? "refuted" : proved == n ? "proved" : "inconclusive";
-    std::string recorded_verdict = "(absent)";
-    for (const auto& cl : claims) {
-      if (cl.at("id") == id) recorded_verdict = cl.at("verdict").get<std::string>();
-    }
-    if (recorded_verdict != verdict && summary_why.empty()) {
-      summary_why =
-          "claim " + id + " is recorded " + recorded_verdict + " but the pieces give " + verdict;
-    }
-    Claim cl;
-    cl.id = id;
-    cl.statement = "holds for every parameter of the box: " + std::to_string(proved) + " of " +
-                   std::to_string(n) + " pieces proved it";
-    cl.method = "check-atlas: the re-verified pieces of the rebuilt cover";
-    cl.verdict = !pieces_why.empty()    ? Verdict::inconclusive
-                 : verdict == "proved"  ? Verdict::proved
-                 : verdict == "refuted" ? Verdict::refuted
-                                        : Verdict::inconclusive;
-    c.claims.push_back(cl);
-  }
-  c.claims.insert(
-      c.claims.begin() + 2,
-      verdict_claim("atlas:summary", "the recorded whole-box verdicts are those the pieces give",
-                    summary_why));
+  std::string summary_why;
+  const std::vector<Claim> claims = summary_claims(file, v, pieces_why.empty(), summary_why);
+  c.claims.push_back(verdict_claim(
+      "atlas:summary", "the recorded whole-box verdicts are those the pieces give", summary_why));
+  c.claims.insert(c.claims.end(), claims.begin(), claims.end());
   return c;
 }
 
