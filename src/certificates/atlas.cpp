@@ -369,80 +369,96 @@ struct Task {
 // under way.
 class Dispatcher {
  public:
+  using Done = std::function<void(std::size_t, nlohmann::json)>;
   Dispatcher(const Options& o, const RunControl& c) : o_(o), c_(c) {}
 
-  void run(const std::vector<Task>& tasks,
-           const std::function<void(std::size_t, nlohmann::json)>& done,
-           const std::function<bool()>& stop) {
-    std::size_t next = 0, finished = 0, in_flight = 0;
-    std::deque<std::pair<std::size_t, nlohmann::json>> results;
-    std::mutex m;
-    std::condition_variable cv;
-    bool stopping = false;
-    const int nthreads = std::max(1, o_.threads);
+  void run(const std::vector<Task>& tasks, const Done& done, const std::function<bool()>& stop) {
+    tasks_ = &tasks;
+    next_ = finished_ = in_flight_ = 0;
+    stopping_ = false;
+    busy_.clear();
+    index_.clear();
+    for (std::size_t i = 0; i < tasks.size(); ++i) index_[tasks[i].path] = i;
     std::vector<std::thread> pool;
-    for (int t = 0; t < nthreads; ++t) {
-      pool.emplace_back([&] {
-        for (;;) {
-          std::size_t i;
-          {
-            std::unique_lock<std::mutex> lk(m);
-            if (stopping || next >= tasks.size()) return;
-            i = next++;
-            ++in_flight;
-          }
-          nlohmann::json r = evaluate_piece(tasks[i].box, tasks[i].parts, o_);
-          std::lock_guard<std::mutex> lk(m);
-          results.emplace_back(i, std::move(r));
-          cv.notify_all();
-        }
-      });
-    }
-    Remote* remote = c_.remote;
-    std::map<int, std::size_t> busy;  // remote worker -> task
-    std::map<std::string, std::size_t> index;
-    for (std::size_t i = 0; i < tasks.size(); ++i) index[tasks[i].path] = i;
-    for (;;) {
-      std::vector<std::pair<std::size_t, nlohmann::json>> got;
-      {
-        std::unique_lock<std::mutex> lk(m);
-        if (!stopping && stop()) stopping = true;
-        if (remote != nullptr && !stopping) {
-          for (int w = 0; w < remote->workers() && next < tasks.size(); ++w) {
-            if (busy.count(w) != 0) continue;
-            busy[w] = next;
-            remote->send(w, task_string(tasks[next].path, tasks[next].box, tasks[next].parts, o_));
-            ++next;
-            ++in_flight;
-          }
-        }
-        if (results.empty()) {
-          cv.wait_for(lk, std::chrono::milliseconds(remote != nullptr ? 2 : 100));
-        }
-        while (!results.empty()) {
-          got.push_back(std::move(results.front()));
-          results.pop_front();
-        }
-      }
-      if (remote != nullptr) {
-        while (auto r = remote->poll()) {
-          const nlohmann::json j = nlohmann::json::parse(r->second);
-          busy.erase(r->first);
-          got.emplace_back(index.at(j.at("path").get<std::string>()), j.at("result"));
-        }
-      }
+    for (int t = 0; t < std::max(1, o_.threads); ++t) pool.emplace_back([this] { work(); });
+    for (bool more = true; more;) {
+      std::vector<std::pair<std::size_t, nlohmann::json>> got = take(stop);
+      poll_remote(got);
       for (auto& [i, r] : got) done(i, std::move(r));
-      std::lock_guard<std::mutex> lk(m);
-      in_flight -= got.size();
-      finished += got.size();
-      if (in_flight == 0 && (finished == tasks.size() || stopping)) break;
+      std::lock_guard<std::mutex> lk(m_);
+      in_flight_ -= got.size();
+      finished_ += got.size();
+      more = !(in_flight_ == 0 && (finished_ == tasks.size() || stopping_));
     }
     for (auto& t : pool) t.join();
   }
 
  private:
+  // A local thread: evaluates the next task until none is left or the run stops.
+  void work() {
+    for (;;) {
+      std::size_t i;
+      {
+        std::unique_lock<std::mutex> lk(m_);
+        if (stopping_ || next_ >= tasks_->size()) return;
+        i = next_++;
+        ++in_flight_;
+      }
+      nlohmann::json r = evaluate_piece((*tasks_)[i].box, (*tasks_)[i].parts, o_);
+      std::lock_guard<std::mutex> lk(m_);
+      results_.emplace_back(i, std::move(r));
+      cv_.notify_all();
+    }
+  }
+
+  // Hands the next tasks to the idle remote workers (under the lock).
+  void send_remote() {
+    Remote* remote = c_.remote;
+    for (int w = 0; w < remote->workers() && next_ < tasks_->size(); ++w) {
+      if (busy_.count(w) != 0) continue;
+      busy_[w] = next_;
+      const Task& t = (*tasks_)[next_];
+      remote->send(w, task_string(t.path, t.box, t.parts, o_));
+      ++next_;
+      ++in_flight_;
+    }
+  }
+
+  // The local results finished so far, after a short wait when there are none.
+  std::vector<std::pair<std::size_t, nlohmann::json>> take(const std::function<bool()>& stop) {
+    std::vector<std::pair<std::size_t, nlohmann::json>> got;
+    std::unique_lock<std::mutex> lk(m_);
+    if (!stopping_ && stop()) stopping_ = true;
+    if (c_.remote != nullptr && !stopping_) send_remote();
+    if (results_.empty()) {
+      cv_.wait_for(lk, std::chrono::milliseconds(c_.remote != nullptr ? 2 : 100));
+    }
+    while (!results_.empty()) {
+      got.push_back(std::move(results_.front()));
+      results_.pop_front();
+    }
+    return got;
+  }
+
+  void poll_remote(std::vector<std::pair<std::size_t, nlohmann::json>>& got) {
+    if (c_.remote == nullptr) return;
+    while (auto r = c_.remote->poll()) {
+      const nlohmann::json j = nlohmann::json::parse(r->second);
+      busy_.erase(r->first);
+      got.emplace_back(index_.at(j.at("path").get<std::string>()), j.at("result"));
+    }
+  }
+
   const Options& o_;
   const RunControl& c_;
+  const std::vector<Task>* tasks_ = nullptr;
+  std::size_t next_ = 0, finished_ = 0, in_flight_ = 0;
+  std::deque<std::pair<std::size_t, nlohmann::json>> results_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stopping_ = false;
+  std::map<int, std::size_t> busy_;           // remote worker -> task
+  std::map<std::string, std::size_t> index_;  // task path -> index
 };
 
 std::string fmt_eta(double s) {
@@ -481,151 +497,188 @@ std::vector<Box> sample_points(const Box& root, int n) {
 
 }  // namespace
 
-Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) {
-  const auto start = Clock::now();
-  Atlas a;
-  a.scenario = s;
-  a.root = o.reduce_d ? reduce_d(box_of(s.enclosure())) : box_of(s.enclosure());
-  a.options = o;
-  a.nodes[""] = Node{a.root, std::nullopt, -1, 0};
-  // Finished evaluations from an earlier run of the same box (a checkpoint).
+namespace {
+
+// Finished evaluations from an earlier run of the same box (a checkpoint), by task path.
+std::map<std::string, nlohmann::json> read_checkpoint(const std::filesystem::path& file,
+                                                      const Atlas& a) {
   std::map<std::string, nlohmann::json> saved;
-  if (!control.checkpoint.empty() && std::filesystem::exists(control.checkpoint)) {
-    std::ifstream in(control.checkpoint);
-    std::stringstream buf;
-    buf << in.rdbuf();
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(buf.str());
-    } catch (const nlohmann::json::parse_error& e) {
-      throw BadInput("checkpoint " + control.checkpoint.string() +
-                     " is not valid JSON; remove it to start afresh");
-    }
-    if (j.value("key", nlohmann::json()) != checkpoint_key(a)) {
-      throw BadInput("checkpoint " + control.checkpoint.string() +
-                     " belongs to another box, --region-boxes, --samples or build; remove it "
-                     "(or pass another --checkpoint) to start afresh");
-    }
-    for (auto it = j["results"].begin(); it != j["results"].end(); ++it) {
-      saved[it.key()] = it.value();
-    }
-    progress_note("certify-atlas: resuming from " + control.checkpoint.string() + " (" +
-                  std::to_string(saved.size()) + " finished evaluations)");
+  if (file.empty() || !std::filesystem::exists(file)) return saved;
+  std::ifstream in(file);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(buf.str());
+  } catch (const nlohmann::json::parse_error& e) {
+    throw BadInput("checkpoint " + file.string() + " is not valid JSON; remove it to start afresh");
   }
-  std::map<std::string, nlohmann::json> results = saved;
+  if (j.value("key", nlohmann::json()) != checkpoint_key(a)) {
+    throw BadInput("checkpoint " + file.string() +
+                   " belongs to another box, --region-boxes, --samples or build; remove it "
+                   "(or pass another --checkpoint) to start afresh");
+  }
+  for (auto it = j["results"].begin(); it != j["results"].end(); ++it) {
+    saved[it.key()] = it.value();
+  }
+  progress_note("certify-atlas: resuming from " + file.string() + " (" +
+                std::to_string(saved.size()) + " finished evaluations)");
+  return saved;
+}
+
+// One run of the atlas: the sampled points, then the tree depth by depth, every evaluation
+// kept in the checkpoint.
+class AtlasRun {
+ public:
+  using Store = std::function<void(const std::string&, nlohmann::json)>;
+
+  AtlasRun(const Scenario& s, const Options& o, const RunControl& control)
+      : o_(o), control_(control), dispatch_(o, control) {
+    a_.scenario = s;
+    a_.root = o.reduce_d ? reduce_d(box_of(s.enclosure())) : box_of(s.enclosure());
+    a_.options = o;
+    a_.nodes[""] = Node{a_.root, std::nullopt, -1, 0};
+    results_ = read_checkpoint(control.checkpoint, a_);
+    workers_ = std::max(1, o.threads) + (control.remote != nullptr ? control.remote->workers() : 0);
+  }
+
+  Atlas run() {
+    run_samples();
+    long evaluations = 0;
+    std::vector<std::string> level = {""};
+    for (std::size_t depth = 0; !level.empty() && !a_.stopped; ++depth) {
+      level = run_depth(level, depth, evaluations);
+    }
+    progress(evaluations, 0, 0, true);
+    progress_done();
+    a_.seconds = since(start_);
+    return a_;
+  }
+
+ private:
+  bool stop() const {
+    return (control_.stop != nullptr && control_.stop->load()) ||
+           (o_.time_limit > 0 && since(start_) > o_.time_limit);
+  }
+
   // Rewritten whole (atomically) at most once a second, and at most 5% of the time when the
   // file grows large; always at the end of a depth and at a stop.
-  auto last_write = Clock::now();
-  double write_cost = 0;
-  auto write_checkpoint = [&](bool force) {
-    if (control.checkpoint.empty()) return;
-    if (!force && since(last_write) < std::max(1.0, 20 * write_cost)) return;
+  void write_checkpoint(bool force) {
+    if (control_.checkpoint.empty()) return;
+    if (!force && since(last_write_) < std::max(1.0, 20 * write_cost_)) return;
     const auto t = Clock::now();
-    nlohmann::json j = {
-        {"schema", "ovmcert/atlas-checkpoint/1"}, {"key", checkpoint_key(a)}, {"results", results}};
-    write_file_atomic(control.checkpoint, j.dump());
-    write_cost = since(t);
-    last_write = Clock::now();
-  };
-  const bool tty = ::isatty(2) != 0;
-  double eval_seconds = 0;
-  long evaluated_now = 0;
-  const int workers =
-      std::max(1, o.threads) + (control.remote != nullptr ? control.remote->workers() : 0);
-  auto last_progress = Clock::now();
-  auto progress = [&](long done_total, std::size_t left, std::size_t depth, bool force) {
-    if (ovm::quiet() || (!force && since(last_progress) < (tty ? 0.5 : 10.0))) return;
-    last_progress = Clock::now();
-    const double per = evaluated_now > 0 ? eval_seconds / evaluated_now : 0;
+    nlohmann::json j = {{"schema", "ovmcert/atlas-checkpoint/1"},
+                        {"key", checkpoint_key(a_)},
+                        {"results", results_}};
+    write_file_atomic(control_.checkpoint, j.dump());
+    write_cost_ = since(t);
+    last_write_ = Clock::now();
+  }
+
+  void progress(long done_total, std::size_t left, std::size_t depth, bool force) {
+    if (ovm::quiet() || (!force && since(last_progress_) < (tty_ ? 0.5 : 10.0))) return;
+    last_progress_ = Clock::now();
+    const double per = evaluated_now_ > 0 ? eval_seconds_ / evaluated_now_ : 0;
     progress_redraw("certify-atlas: " + std::to_string(done_total) + " pieces done, " +
                     std::to_string(left) + " pending at depth " + std::to_string(depth) +
-                    ", ETA of this depth " + fmt_eta(per * static_cast<double>(left) / workers));
-  };
-  auto stop = [&] {
-    return (control.stop != nullptr && control.stop->load()) ||
-           (o.time_limit > 0 && since(start) > o.time_limit);
-  };
-  Dispatcher dispatch(o, control);
-  auto evaluate_all = [&](std::vector<Task> tasks, std::size_t depth, long* done_total,
-                          const std::function<void(const std::string&, nlohmann::json)>& store) {
+                    ", ETA of this depth " + fmt_eta(per * static_cast<double>(left) / workers_));
+  }
+
+  // The tasks' results into `store`: from the checkpoint, or evaluated now.
+  void evaluate_all(std::vector<Task> tasks, std::size_t depth, long* done_total,
+                    const Store& store) {
     std::vector<Task> todo;
     for (Task& t : tasks) {
-      const auto it = results.find(t.path);
-      if (it != results.end()) {
+      const auto it = results_.find(t.path);
+      if (it != results_.end()) {
         store(t.path, it->second);
       } else {
         todo.push_back(std::move(t));
       }
     }
     std::size_t left = todo.size();
-    dispatch.run(
-        todo,
-        [&](std::size_t i, nlohmann::json r) {
-          eval_seconds += r.value("seconds", 0.0);
-          ++evaluated_now;
-          ++*done_total;
-          --left;
-          results[todo[i].path] = r;
-          store(todo[i].path, std::move(r));
-          write_checkpoint(false);
-          progress(*done_total, left, depth, false);
-        },
-        stop);
+    auto done = [&](std::size_t i, nlohmann::json r) {
+      eval_seconds_ += r.value("seconds", 0.0);
+      ++evaluated_now_;
+      ++*done_total;
+      --left;
+      results_[todo[i].path] = r;
+      store(todo[i].path, std::move(r));
+      write_checkpoint(false);
+      progress(*done_total, left, depth, false);
+    };
+    dispatch_.run(todo, done, [this] { return stop(); });
     write_checkpoint(true);
-  };
+  }
 
   // The sampled points first, so that the overestimation table has them however the run
   // ends.
-  {
-    std::vector<Task> tasks;
+  void run_samples() {
     bool point = true;
-    for (const Interval& x : a.root) point = point && x.is_point();
-    const std::vector<Box> pts = sample_points(a.root, point ? 0 : o.samples);
+    for (const Interval& x : a_.root) point = point && x.is_point();
+    const std::vector<Box> pts = sample_points(a_.root, point ? 0 : o_.samples);
+    std::vector<Task> tasks;
     for (std::size_t k = 0; k < pts.size(); ++k) {
       tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
     }
     long done_total = 0;
-    a.samples.resize(pts.size());
+    a_.samples.resize(pts.size());
     evaluate_all(tasks, 0, &done_total, [&](const std::string& p, nlohmann::json r) {
       const std::size_t k = std::stoul(p.substr(7));
-      a.samples[k] = {{"point", box_json(pts[k])}, {"result", std::move(r)}};
+      a_.samples[k] = {{"point", box_json(pts[k])}, {"result", std::move(r)}};
     });
-    for (const auto& smp : a.samples) a.stopped = a.stopped || smp.is_null();
+    for (const auto& smp : a_.samples) a_.stopped = a_.stopped || smp.is_null();
   }
-  long evaluations = 0;
-  std::vector<std::string> level = {""};
-  for (std::size_t depth = 0; !level.empty() && !a.stopped; ++depth) {
+
+  // Evaluates the nodes of one depth (within --max-pieces) and splits those whose fate is
+  // "split"; returns the next depth's nodes.
+  std::vector<std::string> run_depth(const std::vector<std::string>& level, std::size_t depth,
+                                     long& evaluations) {
     std::vector<Task> tasks;
     for (const std::string& p : level) {
-      if (evaluations + static_cast<long>(tasks.size()) >= o.max_pieces) break;
-      tasks.push_back({p, a.nodes.at(p).box, parts_to_run(a, p)});
+      if (evaluations + static_cast<long>(tasks.size()) >= o_.max_pieces) break;
+      tasks.push_back({p, a_.nodes.at(p).box, parts_to_run(a_, p)});
     }
     evaluations += static_cast<long>(tasks.size());
     long done_total = evaluations - static_cast<long>(tasks.size());
     evaluate_all(tasks, depth, &done_total,
-                 [&](const std::string& p, nlohmann::json r) { a.nodes.at(p).result = r; });
+                 [&](const std::string& p, nlohmann::json r) { a_.nodes.at(p).result = r; });
     std::vector<std::string> next;
     for (const std::string& p : level) {
-      Node& n = a.nodes.at(p);
+      Node& n = a_.nodes.at(p);
       if (!n.result) {
-        a.stopped = a.stopped || stop();
+        a_.stopped = a_.stopped || stop();
         continue;
       }
-      if (fate(a, p) != "split") continue;
-      n.split_param = split_choice(a.root, n.box, &n.split_at);
+      if (fate(a_, p) != "split") continue;
+      n.split_param = split_choice(a_.root, n.box, &n.split_at);
       const auto [l, r] = split_box(n.box, n.split_param, n.split_at);
-      a.nodes[p + "0"] = Node{l, std::nullopt, -1, 0};
-      a.nodes[p + "1"] = Node{r, std::nullopt, -1, 0};
+      a_.nodes[p + "0"] = Node{l, std::nullopt, -1, 0};
+      a_.nodes[p + "1"] = Node{r, std::nullopt, -1, 0};
       next.push_back(p + "0");
       next.push_back(p + "1");
     }
-    if (stop()) a.stopped = true;
-    level = a.stopped ? std::vector<std::string>{} : next;
+    if (stop()) a_.stopped = true;
+    return a_.stopped ? std::vector<std::string>{} : next;
   }
-  progress(evaluations, 0, 0, true);
-  progress_done();
-  a.seconds = since(start);
-  return a;
+
+  const Clock::time_point start_ = Clock::now();
+  const Options& o_;
+  const RunControl& control_;
+  Atlas a_;
+  std::map<std::string, nlohmann::json> results_;
+  Dispatcher dispatch_;
+  Clock::time_point last_write_ = Clock::now(), last_progress_ = Clock::now();
+  double write_cost_ = 0, eval_seconds_ = 0;
+  long evaluated_now_ = 0;
+  int workers_ = 1;
+  const bool tty_ = ::isatty(2) != 0;
+};
+
+}  // namespace
+
+Atlas run_atlas(const Scenario& s, const Options& o, const RunControl& control) {
+  return AtlasRun(s, o, control).run();
 }
 
 }  // namespace ovm::atlas
