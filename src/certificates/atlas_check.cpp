@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "ovm/certificates/atlas.hpp"
+#include "ovm/certificates/atlas_claims.hpp"
 #include "ovm/provers/prover.hpp"
 
 namespace ovm::atlas {
@@ -330,27 +331,33 @@ std::string recorded_verdict(const nlohmann::json& claims, const std::string& id
   return out;
 }
 
-// Per claim: proved only when every leaf proved it (inconclusive when a piece failed its
-// re-verification); `summary_why` gets the first claim recorded otherwise.
+// Per claim: proved only when every leaf proved it and every claim it uses is proved on the
+// box (atlas_claims.hpp); inconclusive when a piece failed its re-verification.
+// `summary_why` gets the first claim recorded otherwise.
 std::vector<Claim> summary_claims(const nlohmann::json& file, const Cover& v, bool pieces_ok,
                                   std::string& summary_why) {
+  const std::vector<BoxClaimDecl> decls = atlas_claim_decls(file["atlas"].at("nodes"));
   std::vector<Claim> out;
-  for (const auto& [part, id] : atlas_claim_keys(file["atlas"].at("nodes"))) {
-    const auto [verdict, proved] = verdict_over_leaves(v, part, id);
-    const std::string recorded = recorded_verdict(file.at("claims"), id);
-    if (recorded != verdict && summary_why.empty()) {
-      summary_why = "claim " + id + " is recorded " + recorded + " but the pieces give " + verdict;
-    }
+  for (const BoxClaimDecl& d : decls) {
+    const auto [verdict, proved] = verdict_over_leaves(v, d.part, d.decl.id);
     Claim cl;
-    cl.id = id;
+    cl.id = d.decl.id;
     cl.statement = "holds for every parameter of the box: " + std::to_string(proved) + " of " +
                    std::to_string(v.tree.leaves.size()) + " pieces proved it";
     cl.method = "check-atlas: the re-verified pieces of the rebuilt cover";
-    cl.verdict = !pieces_ok             ? Verdict::inconclusive
-                 : verdict == "proved"  ? Verdict::proved
+    cl.verdict = verdict == "proved"    ? Verdict::proved
                  : verdict == "refuted" ? Verdict::refuted
                                         : Verdict::inconclusive;
     out.push_back(cl);
+  }
+  apply_box_uses(out, decls);
+  for (Claim& cl : out) {
+    const std::string recorded = recorded_verdict(file.at("claims"), cl.id);
+    if (recorded != to_string(cl.verdict) && summary_why.empty()) {
+      summary_why = "claim " + cl.id + " is recorded " + recorded + " but the pieces give " +
+                    to_string(cl.verdict);
+    }
+    if (!pieces_ok) cl.verdict = Verdict::inconclusive;
   }
   return out;
 }

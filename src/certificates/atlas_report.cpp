@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ovm/certificates/atlas.hpp"
+#include "ovm/certificates/atlas_claims.hpp"
 #include "ovm/io/figure.hpp"
 
 namespace ovm::atlas {
@@ -171,7 +172,8 @@ nlohmann::json box_witness(const Tree& t, const Tally& y, const std::string& par
   return nlohmann::json();
 }
 
-// Claim `id` of `part` over the box: proved only when every piece proved it.
+// Claim `id` of `part` over the box: proved only when every piece proved it (and, applied
+// afterwards, every claim it uses is proved on the box: atlas_claims.hpp).
 Claim box_claim(const Atlas& a, const Tree& t, const std::string& part, const std::string& id) {
   const Tally y = tally(a, t, part, id);
   const double largest = largest_proving(a, t, part, id);
@@ -369,10 +371,10 @@ Certificate atlas_certificate(const Atlas& a) {
   c.scenario = a.scenario;
   const Tree t = tree_of(a);
   std::string md = intro_md(a, t.leaves.size());
-  for (const auto& [part, id] : atlas_claim_keys(t.by_path)) {
-    c.claims.push_back(box_claim(a, t, part, id));
-    md += claim_row_md(c.claims.back());
-  }
+  const std::vector<BoxClaimDecl> decls = atlas_claim_decls(t.by_path);
+  for (const BoxClaimDecl& d : decls) c.claims.push_back(box_claim(a, t, d.part, d.decl.id));
+  apply_box_uses(c.claims, decls);
+  for (const Claim& cl : c.claims) md += claim_row_md(cl);
   nlohmann::json over = nlohmann::json::object();
   md += add_constant_ranges(a, t, c, over);
   md += open_pieces_md(a, t) + "\n";

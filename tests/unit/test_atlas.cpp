@@ -12,6 +12,8 @@
 #include <string>
 
 #include "ovm/certificates/atlas.hpp"
+#include "ovm/certificates/atlas_claims.hpp"
+#include "ovm/certificates/part_claims.hpp"
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
@@ -137,6 +139,58 @@ TEST(Atlas, FlowLemmasAndTheLongcollisionFactorOnAPiece) {
   EXPECT_TRUE(interval(k["longcollision_factor"]).overlaps(centre));
   EXPECT_GT(box_factor.lo(), 0.0);
   EXPECT_LT(box_factor.hi(), 1e6);
+}
+
+// The atlas's claims declare their parts' uses: each use, looked up here in the part's own
+// declaration, is the use on the box; a claim is then proved on the box only when what it uses
+// is, transitively (E:fprimebound open makes L:stochasticbarrier, and through it E:digammaclaim,
+// inconclusive), while claims that do not rest on it keep their verdict.
+TEST(Atlas, BoxClaimsDeclareTheirPartsUsesAndRestOnThem) {
+  const auto decls = atlas::atlas_claim_decls(nlohmann::json::array());
+  ASSERT_EQ(decls.size(), 19u);
+  for (const auto& d : decls) {
+    const PartClaims* pc = find_part_claims(d.part);
+    ASSERT_NE(pc, nullptr) << d.part;
+    bool found = false;
+    for (const ClaimDecl& c : pc->claims) {
+      if (c.id != d.decl.id) continue;
+      found = true;
+      EXPECT_EQ(c.uses, d.decl.uses) << d.decl.id;
+    }
+    EXPECT_TRUE(found) << d.decl.id << " is not a claim of " << d.part;
+  }
+  std::vector<Claim> claims;
+  for (const auto& d : decls) {
+    Claim c;
+    c.id = d.decl.id;
+    c.verdict = c.id == "E:fprimebound" ? Verdict::inconclusive : Verdict::proved;
+    c.details = nlohmann::json::object();
+    claims.push_back(c);
+  }
+  atlas::apply_box_uses(claims, decls);
+  auto verdict = [&](const std::string& id) {
+    for (const Claim& c : claims) {
+      if (c.id == id) return c.verdict;
+    }
+    ADD_FAILURE() << id << " absent";
+    return Verdict::refuted;
+  };
+  for (const char* id : {"L:stochasticbarrier", "E:barrierbounds", "E:philowerbound", "L:phiprops",
+                         "E:phibarder", "E:phibds", "E:digammaclaim"}) {
+    EXPECT_EQ(verdict(id), Verdict::inconclusive) << id;
+  }
+  for (const char* id : {"E:equil", "E:fbound", "E:stochasticbarrier", "L:upperinvariant", "L:yinc",
+                         "L:collision_avoid/xi_prime"}) {
+    EXPECT_EQ(verdict(id), Verdict::proved) << id;
+  }
+  for (const Claim& c : claims) {
+    if (c.id == "L:stochasticbarrier") {
+      EXPECT_EQ(c.details["why"], "it uses E:fprimebound, which is inconclusive");
+    }
+    if (c.id == "L:yinc") {
+      EXPECT_EQ(c.details["uses_elsewhere"], nlohmann::json({"L:bottombox"}));
+    }
+  }
 }
 
 class AtlasCli : public ::testing::Test {
