@@ -103,8 +103,9 @@ std::string absorbing_statement(const FlowCtx& x, const CaptureStats& k) {
   const CaptureSet* S = x.capture();
   std::ostringstream st;
   st << "for every initial point of the scenario" << (x.s.is_box() ? "'s box" : "")
-     << ": the solution exists for all t >= 0 (T = inf) and converges to (x_inf, 0); "
-     << "the enclosure enters the capture set S = {" << (S ? fmt_short(S->xa) : "?")
+     << ": the solution exists for all t >= 0 (T = inf) and converges to (x_inf, 0)";
+  if (!x.e.captured) return st.str();  // claim_absorbing appends why it is not proved
+  st << "; the enclosure enters the capture set S = {" << (S ? fmt_short(S->xa) : "?")
      << " <= x <= " << (S ? fmt_short(S->xb) : "?")
      << ", H + kappa (x - x_inf) y <= " << (S ? fmt_short(S->level) : "?")
      << "} (kappa = " << (S ? fmt_short(S->kappa) : "?") << ") by t = " << fmt_short(k.t_cap)

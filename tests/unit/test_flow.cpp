@@ -444,6 +444,9 @@ TEST(Flow, SpentTimeBudgetIsInconclusiveWithAReason) {
   EXPECT_EQ(c.claims.front().verdict, ovm::Verdict::inconclusive);
   EXPECT_NE(c.claims.front().statement.find("time budget"), std::string::npos)
       << c.claims.front().statement;
+  // Nothing of a capture that did not happen is stated.
+  EXPECT_EQ(c.claims.front().statement.find("enters the capture set"), std::string::npos)
+      << c.claims.front().statement;
 }
 
 }  // namespace
