@@ -214,32 +214,62 @@ nlohmann::json Options::to_json() const {
           {"reduce_d", reduce_d}};
 }
 
+namespace {
+
+// The "longcollision" part on a piece: the factor from the piece's own barrier certificate
+// (`barrier`, computed here unless this evaluation ran the barrier part already).
+Certificate factor_part_on(const Box& b, const Scenario& s, std::optional<Certificate>& barrier) {
+  if (!barrier) barrier = certify_barrier(s);
+  Certificate c;
+  c.proof = factor_part();
+  if (const auto f = longcollision_factor(b, *barrier)) {
+    c.constants.push_back({"longcollision_factor", *f, ""});
+  }
+  return c;
+}
+
+Certificate part_on(const std::string& part, const Box& b, const Scenario& s, const Options& o,
+                    std::optional<Certificate>& barrier) {
+  if (part == factor_part()) return factor_part_on(b, s, barrier);
+  if (part == "barrier") {
+    barrier = certify_barrier(s);
+    return *barrier;
+  }
+  return part == "constants" ? certify_constants(s)
+         : part == "region"  ? region_part(b, o)
+                             : flow_part(b);
+}
+
+nlohmann::json part_json(const Certificate& c, const std::string& part) {
+  nlohmann::json r = {{"claims", nlohmann::json::array()}, {"constants", nlohmann::json::object()}};
+  for (const Claim& cl : c.claims) r["claims"].push_back(claim_json(cl, part));
+  for (const Constant& k : c.constants) r["constants"][k.name] = interval_json(k.value);
+  if (c.extra.contains("cover")) r["cover"] = c.extra["cover"];
+  return r;
+}
+
+}  // namespace
+
+const std::string& factor_part() {
+  static const std::string name = "longcollision";
+  return name;
+}
+
 nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& parts,
                               const Options& o) {
   const auto start = Clock::now();
   const Scenario s = scenario_of(b, "piece");
   nlohmann::json out = nlohmann::json::object();
+  std::optional<Certificate> barrier;
   for (const std::string& part : parts) {
-    nlohmann::json r = {{"claims", nlohmann::json::array()},
-                        {"constants", nlohmann::json::object()}};
     try {
-      const Certificate c = part == "constants" ? certify_constants(s)
-                            : part == "barrier" ? certify_barrier(s)
-                            : part == "region"  ? region_part(b, o)
-                                                : flow_part(b);
-      for (const Claim& cl : c.claims) r["claims"].push_back(claim_json(cl, part));
-      for (const Constant& k : c.constants) r["constants"][k.name] = interval_json(k.value);
-      if (c.extra.contains("cover")) r["cover"] = c.extra["cover"];
-      if (part == "barrier") {
-        if (const auto f = longcollision_factor(b, c)) {
-          r["constants"]["longcollision_factor"] = interval_json(*f);
-        }
-      }
+      out[part] = part_json(part_on(part, b, s, o, barrier), part);
     } catch (const std::exception& e) {
       // A domain error (an enclosure too wide for a formula) leaves the part undecided here.
-      r["error"] = e.what();
+      out[part] = {{"claims", nlohmann::json::array()},
+                   {"constants", nlohmann::json::object()},
+                   {"error", e.what()}};
     }
-    out[part] = r;
   }
   return {{"parts", out}, {"seconds", since(start)}};
 }
@@ -339,14 +369,16 @@ std::string fate(const Atlas& a, const std::string& path) {
 
 namespace {
 
+// The parts not yet proved on an ancestor, and the factor on the node's own box.
 std::vector<std::string> parts_to_run(const Atlas& a, const std::string& path) {
-  if (path.empty()) return part_names();
-  const auto st = part_states(a, parent_of(path));
   std::vector<std::string> out;
+  const auto st =
+      path.empty() ? std::map<std::string, std::string>{} : part_states(a, parent_of(path));
   for (const std::string& part : part_names()) {
     const auto it = st.find(part);
     if (it == st.end() || it->second != "proved") out.push_back(part);
   }
+  out.push_back(factor_part());
   return out;
 }
 
@@ -619,7 +651,7 @@ class AtlasRun {
     const std::vector<Box> pts = sample_points(a_.root, point ? 0 : o_.samples);
     std::vector<Task> tasks;
     for (std::size_t k = 0; k < pts.size(); ++k) {
-      tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
+      tasks.push_back({"sample:" + std::to_string(k), pts[k], parts_to_run(a_, "")});
     }
     long done_total = 0;
     a_.samples.resize(pts.size());

@@ -245,6 +245,11 @@ std::vector<Job> jobs_of(const Cover& v) {
       if (p != "-") jobs.insert({p, part});
     }
   }
+  // The factor of every node that has one (a leaf's is the intersection along its path).
+  for (const auto& [p, n] : v.recorded) {
+    const nlohmann::json& r = n->at("result");
+    if (!r.is_null() && r.at("parts").contains(factor_part())) jobs.insert({p, factor_part()});
+  }
   return {jobs.begin(), jobs.end()};
 }
 

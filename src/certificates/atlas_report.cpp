@@ -42,6 +42,25 @@ std::optional<Interval> constant_at(const nlohmann::json& nodes, std::string pat
   }
 }
 
+// The P:longcollision factor on leaf `path`: the intersection of the enclosures of the leaf
+// and of its ancestors (factor_part(): each node encloses it on its own box, which contains
+// the leaf's).
+std::optional<Interval> factor_at(const nlohmann::json& nodes, std::string path) {
+  std::optional<Interval> out;
+  for (;;) {
+    const nlohmann::json& r = nodes[path]["result"];
+    if (!r.is_null() && r["parts"].contains(factor_part())) {
+      const nlohmann::json& k = r["parts"][factor_part()]["constants"];
+      if (k.contains("longcollision_factor")) {
+        const Interval v = interval_of(k["longcollision_factor"]);
+        out = out ? intersect(*out, v) : v;
+      }
+    }
+    if (path.empty()) return out;
+    path.pop_back();
+  }
+}
+
 std::string code_of(const std::string& verdict) {
   return verdict == "proved" ? "0" : verdict == "refuted" ? "2" : "1";
 }
@@ -213,7 +232,9 @@ std::string claim_row_md(const Claim& cl) {
 // Every constant some node recorded, part by part in the order found.
 std::vector<std::string> constant_names(const Tree& t) {
   std::vector<std::string> names;
-  for (const std::string& part : part_names()) {
+  std::vector<std::string> parts = part_names();
+  parts.push_back(factor_part());
+  for (const std::string& part : parts) {
     for (const auto& n : t.nodes) {
       const nlohmann::json& r = n["result"];
       if (r.is_null() || !r["parts"].contains(part)) continue;
@@ -262,7 +283,8 @@ std::optional<Interval> sampled_hull(const Atlas& a, const std::string& name) {
 Range constant_range(const Atlas& a, const Tree& t, const std::string& name) {
   Range g;
   for (const std::string& leaf : t.leaves) {
-    const auto v = constant_at(t.by_path, leaf, name);
+    const auto v = name == "longcollision_factor" ? factor_at(t.by_path, leaf)
+                                                  : constant_at(t.by_path, leaf, name);
     if (v) g.hull = g.hull ? Interval::hull(*g.hull, *v) : *v;
     g.known += v ? 1 : 0;
   }

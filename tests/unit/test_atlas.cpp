@@ -14,6 +14,7 @@
 #include "ovm/certificates/atlas.hpp"
 #include "ovm/certificates/atlas_claims.hpp"
 #include "ovm/certificates/part_claims.hpp"
+#include "ovm/certificates/stochastic.hpp"
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
@@ -119,7 +120,7 @@ TEST(Atlas, FlowLemmasAndTheLongcollisionFactorOnAPiece) {
   atlas::Box b = atlas::box_of(default_scenario().enclosure());
   b[1] = Interval(0.9, 1.1);
   atlas::Options o;
-  const nlohmann::json r = atlas::evaluate_piece(b, {"barrier", "flow"}, o);
+  const nlohmann::json r = atlas::evaluate_piece(b, {"barrier", "flow", "longcollision"}, o);
   ASSERT_FALSE(r["parts"]["flow"].contains("error")) << r.dump();
   ASSERT_EQ(r["parts"]["flow"]["claims"].size(), 3u);
   for (const auto& c : r["parts"]["flow"]["claims"]) EXPECT_EQ(c["verdict"], "proved") << c;
@@ -127,18 +128,55 @@ TEST(Atlas, FlowLemmasAndTheLongcollisionFactorOnAPiece) {
     return Interval(std::strtod(j["lo_hex"].get<std::string>().c_str(), nullptr),
                     std::strtod(j["hi_hex"].get<std::string>().c_str(), nullptr));
   };
-  const Interval box_factor = interval(r["parts"]["barrier"]["constants"]["longcollision_factor"]);
-  const nlohmann::json c =
-      atlas::evaluate_piece(atlas::box_of(default_scenario().enclosure()), {"barrier"}, o);
+  const Interval box_factor =
+      interval(r["parts"]["longcollision"]["constants"]["longcollision_factor"]);
+  const nlohmann::json c = atlas::evaluate_piece(atlas::box_of(default_scenario().enclosure()),
+                                                 {"barrier", "longcollision"}, o);
   const auto& k = c["parts"]["barrier"]["constants"];
   const Params<Interval> p = default_scenario().enclosure();
   const Interval centre = 4.0 *
                           (x_dagger(p) * interval(k["K_phi_2"]) + sqr(interval(k["K_phi_1"]))) /
                           sqr(phi_lower(p));
   EXPECT_TRUE(box_factor.overlaps(centre));
-  EXPECT_TRUE(interval(k["longcollision_factor"]).overlaps(centre));
+  EXPECT_TRUE(
+      interval(c["parts"]["longcollision"]["constants"]["longcollision_factor"]).overlaps(centre));
   EXPECT_GT(box_factor.lo(), 0.0);
   EXPECT_LT(box_factor.hi(), 1e6);
+}
+
+// The P:longcollision factor of a piece is computed on the piece's own box (issue 9): it
+// encloses the factor at sampled points of the piece, computed independently in double from
+// the floating-point barrier of check-stochastic (sup |phi'|, sup |phi''| on a fine grid of
+// [-ybar, ybar], lower estimates of the sups), and it is narrower than the root's.
+TEST(Atlas, EachPieceEnclosesTheLongcollisionFactorOnItsOwnBox) {
+  atlas::Box root = atlas::box_of(default_scenario().enclosure());
+  root[1] = Interval(0.7, 1.4);
+  atlas::Box piece = root;
+  piece[1] = Interval(0.7, 0.875);
+  atlas::Options o;
+  const auto factor = [&](const atlas::Box& b) {
+    const nlohmann::json r = atlas::evaluate_piece(b, {"longcollision"}, o);
+    const nlohmann::json& f = r["parts"]["longcollision"]["constants"]["longcollision_factor"];
+    return Interval(std::strtod(f["lo_hex"].get<std::string>().c_str(), nullptr),
+                    std::strtod(f["hi_hex"].get<std::string>().c_str(), nullptr));
+  };
+  const Interval f_root = factor(root), f_piece = factor(piece);
+  EXPECT_LT(f_piece.width(), 0.5 * f_root.width())
+      << fmt_interval(f_piece) << " against " << fmt_interval(f_root);
+  for (const double beta : {0.7, 0.75, 0.8125, 0.875}) {
+    const Params<double> p = make_params(1.0, beta, 1.0, 1.0, 1.0, -1.0);
+    const double yb = ybar(p);
+    double k1 = 0, k2 = 0;
+    const int n = 20000;
+    for (int i = 0; i <= n; ++i) {
+      const BarrierPoint q = barrier_phi(p, -yb + 2 * yb * i / n);
+      k1 = std::max(k1, std::fabs(q.dphi));
+      k2 = std::max(k2, std::fabs(q.d2phi));
+    }
+    const double at = 4 * (x_dagger(p) * k2 + k1 * k1) / (phi_lower(p) * phi_lower(p));
+    EXPECT_LE(at, f_piece.hi() * (1 + 1e-12)) << beta;
+    EXPECT_LE(f_piece.lo(), at * (1 + 1e-3)) << beta;
+  }
 }
 
 // The atlas's claims declare their parts' uses: each use, looked up here in the part's own
@@ -271,9 +309,17 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
     EXPECT_TRUE(seen) << id;
   }
   ASSERT_TRUE(a["constants"].contains("longcollision_factor")) << a["constants"].dump();
+  // Each piece encloses the factor on its own box: the range over the box lies inside the
+  // root's enclosure and is narrower than it (an inherited root bound would equal it).
+  const auto& lc = a["atlas"]["overestimation"]["longcollision_factor"];
+  const double hull_lo = lc["hull_over_pieces"]["lo"], hull_hi = lc["hull_over_pieces"]["hi"];
+  const double root_lo = lc["whole_box"]["lo"], root_hi = lc["whole_box"]["hi"];
+  EXPECT_LE(root_lo, hull_lo);
+  EXPECT_LE(hull_hi, root_hi);
+  EXPECT_LT(hull_hi - hull_lo, 0.9 * (root_hi - root_lo)) << lc.dump();
   // A changed factor is caught like any other constant.
   nlohmann::json f = a;
-  f["atlas"]["nodes"][0]["result"]["parts"]["barrier"]["constants"]["longcollision_factor"]
+  f["atlas"]["nodes"][0]["result"]["parts"]["longcollision"]["constants"]["longcollision_factor"]
    ["hi_hex"] = "0x1p+40";
   EXPECT_EQ(check(f), 1);
   EXPECT_EQ(witness("atlas:pieces").rfind("refuted", 0), 0u) << witness("atlas:pieces");

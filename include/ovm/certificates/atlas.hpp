@@ -42,6 +42,11 @@ Box reduce_d(const Box& b);
 
 // The parts of the certificate that the atlas proves piecewise, in order.
 const std::vector<std::string>& part_names();  // "constants", "barrier", "region", "flow"
+// The part "longcollision" (no claims; the P:longcollision factor): every node and sampled
+// point evaluates it on its own box, from its own barrier certificate (K_phi_1, K_phi_2), so
+// a piece's factor is no root's inherited bound; it never decides a fate, and a piece's
+// factor is the intersection of its own and its ancestors' (each encloses it on the piece).
+const std::string& factor_part();
 // Every (part, claim id) the atlas decides: each part's fixed list of claims, then any other id
 // a node recorded. Fixed, so that a part that failed on every piece (and so recorded no claim)
 // still has its claims in the summary, inconclusive, instead of silently missing from it.
