@@ -261,7 +261,7 @@ nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& part
   const Scenario s = scenario_of(b, "piece");
   nlohmann::json out = nlohmann::json::object();
   std::optional<Certificate> barrier;
-  for (const std::string& part : parts) {
+  auto run = [&](const std::string& part) {
     try {
       out[part] = part_json(part_on(part, b, s, o, barrier), part);
     } catch (const std::exception& e) {
@@ -270,7 +270,10 @@ nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& part
                    {"constants", nlohmann::json::object()},
                    {"error", e.what()}};
     }
-  }
+  };
+  for (const std::string& part : parts) run(part);
+  // The factor comes free with a barrier certificate of the piece.
+  if (barrier && !out.contains(factor_part())) run(factor_part());
   return {{"parts", out}, {"seconds", since(start)}};
 }
 
@@ -369,16 +372,14 @@ std::string fate(const Atlas& a, const std::string& path) {
 
 namespace {
 
-// The parts not yet proved on an ancestor, and the factor on the node's own box.
 std::vector<std::string> parts_to_run(const Atlas& a, const std::string& path) {
+  if (path.empty()) return part_names();
+  const auto st = part_states(a, parent_of(path));
   std::vector<std::string> out;
-  const auto st =
-      path.empty() ? std::map<std::string, std::string>{} : part_states(a, parent_of(path));
   for (const std::string& part : part_names()) {
     const auto it = st.find(part);
     if (it == st.end() || it->second != "proved") out.push_back(part);
   }
-  out.push_back(factor_part());
   return out;
 }
 
@@ -581,6 +582,7 @@ class AtlasRun {
     for (std::size_t depth = 0; !level.empty() && !a_.stopped; ++depth) {
       level = run_depth(level, depth, evaluations);
     }
+    run_factors();
     progress(evaluations, 0, 0, true);
     progress_done();
     a_.seconds = since(start_);
@@ -651,7 +653,7 @@ class AtlasRun {
     const std::vector<Box> pts = sample_points(a_.root, point ? 0 : o_.samples);
     std::vector<Task> tasks;
     for (std::size_t k = 0; k < pts.size(); ++k) {
-      tasks.push_back({"sample:" + std::to_string(k), pts[k], parts_to_run(a_, "")});
+      tasks.push_back({"sample:" + std::to_string(k), pts[k], part_names()});
     }
     long done_total = 0;
     a_.samples.resize(pts.size());
@@ -660,6 +662,23 @@ class AtlasRun {
       a_.samples[k] = {{"point", box_json(pts[k])}, {"result", std::move(r)}};
     });
     for (const auto& smp : a_.samples) a_.stopped = a_.stopped || smp.is_null();
+  }
+
+  // Every evaluated leaf without a factor of its own (it did not run the barrier part)
+  // computes it on its own box, once the tree is done (task "factor:<path>").
+  void run_factors() {
+    if (a_.stopped) return;
+    std::vector<Task> tasks;
+    for (const auto& [p, n] : a_.nodes) {
+      if (n.split_param < 0 && n.result && !(*n.result)["parts"].contains(factor_part())) {
+        tasks.push_back({"factor:" + p, n.box, {factor_part()}});
+      }
+    }
+    long done_total = 0;
+    evaluate_all(tasks, 0, &done_total, [&](const std::string& p, nlohmann::json r) {
+      (*a_.nodes.at(p.substr(7)).result)["parts"][factor_part()] = r["parts"][factor_part()];
+    });
+    if (stop()) a_.stopped = true;
   }
 
   // Evaluates the nodes of one depth (within --max-pieces) and splits those whose fate is

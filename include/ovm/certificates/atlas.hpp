@@ -42,10 +42,12 @@ Box reduce_d(const Box& b);
 
 // The parts of the certificate that the atlas proves piecewise, in order.
 const std::vector<std::string>& part_names();  // "constants", "barrier", "region", "flow"
-// The part "longcollision" (no claims; the P:longcollision factor): every node and sampled
-// point evaluates it on its own box, from its own barrier certificate (K_phi_1, K_phi_2), so
-// a piece's factor is no root's inherited bound; it never decides a fate, and a piece's
-// factor is the intersection of its own and its ancestors' (each encloses it on the piece).
+// The part "longcollision" (no claims; the P:longcollision factor from the barrier
+// certificate's K_phi_1, K_phi_2 on the evaluated box): it comes with every evaluation that
+// runs the barrier part, and every evaluated leaf that did not computes it on its own box once
+// the tree is done, so that a piece's factor is not an ancestor's inherited bound. It never
+// decides a fate; a leaf's factor is the intersection of its own and its ancestors' (each
+// encloses it on the leaf).
 const std::string& factor_part();
 // Every (part, claim id) the atlas decides: each part's fixed list of claims, then any other id
 // a node recorded. Fixed, so that a part that failed on every piece (and so recorded no claim)
