@@ -28,7 +28,8 @@ Claim cover_claim(Claim cl, const CoverResult& r, const std::string& domain) {
 
 Claim cover_claim_2d(Claim cl, const CoverResult2d& r, const std::string& domain) {
   cl.verdict = r.complete ? Verdict::proved : Verdict::inconclusive;
-  cl.statement += " (|scaled residual| <= " + fmt_upper(r.tol, 6) + " on every box of a cover of " +
+  cl.statement += " (|scaled residual| <= " + fmt_upper(r.tol, 6) +
+                  ", i.e. 1e-9 (alpha xbar^2 + beta) max(ybar, 1)^2, on every box of a cover of " +
                   domain + ")";
   cl.margin = Interval(0.0, r.worst);
   cl.details = {{"boxes", r.boxes}, {"max_abs_residual", r.worst}, {"tolerance", r.tol}};
@@ -53,9 +54,11 @@ constexpr double kRelTol2d = 1e-9;
 constexpr double kTail = 0x1p-20;
 
 // The domain as text, and whether the bounds are usable.
+// Printed inward (the lower end up, the upper ends down), so that the printed domain lies in
+// the covered one.
 std::string domain_2d(double x_hi, double y_hi) {
-  return "[" + fmt_short(x_hi * kTail) + ", " + fmt_short(x_hi) + "] x [-" + fmt_short(y_hi) +
-         ", " + fmt_short(y_hi) + "]";
+  return "[" + fmt_upper(x_hi * kTail, 6) + ", " + fmt_lower(x_hi, 6) + "] x [-" +
+         fmt_lower(y_hi, 6) + ", " + fmt_lower(y_hi, 6) + "]";
 }
 
 template <class Cover>

@@ -2,6 +2,7 @@
 // 256 bits (tests/support/mpfr_ref), for point scenarios and a parameter box; and false claims.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <string>
 
@@ -148,3 +149,14 @@ TEST(BoundClaims, MalformedClaimsAreBadInput) {
 }
 
 }  // namespace
+
+// E:energyLevel/field argues its tail x < xbar 2^-20 from P:explicitformula/derivative, so it
+// rests on that claim in the claim graph (and is downgraded when that claim is not proved).
+TEST(ClaimUses, EnergyLevelRestsOnTheDerivativeOfTheExplicitFormula) {
+  const ovm::Certificate c = ovm::certify_constants(ovm::default_scenario());
+  const auto it = std::find_if(c.claims.begin(), c.claims.end(),
+                               [](const ovm::Claim& cl) { return cl.id == "E:energyLevel/field"; });
+  ASSERT_NE(it, c.claims.end());
+  EXPECT_NE(std::find(it->uses.begin(), it->uses.end(), "P:explicitformula/derivative"),
+            it->uses.end());
+}

@@ -2,6 +2,7 @@
 // their domain, and a cover refuses to accept a residual that is not identically zero.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <limits>
 
 #include "ovm/arithmetic/jet.hpp"
@@ -140,4 +141,23 @@ TEST(Identities, BarrierDerivativesAreProvedAndAWrongFactorIsRefused) {
   EXPECT_FALSE(ovm::barrier_derivatives_cover(p, 1, wrong1).complete);
   // The true first line is accepted by itself.
   EXPECT_TRUE(ovm::barrier_derivatives_cover(p, 1, ovm::barrier_derivative_formula(1)).complete);
+}
+
+// The domain a 2-D identity statement prints lies inside the one that was covered (printed
+// inward), whatever the digits: x_hi and y_hi chosen so that rounding to nearest goes outward.
+TEST(Identities, ThePrintedDomainLiesInTheCoveredOne) {
+  const auto p = default_params();
+  const double x_hi = 3.0965793443873806, y_hi = 2.0000051;
+  const ovm::Claim e = ovm::claim_energy_level(p, x_hi, y_hi);
+  const std::string& st = e.statement;
+  const std::size_t at = st.find("cover of [");
+  ASSERT_NE(at, std::string::npos) << st;
+  double a = 0, b = 0, c1 = 0, c2 = 0;
+  ASSERT_EQ(std::sscanf(st.c_str() + at, "cover of [%lf, %lf] x [%lf, %lf]", &a, &b, &c1, &c2), 4)
+      << st;
+  EXPECT_GE(a, x_hi * 0x1p-20) << st;
+  EXPECT_LE(b, x_hi) << st;
+  EXPECT_GE(c1, -y_hi) << st;
+  EXPECT_LE(c2, y_hi) << st;
+  EXPECT_NE(st.find("1e-9 (alpha xbar^2 + beta)"), std::string::npos) << st;  // relative
 }
