@@ -22,7 +22,7 @@ Interval stiffness(const Params<Interval>& p, const Interval& x) {
 // eps_out of a few candidates is taken, so the band narrows quickly after a wide entry (the
 // flow contracts onto the nullcline at the rate b).
 double slab_eps(const Params<Interval>& p, const Interval& X, double eps_in, double eps_max,
-                double& eps_floor) {
+                double e_min, double& eps_floor) {
   const Jet<Interval> n = y_nullcline(p, Jet<Interval>::variable(X, 1));
   const Interval b = stiffness(p, X);
   if (!(n[0].lo() > 0 && b.lo() > 0)) return 0;
@@ -31,7 +31,7 @@ double slab_eps(const Params<Interval>& p, const Interval& X, double eps_in, dou
   if (!(eps_floor <= eps_max)) return 0;
   const Interval dx = Interval(X.hi()) - Interval(X.lo());
   for (double e : {eps_floor, eps_in * 1e-3, eps_in * 0.03, eps_in * 0.3, eps_in, 2 * eps_in}) {
-    if (e < eps_floor || (e > eps_in && e > eps_max) || !(e < 1)) continue;
+    if (e < eps_floor || e < e_min || (e > eps_in && e > eps_max) || !(e < 1)) continue;
     const Interval lo(std::fmin(e, eps_in)), hi(std::fmax(e, eps_in));
     const Interval shrink = e < eps_in ? (Interval(eps_in) - e) / dx : Interval(0.0);
     if ((lo * b - sqr(1.0 + hi) * dn - (1.0 + hi) * shrink * n[0].hi()).lo() > 0) return e;
@@ -41,6 +41,18 @@ double slab_eps(const Params<Interval>& p, const Interval& X, double eps_in, dou
 
 ode::Box<2> band_box(const Params<Interval>& p, const Interval& X, double eps) {
   return {X, y_nullcline(p, X) * (1.0 + Interval(-eps, eps))};
+}
+
+// Whether every point (x, y) of the entry box lies in the first slab's band, whose relative
+// half-width eps(x) runs linearly from eps_in at a = X.lo() to e at X.hi(): with eps(x) >=
+// eps_low for every x of the box, y / n(x) in 1 + [-eps_low, eps_low] suffices.
+bool entry_inside(const Interval& X, const ode::Box<2>& entry, const Interval& n0, double eps_in,
+                  double e) {
+  const Interval along = (Interval(entry[0].hi()) - X.lo()) / (Interval(X.hi()) - X.lo());
+  const double at_hi = (Interval(eps_in) + (Interval(e) - eps_in) * along).lo();
+  const Interval eps_low(std::fmin(eps_in, at_hi));
+  return entry[1].lo() >= ((1.0 - eps_low) * n0).hi() &&
+         entry[1].hi() <= ((1.0 + eps_low) * n0).lo();
 }
 
 }  // namespace
@@ -91,7 +103,12 @@ TrappingBand trapping_band(const Params<Interval>& p, const ode::Box<2>& entry,
       }
       const Interval X(a, c);
       double floor = 0;
-      const double e = slab_eps(p, X, eps, o.eps_max, floor);
+      double e = slab_eps(p, X, eps, o.eps_max, 0.0, floor);
+      // A box entering the first slab: where the band narrows too fast for the box's far end,
+      // a band that does not narrow on that slab.
+      if (band.slabs.empty() && e != 0 && !entry_inside(X, entry, n0, eps, e)) {
+        e = slab_eps(p, X, eps, o.eps_max, eps, floor);
+      }
       if (e == 0) {
         band.why = "no band of relative width <= " + fmt_short(o.eps_max) + " is proved on [" +
                    fmt_short(a) + ", " + fmt_short(c) + "]";
@@ -102,10 +119,8 @@ TrappingBand trapping_band(const Params<Interval>& p, const ode::Box<2>& entry,
       s.eps = e;
       s.over = band_box(p, X, std::fmax(e, eps));
       if (band.slabs.empty()) {
-        // Every point of the entry box lies in the band: (1 - eps) n(x) <= y <= (1 + eps) n(x).
-        const bool inside = entry[1].lo() >= ((1.0 - Interval(eps)) * n0).hi() &&
-                            entry[1].hi() <= ((1.0 + Interval(eps)) * n0).lo();
-        if (!inside) {
+        band.eps_entry = eps;
+        if (!entry_inside(X, entry, n0, eps, e)) {
           band.why = "the entry box is not inside the band";
           break;
         }

@@ -315,6 +315,36 @@ TEST(Flow, TrappingBandRefusesWhatItCannotProve) {
   EXPECT_TRUE(ovm::trapping_band(p, {x, n * (1.0 + 1e-12)}, narrow).slabs.empty());
 }
 
+// A wide entry box (a box of initial data) lies in the band it is given at every one of its
+// points: eps(x) runs linearly on the first slab, so the box's far end sees a narrower band
+// than its near end (a review found entry boxes 0.31 from the nullcline where the band was
+// 0.18 wide).
+TEST(Flow, AWideEntryBoxLiesInItsBandAtEveryPoint) {
+  const auto p = point(0.01, -3.0);
+  int banded = 0;
+  for (double width : {1e-6, 1e-5, 5e-5, 1e-4, 1.5e-4}) {
+    for (double spread : {1e-3, 0.05, 0.15, 0.25}) {
+      const Interval X(0.0096, 0.0096 + width);
+      const Interval Y = ovm::y_nullcline(p, X) * (1.0 + Interval(-spread, spread));
+      const ovm::TrappingBand band = ovm::trapping_band(p, {X, Y});
+      if (band.slabs.empty()) continue;
+      ++banded;
+      const ovm::BandSlab& s = band.slabs.front();
+      for (int i = 0; i <= 8; ++i) {
+        const Interval x(X.lo() + (X.hi() - X.lo()) * i / 8.0);
+        const Interval along = (x - s.x.lo()) / (Interval(s.x.hi()) - s.x.lo());
+        const double eps_x = (band.eps_entry + (Interval(s.eps) - band.eps_entry) * along).lo();
+        const Interval n = ovm::y_nullcline(p, x);
+        for (double y : {Y.lo(), Y.hi()}) {
+          EXPECT_LE((Interval(y) / n - 1.0).mag(), eps_x)
+              << "width " << width << " spread " << spread << " x " << x.lo() << " y " << y;
+        }
+      }
+    }
+  }
+  EXPECT_GT(banded, 4);
+}
+
 // A box of near-collision starts: every corner and the centre stay in the enclosures, bands
 // included.
 TEST(Flow, NearCollisionBoxContainsCornerAndCentreTrajectories) {

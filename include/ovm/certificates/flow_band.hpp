@@ -39,6 +39,7 @@ struct BandSlab {
 
 struct TrappingBand {
   std::vector<BandSlab> slabs;  // empty: the entry box does not lie in a proved band
+  double eps_entry = 0;         // the relative half-width at the first slab's left end
   Interval duration;            // the time from entry to the last slab's exit
   std::string why;              // why the band ends (or why there is none)
 };
