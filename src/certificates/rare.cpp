@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/small_noise.hpp"
 #include "ovm/io/progress.hpp"
 #include "ovm/model/model.hpp"
@@ -18,6 +19,10 @@ namespace ovm {
 namespace {
 
 using nlohmann::json;
+
+const char* const kBruteForce = "AMS/brute-force";
+const char* const kExceedanceAms = "T:Hbounded/exponential (AMS)";
+const char* const kNearCollisionAms = "T:main/near-collision (AMS)";
 
 std::string num(double x, int digits = 4) {
   char buf[40];
@@ -63,11 +68,10 @@ ams::Config ams_config(const Params<double>& p, const RareOptions& o, const Cell
   return a;
 }
 
-Outcome run_cell(const Params<double>& p, const SmallNoiseConstants& snk, const RareOptions& o,
-                 const Cell& c, bool with_mc) {
-  Outcome out;
-  const ams::Config a = ams_config(p, o, c);
-  out.a = ams::estimate(a, o.threads, o.level);
+// The AMS estimate of a cell beside the rigorous bound of its event.
+void run_ams(const Params<double>& p, const SmallNoiseConstants& snk, const RareOptions& o,
+             const Cell& c, Outcome& out) {
+  out.a = ams::estimate(ams_config(p, o, c), o.threads, o.level);
   for (const ams::Replica& r : out.a.replicas) {
     out.extinct += r.extinct;
     out.iterations += static_cast<double>(r.iterations) / static_cast<double>(o.replicas);
@@ -79,24 +83,34 @@ Outcome run_cell(const Params<double>& p, const SmallNoiseConstants& snk, const 
   // Refuted only when the whole interval lies above the bound.
   out.bound_verdict = out.a.lo > out.bound ? Verdict::refuted : Verdict::consistent;
   if (out.capped > 0) out.bound_verdict = Verdict::inconclusive;
-  if (with_mc) {
-    sde::Config m;
-    m.p = p;
-    m.eps = c.eps;
-    m.dt = c.dt;
-    m.steps = a.steps;
-    m.seed = c.seed;
-    m.levels = sde::default_levels(p);
-    m.levels.x_near = c.event == ams::Event::near_collision ? c.r : 0.0;
-    const std::vector<sde::PathResult> res = sde::simulate(m, o.mc_paths, o.threads);
-    for (const sde::PathResult& r : res) {
-      out.mc_events += c.event == ams::Event::exceedance ? r.n_H >= 1 : r.n_r >= 1;
-    }
-    out.mc = true;
-    out.mc_paths = o.mc_paths;
-    out.mc_ci = clopper_pearson(out.mc_events, o.mc_paths, o.level);
-    out.overlap = out.a.lo <= out.mc_ci.hi && out.mc_ci.lo <= out.a.hi;
+}
+
+// Brute-force Monte Carlo of the same cell (the same scheme), its Clopper-Pearson interval
+// against the AMS interval.
+void run_brute_force(const Params<double>& p, const RareOptions& o, const Cell& c, Outcome& out) {
+  sde::Config m;
+  m.p = p;
+  m.eps = c.eps;
+  m.dt = c.dt;
+  m.steps = sde::steps_for(o.L, c.dt);
+  m.seed = c.seed;
+  m.levels = sde::default_levels(p);
+  m.levels.x_near = c.event == ams::Event::near_collision ? c.r : 0.0;
+  const std::vector<sde::PathResult> res = sde::simulate(m, o.mc_paths, o.threads);
+  for (const sde::PathResult& r : res) {
+    out.mc_events += c.event == ams::Event::exceedance ? r.n_H >= 1 : r.n_r >= 1;
   }
+  out.mc = true;
+  out.mc_paths = o.mc_paths;
+  out.mc_ci = clopper_pearson(out.mc_events, o.mc_paths, o.level);
+  out.overlap = out.a.lo <= out.mc_ci.hi && out.mc_ci.lo <= out.a.hi;
+}
+
+Outcome run_cell(const Params<double>& p, const SmallNoiseConstants& snk, const RareOptions& o,
+                 const Cell& c, bool with_mc) {
+  Outcome out;
+  run_ams(p, snk, o, c, out);
+  if (with_mc) run_brute_force(p, o, c, out);
   return out;
 }
 
@@ -144,19 +158,399 @@ json row_json(const Cell& c, const Outcome& r, const RareOptions& o) {
   return j;
 }
 
-}  // namespace
+// The large-deviation rate of one event (and threshold): the minimum action (numerical) and
+// the rigorous lower bracket from the bounds' limits.
+struct RateRow {
+  ams::Event event;
+  double r = 0;
+  std::string r_name;
+  double lower = 0;
+  ldp::ActionResult action;
+  std::string observed;  // eps: eps^2 log P of the AMS estimates
+};
 
-void validate_rare_options(const RareOptions& o, const Scenario& s) {
-  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
-  const auto admissible_eps = [&](double e) { return positive(e) && e >= 1e-100 && e <= 1e3; };
-  if (o.eps.empty() || !std::all_of(o.eps.begin(), o.eps.end(), admissible_eps)) {
-    throw BadInput("--eps: expected a comma-separated list of numbers in [1e-100, 1e3]");
+// The state of the part: the parameters, the thresholds, the estimates and the rates.
+struct RareCtx {
+  const RareOptions& o;
+  Params<Interval> pe;
+  Params<double> p;
+  SmallNoiseConstants snk;
+  double z = 0;                                    // the normal quantile of the level
+  double r_D = 0;                                  // the simulation's phi_lower/2
+  std::vector<std::pair<double, std::string>> rs;  // the near-collision thresholds
+  std::vector<std::pair<Cell, Outcome>> done;      // the grid of cells
+  std::vector<RateRow> rates;
+  std::vector<std::pair<Cell, Outcome>> study;  // the time-step study
+};
+
+RareCtx rare_context(const Scenario& s, const RareOptions& o) {
+  const Params<Interval> pe = s.enclosure();
+  RareCtx x{o, pe, midpoint(pe), small_noise_constants(pe), 0, 0, {}, {}, {}, {}};
+  x.z = boost::math::quantile(boost::math::normal(), 1.0 - (1.0 - o.level) / 2.0);
+  x.r_D = sde::default_levels(x.p).x_danger;
+  if (o.r.empty()) {
+    x.rs = {{0.5 * x.p.x0, "x0/2"}, {x.r_D, "phi_lower/2"}};
+  } else {
+    for (double r : o.r) x.rs.push_back({r, num(r, 6)});
   }
-  if (!positive(o.dt) || o.dt > 1) throw BadInput("--dt: expected a number in (0, 1]");
-  if (!positive(o.L)) throw BadInput("--L: expected a number > 0");
-  for (double dt : o.dt_study) {
-    if (!positive(dt) || dt > 1) throw BadInput("--dt-study: expected numbers in (0, 1]");
+  return x;
+}
+
+// The threshold interval the bound is taken over: phi_lower/2 holds both the exact value and
+// the simulation's double.
+Interval r_interval(const RareCtx& x, double r) {
+  return r == x.r_D ? Interval::hull(Interval(r), phi_lower(x.pe) / 2.0) : Interval(r);
+}
+
+Cell make_cell(const RareCtx& x, ams::Event e, std::size_t threshold, double eps, double dt,
+               std::uint64_t seed) {
+  Cell c{e, 0, Interval(0.0), "", eps, dt, seed};
+  if (e == ams::Event::near_collision) {
+    c.r = x.rs[threshold].first;
+    c.r_bound = r_interval(x, c.r);
+    c.r_name = x.rs[threshold].second;
   }
+  return c;
+}
+
+bool with_brute_force(const RareOptions& o, double eps) {
+  return o.mc_paths > 0 && eps >= o.mc_eps_min;
+}
+
+// Every event (each near-collision threshold) at every eps.
+void run_grid(RareCtx& x) {
+  const RareOptions& o = x.o;
+  for (ams::Event e : o.events) {
+    const std::size_t nr = e == ams::Event::near_collision ? x.rs.size() : 1;
+    for (std::size_t k = 0; k < nr; ++k) {
+      for (double eps : o.eps) {
+        const Cell c = make_cell(x, e, k, eps, o.dt, o.seed);
+        if (o.progress) {
+          progress_note(
+              "check-rare: " + ams::event_name(c.event) +
+              (c.event == ams::Event::near_collision ? " r = " + num(c.r) : std::string()) +
+              ", eps = " + num(c.eps) + " ...");
+        }
+        x.done.push_back({c, run_cell(x.p, x.snk, o, c, with_brute_force(o, c.eps))});
+      }
+    }
+  }
+}
+
+// The limit of -eps^2 log(bound): 2 alpha (1 - 0) for exceedance (derivation (a)),
+// (m - A_+ L)^2/(2 L) for near collision when m > A_+ L (derivation (b)).
+double rate_lower_bracket(const RareCtx& x, ams::Event e, double r) {
+  if (e != ams::Event::near_collision) return 2.0 * x.snk.p.alpha.lo();
+  const Interval rh(r_interval(x, r).hi());
+  const Interval m = x.snk.U0 - (x.snk.p.alpha * rh - x.snk.p.beta / rh);
+  const Interval gap = m - x.snk.drift_sup * Interval(x.o.L);
+  return gap.lo() > 0 ? (sqr(Interval(gap.lo())) / (2.0 * Interval(x.o.L))).lo() : 0.0;
+}
+
+std::string observed_rates(const RareCtx& x, ams::Event e, double r) {
+  std::string obs;
+  for (const auto& [cell, out] : x.done) {
+    if (cell.event != e || cell.r != r || !(out.a.mean > 0)) continue;
+    obs += num(cell.eps) + ": " + num(cell.eps * cell.eps * std::log(out.a.mean), 4) + "; ";
+  }
+  return obs;
+}
+
+// The minimum action I_L of each event at the horizon (an upper estimate of the rate).
+void run_rates(RareCtx& x) {
+  const RareOptions& o = x.o;
+  if (!o.rates) return;
+  std::vector<std::pair<ams::Event, std::pair<double, std::string>>> kinds;
+  for (ams::Event e : o.events) {
+    if (e == ams::Event::exceedance) {
+      kinds.push_back({e, {0.0, "-"}});
+    } else {
+      for (const auto& r : x.rs) kinds.push_back({e, r});
+    }
+  }
+  for (const auto& [e, rr] : kinds) {
+    const Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed};
+    x.rates.push_back({e, c.r, rr.second, rate_lower_bracket(x, e, c.r),
+                       ldp::minimum_action(ams_config(x.p, o, c)), observed_rates(x, e, c.r)});
+  }
+}
+
+// The time-step study: the same cells at each step size, independent random numbers each.
+void run_dt_study(RareCtx& x) {
+  const RareOptions& o = x.o;
+  std::uint64_t k = 1;
+  for (ams::Event e : o.events) {
+    for (double eps : o.dt_study_eps) {
+      for (double dt : o.dt_study) {
+        const Cell c = make_cell(x, e, 0, eps, dt, o.seed + 1000003 * k++);
+        if (o.progress) {
+          progress_note("check-rare: dt study " + ams::event_name(e) + " eps = " + num(eps) +
+                        " dt = " + num(dt) + " ...");
+        }
+        x.study.push_back({c, run_cell(x.p, x.snk, o, c, with_brute_force(o, eps))});
+      }
+    }
+  }
+}
+
+// ----------------------------------------------------------------------------- claims
+
+std::string ams_method(const RareOptions& o) {
+  return "Adaptive multilevel splitting (generalized AMS, Brehier et al. 2016): " +
+         std::to_string(o.particles) + " particles, kill every particle at the minimum level, " +
+         std::to_string(o.replicas) + " independent replicas; " + num(o.level * 100, 3) +
+         "% Student t interval over the replica estimates; reaction coordinate H + " +
+         num(o.time_weight) +
+         " t (exceedance) or -(g* - g)|g* - g|/(L - t + dt) with g = -U (near collision); the "
+         "(X, U) scheme, dt = " +
+         num(o.dt) + ", L = " + num(o.L) +
+         "; Philox streams keyed by (seed, replica, branch). Sampling never proves.";
+}
+
+Claim claim_ams_brute_force(RareCtx& x, const ClaimUses&) {
+  const RareOptions& o = x.o;
+  Claim c;
+  c.id = kBruteForce;
+  std::size_t n = 0, bad = 0;
+  for (const auto& [cell, r] : x.done) n += r.mc, bad += r.mc && !r.overlap;
+  for (const auto& [cell, r] : x.study) n += r.mc, bad += r.mc && !r.overlap;
+  c.statement = "the AMS interval overlaps the brute-force Clopper-Pearson interval (" +
+                std::to_string(o.mc_paths) + " paths, the same scheme) in " +
+                std::to_string(n - bad) + " of " + std::to_string(n) +
+                " cells with eps >= " + num(o.mc_eps_min);
+  c.verdict = bad == 0 ? Verdict::consistent : Verdict::refuted;
+  c.method = ams_method(o);
+  return c;
+}
+
+// The rigorous bound of event e against the AMS intervals of its cells.
+Claim bound_claim(const RareCtx& x, ams::Event e) {
+  Claim c;
+  c.id = e == ams::Event::exceedance ? kExceedanceAms : kNearCollisionAms;
+  std::size_t n = 0, refuted = 0, capped = 0;
+  for (const auto& [cell, r] : x.done) {
+    if (cell.event != e) continue;
+    ++n;
+    refuted += r.bound_verdict == Verdict::refuted;
+    capped += r.capped > 0;
+  }
+  c.statement = std::string(e == ams::Event::exceedance
+                                ? "P(tau^H < L) <= the exponential bound (a)"
+                                : "P(min_{t<=L} X_t < r) <= the structural bound (b), A_+") +
+                " of the stochastic report, against the AMS interval: refuted in " +
+                std::to_string(refuted) + " of " + std::to_string(n) + " cells" +
+                (capped ? ", " + std::to_string(capped) + " cells hit the iteration cap" : "");
+  c.verdict = refuted ? Verdict::refuted : capped ? Verdict::inconclusive : Verdict::consistent;
+  c.method = ams_method(x.o) + " Refuted only when the interval lies wholly above the bound.";
+  return c;
+}
+
+Claim claim_exceedance_ams(RareCtx& x, const ClaimUses&) {
+  return bound_claim(x, ams::Event::exceedance);
+}
+Claim claim_near_collision_ams(RareCtx& x, const ClaimUses&) {
+  return bound_claim(x, ams::Event::near_collision);
+}
+
+// The claims in the order of the certificate: the brute-force validation, then one bound
+// claim per event in the order of --event.
+std::vector<ClaimRule<RareCtx>> rare_rules(const std::vector<ams::Event>& events) {
+  std::vector<ClaimRule<RareCtx>> rules = {{{kBruteForce, {}, ""}, claim_ams_brute_force}};
+  for (ams::Event e : events) {
+    if (e == ams::Event::exceedance) {
+      rules.push_back({{kExceedanceAms, {}, ""}, claim_exceedance_ams});
+    } else {
+      rules.push_back({{kNearCollisionAms, {}, ""}, claim_near_collision_ams});
+    }
+  }
+  return rules;
+}
+
+// ---------------------------------------------------------------------------- markdown
+
+std::string md_threshold(const Cell& c) {
+  return c.event == ams::Event::near_collision ? num(c.r) + " (" + c.r_name + ")" : "-";
+}
+
+std::string md_estimate(const Outcome& r) {
+  return (r.a.lower_only ? ">= " : "") + num(r.a.mean) +
+         (r.a.lower_only ? " (" + std::to_string(r.a.capped) + " capped replicas)" : "") +
+         (r.a.largest_share > 0.5 ? " (one replica carries " + num(100 * r.a.largest_share, 2) +
+                                        "%: heavy tail, interval unreliable)"
+                                  : "");
+}
+
+std::string md_brute_force(const Outcome& r) {
+  return r.mc ? std::to_string(r.mc_events) + "/" + std::to_string(r.mc_paths) + ", [" +
+                    num(r.mc_ci.lo, 3) + ", " + num(r.mc_ci.hi, 3) + "]"
+              : "-";
+}
+
+// One row of the estimates table (and of the time-step study, with_dt).
+std::string md_estimate_row(const Cell& c, const Outcome& r, bool with_dt) {
+  std::ostringstream md;
+  md << "| " << ams::event_name(c.event) << " | " << md_threshold(c) << " | " << num(c.eps)
+     << (with_dt ? " | " + num(c.dt) : std::string()) << " | " << md_estimate(r) << " | ["
+     << num(r.a.lo, 3) << ", " << num(r.a.hi, 3) << "] | "
+     << (std::isfinite(r.a.rel_halfwidth) ? num(r.a.rel_halfwidth, 3) : "inf") << " | "
+     << (r.a.mean > 0 ? num(c.eps * c.eps * std::log(r.a.mean), 4) : "-inf") << " | "
+     << fmt_upper(r.bound, 4) << " | " << num(c.eps * c.eps * std::log(r.bound), 4) << " | "
+     << md_brute_force(r) << " | " << (r.mc ? (r.overlap ? "yes" : "**no**") : "-") << " | **"
+     << to_string(r.bound_verdict) << "** |\n";
+  return md.str();
+}
+
+std::string md_estimates(const RareCtx& x) {
+  const RareOptions& o = x.o;
+  std::ostringstream md;
+  md << "## Rare-event estimates\n\n"
+     << "AMS with " << o.particles << " particles and " << o.replicas
+     << " independent replicas per cell; the interval is a " << num(o.level * 100, 3)
+     << "% Student t interval over the replica estimates (asymptotic in the number of "
+        "replicas). Brute force: "
+     << o.mc_paths
+     << " paths of the packet kernel, Clopper-Pearson, where eps >= " << num(o.mc_eps_min)
+     << ". The bound is the rigorous one of the stochastic report (interval hi end).\n\n"
+     << "| event | r | eps | estimate | 95% CI | rel. half-width | eps^2 log P | bound | eps^2 "
+        "log bound | brute force (events/paths, CI) | overlap | bound verdict |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [c, r] : x.done) md << md_estimate_row(c, r, false);
+  md << "\nRate: derivation (a) gives eps^2 log P(tau^H < L) <= -2 alpha (1 - eps^2 L/2) = "
+     << num(-2 * x.p.alpha) << " + " << num(x.p.alpha)
+     << " eps^2 L; the eps^2 log P column of the "
+        "exceedance rows approaches its eps -> 0 limit from above as the prefactor's share "
+        "eps^2 log(prefactor) vanishes.\n\n";
+  return md.str();
+}
+
+std::string md_cost(const RareCtx& x) {
+  const RareOptions& o = x.o;
+  std::ostringstream md;
+  md << "## Cost\n\nPath-steps simulated per estimate (all replicas) and wall time on " << o.threads
+     << " threads; brute force for the same relative half-width needs "
+        "z^2 (1 - p)/(p h^2) paths of L/dt steps (z the normal quantile of the level).\n\n"
+     << "| event | r | eps | estimate | rel. half-width | AMS path-steps | AMS seconds | mean "
+        "iterations | ns per path-step (processor) | brute-force path-steps for the same accuracy "
+        "| ratio |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [c, r] : x.done) {
+    const double steps = static_cast<double>(r.a.path_steps);
+    const double bf =
+        brute_force_steps(r.a.mean, r.a.rel_halfwidth, x.z, sde::steps_for(o.L, c.dt));
+    md << "| " << ams::event_name(c.event) << " | "
+       << (c.event == ams::Event::near_collision ? num(c.r) : "-") << " | " << num(c.eps) << " | "
+       << num(r.a.mean) << " | " << num(r.a.rel_halfwidth, 3) << " | " << num(steps, 3) << " | "
+       << num(r.a.seconds, 3) << " | " << num(r.iterations, 4) << " | "
+       << num(r.a.cpu_seconds / steps * 1e9, 3) << " | " << num(bf, 3) << " | "
+       << num(bf / steps, 3) << " |\n";
+  }
+  return md.str();
+}
+
+std::string md_dt_study(const RareCtx& x) {
+  if (x.study.empty()) return "";
+  std::ostringstream md;
+  md << "\n## Time-step study\n\nThe same cells at " << x.o.dt_study.size()
+     << " step sizes, each with its own seed (independent random numbers). The difference "
+        "between the rows of one cell is the time-discretisation bias plus noise.\n\n"
+     << "| event | r | eps | dt | estimate | 95% CI | rel. half-width | eps^2 log P | bound | "
+        "eps^2 log bound | brute force | overlap | bound verdict |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [c, r] : x.study) md << md_estimate_row(c, r, true);
+  return md.str();
+}
+
+std::string md_rates(const RareCtx& x) {
+  if (!x.o.rates) return "";
+  std::ostringstream md;
+  md << "\n## Large-deviation rate\n\nI_L = inf of (1/2) int (x'' - B_2(x, x'))^2 dt over "
+        "paths from (x0, y0) reaching the event by L (minimum-action method: "
+        "discretised action, 150 nodes, L-BFGS, the hitting time scanned over L/4, L/2, "
+        "3L/4, L; the noise "
+        "acts on y only, so the path is x(t) with y = x'). eps^2 log P -> -I_L as eps -> "
+        "0. The rigorous lower bracket of I_L is the limit of -eps^2 log(bound): 2 alpha "
+        "(1 - 0) for exceedance (derivation (a)), (m - A_+ L)^2/(2 L) for near collision "
+        "when m > A_+ L (derivation (b)). The minimum action is numerical (an upper "
+        "estimate of I_L up to discretisation), not a proof.\n\n"
+        "| event | r | lower bracket (rigorous) | I_L (minimum action) | hitting time | "
+        "eps: eps^2 log P (AMS) |\n|---|---|---|---|---|---|\n";
+  for (const RateRow& r : x.rates) {
+    md << "| " << ams::event_name(r.event) << " | " << r.r_name << " | " << fmt_lower(r.lower, 5)
+       << " | " << num(r.action.action, 5) << " | " << num(r.action.T, 3) << " | " << r.observed
+       << " |\n";
+  }
+  return md.str();
+}
+
+std::string md_method() {
+  return "\n## Method\n\n"
+         "- AMS (Cerou and Guyader 2007; the generalized version of Brehier, Gazeau, Goudenege, "
+         "Lelievre and Rousset, Ann. Appl. Probab. 26 (2016), whose Theorem 4.1 gives "
+         "unbiasedness on a Markov chain, ties included): the chain is (n, X_n, U_n) of the "
+         "default scheme, stopped at the step count of L or at the event. A particle's score is "
+         "the running maximum of xi over its grid points (+inf at the event). Each iteration "
+         "kills every particle with the minimal score (K of them), multiplies the weight by "
+         "1 - K/N, and replaces each by a copy of a uniformly drawn survivor cut at that "
+         "survivor's first grid point with xi above the level, continued with fresh noise. The "
+         "run stops when every particle has seen the event (estimate: the weight) or all are "
+         "killed at once (estimate 0).\n"
+         "- xi = H + kappa t for exceedance (kappa = --time-weight; tau^H with the "
+         "Brownian-bridge crossing between grid points, as in check-stochastic); for X < r, "
+         "xi = -(g* - g)|g* - g|/(L - t + dt) with g = -U and g* = beta/r - alpha r (X reaches r "
+         "only when U <= alpha r - beta/r), a Brownian large-deviation stand-in for the "
+         "log-committor. Any xi gives an unbiased estimate; xi only sets the variance.\n"
+         "- Confidence: the replicas are independent and identically distributed with mean P, "
+         "so the Student t interval over them is asymptotically exact in the number of "
+         "replicas; the relative half-width is reported.\n"
+         "- Reproducibility: segment noise from Philox streams keyed by (seed, replica, branch) "
+         "with path ids that never meet check-stochastic's; survivor draws from a stream keyed "
+         "by (seed, replica); one replica a thread: the same bits for any --threads.\n";
+}
+
+// ------------------------------------------------------------------------------ extra
+
+json rows_json(const std::vector<std::pair<Cell, Outcome>>& cells, const RareOptions& o) {
+  json rows = json::array();
+  for (const auto& [c, r] : cells) rows.push_back(row_json(c, r, o));
+  return rows;
+}
+
+json rates_json(const RareCtx& x) {
+  json rates = json::array();
+  for (const RateRow& r : x.rates) {
+    const ldp::ActionResult& a = r.action;
+    rates.push_back({{"event", ams::event_name(r.event)},
+                     {"r", r.r},
+                     {"rate_lower_bracket", r.lower},
+                     {"minimum_action", a.action},
+                     {"hitting_time", a.T},
+                     {"end_violation", a.violation},
+                     {"path", {{"t", a.t}, {"x", a.x}, {"y", a.y}}}});
+  }
+  return rates;
+}
+
+void add_extra(const RareCtx& x, Certificate& cert) {
+  const RareOptions& o = x.o;
+  cert.extra["rows"] = rows_json(x.done, o);
+  cert.extra["dt_study"] = rows_json(x.study, o);
+  cert.extra["rates"] = rates_json(x);
+  cert.extra["options"] = {{"eps", o.eps},
+                           {"L", o.L},
+                           {"dt", o.dt},
+                           {"particles", o.particles},
+                           {"replicas", o.replicas},
+                           {"time_weight", o.time_weight},
+                           {"seed", o.seed},
+                           {"threads", o.threads},
+                           {"mc_paths", o.mc_paths},
+                           {"mc_eps_min", o.mc_eps_min},
+                           {"dt_study", o.dt_study},
+                           {"dt_study_eps", o.dt_study_eps}};
+}
+
+// --L a whole number of steps of --dt and of every --dt-study step, at most 1e8 of them.
+void validate_horizon(const RareOptions& o) {
   std::vector<double> dts = o.dt_study;
   dts.push_back(o.dt);
   for (double dt : dts) {
@@ -167,19 +561,10 @@ void validate_rare_options(const RareOptions& o, const Scenario& s) {
     }
     if (k > 1e8) throw BadInput("--L: more than 1e8 steps of " + num(dt));
   }
-  if (!(o.mc_eps_min >= 0) || !std::isfinite(o.mc_eps_min)) {
-    throw BadInput("--mc-eps-min: expected a number >= 0");
-  }
-  for (double e : o.dt_study_eps) {
-    if (!admissible_eps(e)) throw BadInput("--dt-study-eps: expected numbers in [1e-100, 1e3]");
-  }
-  if (o.events.empty()) throw BadInput("--event: expected exceedance and/or near-collision");
-  const double x0 = midpoint(s.enclosure()).x0;
-  for (double r : o.r) {
-    if (!(r > 0 && r < x0)) throw BadInput("--r " + num(r) + ": expected numbers in (0, x0)");
-  }
-  if (o.threads < 1 || o.threads > 256) throw BadInput("--threads: expected 1 .. 256");
-  if (o.mc_paths > 100000000) throw BadInput("--mc-paths: expected 0 .. 1e8");
+}
+
+// The AMS options (particles, replicas, time weight) as the AMS runs check them.
+void validate_ams(const RareOptions& o, const Scenario& s) {
   ams::Config a;
   a.p = midpoint(s.enclosure());
   a.eps = o.eps.front();
@@ -193,287 +578,57 @@ void validate_rare_options(const RareOptions& o, const Scenario& s) {
   ams::validate(a);
 }
 
+}  // namespace
+
+void validate_rare_options(const RareOptions& o, const Scenario& s) {
+  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
+  const auto admissible_eps = [&](double e) { return positive(e) && e >= 1e-100 && e <= 1e3; };
+  if (o.eps.empty() || !std::all_of(o.eps.begin(), o.eps.end(), admissible_eps)) {
+    throw BadInput("--eps: expected a comma-separated list of numbers in [1e-100, 1e3]");
+  }
+  if (!positive(o.dt) || o.dt > 1) throw BadInput("--dt: expected a number in (0, 1]");
+  if (!positive(o.L)) throw BadInput("--L: expected a number > 0");
+  for (double dt : o.dt_study) {
+    if (!positive(dt) || dt > 1) throw BadInput("--dt-study: expected numbers in (0, 1]");
+  }
+  validate_horizon(o);
+  if (!(o.mc_eps_min >= 0) || !std::isfinite(o.mc_eps_min)) {
+    throw BadInput("--mc-eps-min: expected a number >= 0");
+  }
+  for (double e : o.dt_study_eps) {
+    if (!admissible_eps(e)) throw BadInput("--dt-study-eps: expected numbers in [1e-100, 1e3]");
+  }
+  if (o.events.empty()) throw BadInput("--event: expected exceedance and/or near-collision");
+  for (std::size_t i = 0; i < o.events.size(); ++i) {
+    if (std::count(o.events.begin(), o.events.begin() + i, o.events[i])) {
+      throw BadInput("--event: " + ams::event_name(o.events[i]) + " is named twice");
+    }
+  }
+  const double x0 = midpoint(s.enclosure()).x0;
+  for (double r : o.r) {
+    if (!(r > 0 && r < x0)) throw BadInput("--r " + num(r) + ": expected numbers in (0, x0)");
+  }
+  if (o.threads < 1 || o.threads > 256) throw BadInput("--threads: expected 1 .. 256");
+  if (o.mc_paths > 100000000) throw BadInput("--mc-paths: expected 0 .. 1e8");
+  validate_ams(o, s);
+}
+
+std::vector<ClaimDecl> rare_claim_decls() {
+  return declarations(rare_rules({ams::Event::exceedance, ams::Event::near_collision}));
+}
+
 Certificate check_rare(const Scenario& s, const RareOptions& o) {
   validate_rare_options(o, s);
+  RareCtx x = rare_context(s, o);
+  run_grid(x);
+  run_rates(x);
+  run_dt_study(x);
   Certificate cert;
   cert.proof = "rare";
   cert.scenario = s;
-  const Params<Interval> pe = s.enclosure();
-  const Params<double> p = midpoint(pe);
-  const SmallNoiseConstants snk = small_noise_constants(pe);
-  const double z = boost::math::quantile(boost::math::normal(), 1.0 - (1.0 - o.level) / 2.0);
-
-  // The thresholds of the near-collision event.
-  std::vector<std::pair<double, std::string>> rs;
-  const double r_D = sde::default_levels(p).x_danger;
-  if (o.r.empty()) {
-    rs = {{0.5 * p.x0, "x0/2"}, {r_D, "phi_lower/2"}};
-  } else {
-    for (double r : o.r) rs.push_back({r, num(r, 6)});
-  }
-  auto r_interval = [&](double r) {
-    return r == r_D ? Interval::hull(Interval(r), phi_lower(pe) / 2.0) : Interval(r);
-  };
-
-  std::vector<Cell> cells;
-  for (ams::Event e : o.events) {
-    const std::size_t nr = e == ams::Event::near_collision ? rs.size() : 1;
-    for (std::size_t k = 0; k < nr; ++k) {
-      for (double eps : o.eps) {
-        Cell c{e, 0, Interval(0.0), "", eps, o.dt, o.seed};
-        if (e == ams::Event::near_collision) {
-          c.r = rs[k].first;
-          c.r_bound = r_interval(c.r);
-          c.r_name = rs[k].second;
-        }
-        cells.push_back(c);
-      }
-    }
-  }
-
-  json jrows = json::array();
-  std::vector<std::pair<Cell, Outcome>> done;
-  for (const Cell& c : cells) {
-    if (o.progress) {
-      progress_note("check-rare: " + ams::event_name(c.event) +
-                    (c.event == ams::Event::near_collision ? " r = " + num(c.r) : std::string()) +
-                    ", eps = " + num(c.eps) + " ...");
-    }
-    const bool mc = o.mc_paths > 0 && c.eps >= o.mc_eps_min;
-    const Outcome r = run_cell(p, snk, o, c, mc);
-    jrows.push_back(row_json(c, r, o));
-    done.push_back({c, r});
-  }
-
-  // The large-deviation rate at the horizon: the minimum action I_L of each event (numerical,
-  // an upper estimate), and the rigorous lower bracket of the rate from the bounds' limits.
-  json jrates = json::array();
-  std::ostringstream rates_md;
-  rates_md << "\n## Large-deviation rate\n\nI_L = inf of (1/2) int (x'' - B_2(x, x'))^2 dt over "
-              "paths from (x0, y0) reaching the event by L (minimum-action method: "
-              "discretised action, 150 nodes, L-BFGS, the hitting time scanned over L/4, L/2, "
-              "3L/4, L; the noise "
-              "acts on y only, so the path is x(t) with y = x'). eps^2 log P -> -I_L as eps -> "
-              "0. The rigorous lower bracket of I_L is the limit of -eps^2 log(bound): 2 alpha "
-              "(1 - 0) for exceedance (derivation (a)), (m - A_+ L)^2/(2 L) for near collision "
-              "when m > A_+ L (derivation (b)). The minimum action is numerical (an upper "
-              "estimate of I_L up to discretisation), not a proof.\n\n"
-              "| event | r | lower bracket (rigorous) | I_L (minimum action) | hitting time | "
-              "eps: eps^2 log P (AMS) |\n|---|---|---|---|---|---|\n";
-  {
-    std::vector<std::pair<ams::Event, std::pair<double, std::string>>> kinds;
-    for (ams::Event e : o.events) {
-      if (e == ams::Event::exceedance) {
-        kinds.push_back({e, {0.0, "-"}});
-      } else {
-        for (const auto& r : rs) kinds.push_back({e, r});
-      }
-    }
-    if (!o.rates) kinds.clear();
-    for (const auto& [e, rr] : kinds) {
-      Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed};
-      const ldp::ActionResult a = ldp::minimum_action(ams_config(p, o, c));
-      double lower = 2.0 * snk.p.alpha.lo();
-      if (e == ams::Event::near_collision) {
-        const Interval rh(r_interval(c.r).hi());
-        const Interval m = snk.U0 - (snk.p.alpha * rh - snk.p.beta / rh);
-        const Interval gap = m - snk.drift_sup * Interval(o.L);
-        lower = gap.lo() > 0 ? (sqr(Interval(gap.lo())) / (2.0 * Interval(o.L))).lo() : 0.0;
-      }
-      std::string obs;
-      for (const auto& [cell, r] : done) {
-        if (cell.event != e || cell.r != c.r || !(r.a.mean > 0)) continue;
-        obs += num(cell.eps) + ": " + num(cell.eps * cell.eps * std::log(r.a.mean), 4) + "; ";
-      }
-      rates_md << "| " << ams::event_name(e) << " | " << rr.second << " | " << fmt_lower(lower, 5)
-               << " | " << num(a.action, 5) << " | " << num(a.T, 3) << " | " << obs << " |\n";
-      jrates.push_back({{"event", ams::event_name(e)},
-                        {"r", c.r},
-                        {"rate_lower_bracket", lower},
-                        {"minimum_action", a.action},
-                        {"hitting_time", a.T},
-                        {"end_violation", a.violation},
-                        {"path", {{"t", a.t}, {"x", a.x}, {"y", a.y}}}});
-    }
-  }
-
-  // The time-step study: the same cells at each step size, independent random numbers each.
-  json jstudy = json::array();
-  std::vector<std::pair<Cell, Outcome>> study;
-  if (!o.dt_study.empty()) {
-    std::uint64_t k = 1;
-    for (ams::Event e : o.events) {
-      for (double eps : o.dt_study_eps) {
-        for (double dt : o.dt_study) {
-          Cell c{e, 0, Interval(0.0), "", eps, dt, o.seed + 1000003 * k++};
-          if (e == ams::Event::near_collision) {
-            c.r = rs.front().first;
-            c.r_bound = r_interval(c.r);
-            c.r_name = rs.front().second;
-          }
-          if (o.progress) {
-            progress_note("check-rare: dt study " + ams::event_name(e) + " eps = " + num(eps) +
-                          " dt = " + num(dt) + " ...");
-          }
-          const Outcome r = run_cell(p, snk, o, c, o.mc_paths > 0 && eps >= o.mc_eps_min);
-          jstudy.push_back(row_json(c, r, o));
-          study.push_back({c, r});
-        }
-      }
-    }
-  }
-
-  // ----------------------------------------------------------------------------- claims
-  const std::string ams_method =
-      "Adaptive multilevel splitting (generalized AMS, Brehier et al. 2016): " +
-      std::to_string(o.particles) + " particles, kill every particle at the minimum level, " +
-      std::to_string(o.replicas) + " independent replicas; " + num(o.level * 100, 3) +
-      "% Student t interval over the replica estimates; reaction coordinate H + " +
-      num(o.time_weight) +
-      " t (exceedance) or -(g* - g)|g* - g|/(L - t + dt) with g = -U (near collision); the (X, U) "
-      "scheme, dt = " +
-      num(o.dt) + ", L = " + num(o.L) +
-      "; Philox streams keyed by (seed, replica, branch). Sampling never proves.";
-  {
-    Claim c;
-    c.id = "AMS/brute-force";
-    std::size_t n = 0, bad = 0;
-    for (const auto& [cell, r] : done) n += r.mc, bad += r.mc && !r.overlap;
-    for (const auto& [cell, r] : study) n += r.mc, bad += r.mc && !r.overlap;
-    c.statement = "the AMS interval overlaps the brute-force Clopper-Pearson interval (" +
-                  std::to_string(o.mc_paths) + " paths, the same scheme) in " +
-                  std::to_string(n - bad) + " of " + std::to_string(n) +
-                  " cells with eps >= " + num(o.mc_eps_min);
-    c.verdict = bad == 0 ? Verdict::consistent : Verdict::refuted;
-    c.method = ams_method;
-    cert.claims.push_back(c);
-  }
-  for (ams::Event e : o.events) {
-    Claim c;
-    c.id = e == ams::Event::exceedance ? "T:Hbounded/exponential (AMS)"
-                                       : "T:main/near-collision (AMS)";
-    std::size_t n = 0, refuted = 0, capped = 0;
-    for (const auto& [cell, r] : done) {
-      if (cell.event != e) continue;
-      ++n;
-      refuted += r.bound_verdict == Verdict::refuted;
-      capped += r.capped > 0;
-    }
-    c.statement = std::string(e == ams::Event::exceedance
-                                  ? "P(tau^H < L) <= the exponential bound (a)"
-                                  : "P(min_{t<=L} X_t < r) <= the structural bound (b), A_+") +
-                  " of the stochastic report, against the AMS interval: refuted in " +
-                  std::to_string(refuted) + " of " + std::to_string(n) + " cells" +
-                  (capped ? ", " + std::to_string(capped) + " cells hit the iteration cap" : "");
-    c.verdict = refuted ? Verdict::refuted : capped ? Verdict::inconclusive : Verdict::consistent;
-    c.method = ams_method + " Refuted only when the interval lies wholly above the bound.";
-    cert.claims.push_back(c);
-  }
-
-  // ---------------------------------------------------------------------------- markdown
-  std::ostringstream md;
-  md << "## Rare-event estimates\n\n"
-     << "AMS with " << o.particles << " particles and " << o.replicas
-     << " independent replicas per cell; the interval is a " << num(o.level * 100, 3)
-     << "% Student t interval over the replica estimates (asymptotic in the number of "
-        "replicas). Brute force: "
-     << o.mc_paths
-     << " paths of the packet kernel, Clopper-Pearson, where eps >= " << num(o.mc_eps_min)
-     << ". The bound is the rigorous one of the stochastic report (interval hi end).\n\n"
-     << "| event | r | eps | estimate | 95% CI | rel. half-width | eps^2 log P | bound | eps^2 "
-        "log bound | brute force (events/paths, CI) | overlap | bound verdict |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  auto line = [&](const Cell& c, const Outcome& r, bool with_dt) {
-    md << "| " << ams::event_name(c.event) << " | "
-       << (c.event == ams::Event::near_collision ? num(c.r) + " (" + c.r_name + ")" : "-") << " | "
-       << num(c.eps) << (with_dt ? " | " + num(c.dt) : std::string()) << " | "
-       << (r.a.lower_only ? ">= " : "") << num(r.a.mean)
-       << (r.a.lower_only ? " (" + std::to_string(r.a.capped) + " capped replicas)" : "")
-       << (r.a.largest_share > 0.5 ? " (one replica carries " + num(100 * r.a.largest_share, 2) +
-                                         "%: heavy tail, interval unreliable)"
-                                   : "")
-       << " | [" << num(r.a.lo, 3) << ", " << num(r.a.hi, 3) << "] | "
-       << (std::isfinite(r.a.rel_halfwidth) ? num(r.a.rel_halfwidth, 3) : "inf") << " | "
-       << (r.a.mean > 0 ? num(c.eps * c.eps * std::log(r.a.mean), 4) : "-inf") << " | "
-       << fmt_upper(r.bound, 4) << " | " << num(c.eps * c.eps * std::log(r.bound), 4) << " | "
-       << (r.mc ? std::to_string(r.mc_events) + "/" + std::to_string(r.mc_paths) + ", [" +
-                      num(r.mc_ci.lo, 3) + ", " + num(r.mc_ci.hi, 3) + "]"
-                : "-")
-       << " | " << (r.mc ? (r.overlap ? "yes" : "**no**") : "-") << " | **"
-       << to_string(r.bound_verdict) << "** |\n";
-  };
-  for (const auto& [c, r] : done) line(c, r, false);
-  md << "\nRate: derivation (a) gives eps^2 log P(tau^H < L) <= -2 alpha (1 - eps^2 L/2) = "
-     << num(-2 * p.alpha) << " + " << num(p.alpha)
-     << " eps^2 L; the eps^2 log P column of the "
-        "exceedance rows approaches its eps -> 0 limit from above as the prefactor's share "
-        "eps^2 log(prefactor) vanishes.\n\n";
-
-  md << "## Cost\n\nPath-steps simulated per estimate (all replicas) and wall time on " << o.threads
-     << " threads; brute force for the same relative half-width needs "
-        "z^2 (1 - p)/(p h^2) paths of L/dt steps (z the normal quantile of the level).\n\n"
-     << "| event | r | eps | estimate | rel. half-width | AMS path-steps | AMS seconds | mean "
-        "iterations | ns per path-step (processor) | brute-force path-steps for the same accuracy "
-        "| ratio |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [c, r] : done) {
-    const double bf = brute_force_steps(r.a.mean, r.a.rel_halfwidth, z, sde::steps_for(o.L, c.dt));
-    md << "| " << ams::event_name(c.event) << " | "
-       << (c.event == ams::Event::near_collision ? num(c.r) : "-") << " | " << num(c.eps) << " | "
-       << num(r.a.mean) << " | " << num(r.a.rel_halfwidth, 3) << " | "
-       << num(static_cast<double>(r.a.path_steps), 3) << " | " << num(r.a.seconds, 3) << " | "
-       << num(r.iterations, 4) << " | "
-       << num(r.a.cpu_seconds / static_cast<double>(r.a.path_steps) * 1e9, 3) << " | " << num(bf, 3)
-       << " | " << num(bf / static_cast<double>(r.a.path_steps), 3) << " |\n";
-  }
-  if (!study.empty()) {
-    md << "\n## Time-step study\n\nThe same cells at " << o.dt_study.size()
-       << " step sizes, each with its own seed (independent random numbers). The difference "
-          "between the rows of one cell is the time-discretisation bias plus noise.\n\n"
-       << "| event | r | eps | dt | estimate | 95% CI | rel. half-width | eps^2 log P | bound | "
-          "eps^2 log bound | brute force | overlap | bound verdict |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& [c, r] : study) line(c, r, true);
-  }
-  if (o.rates) md << rates_md.str();
-  md << "\n## Method\n\n"
-        "- AMS (Cerou and Guyader 2007; the generalized version of Brehier, Gazeau, Goudenege, "
-        "Lelievre and Rousset, Ann. Appl. Probab. 26 (2016), whose Theorem 4.1 gives "
-        "unbiasedness on a Markov chain, ties included): the chain is (n, X_n, U_n) of the "
-        "default scheme, stopped at the step count of L or at the event. A particle's score is "
-        "the running maximum of xi over its grid points (+inf at the event). Each iteration "
-        "kills every particle with the minimal score (K of them), multiplies the weight by "
-        "1 - K/N, and replaces each by a copy of a uniformly drawn survivor cut at that "
-        "survivor's first grid point with xi above the level, continued with fresh noise. The "
-        "run stops when every particle has seen the event (estimate: the weight) or all are "
-        "killed at once (estimate 0).\n"
-        "- xi = H + kappa t for exceedance (kappa = --time-weight; tau^H with the "
-        "Brownian-bridge crossing between grid points, as in check-stochastic); for X < r, "
-        "xi = -(g* - g)|g* - g|/(L - t + dt) with g = -U and g* = beta/r - alpha r (X reaches r "
-        "only when U <= alpha r - beta/r), a Brownian large-deviation stand-in for the "
-        "log-committor. Any xi gives an unbiased estimate; xi only sets the variance.\n"
-        "- Confidence: the replicas are independent and identically distributed with mean P, "
-        "so the Student t interval over them is asymptotically exact in the number of "
-        "replicas; the relative half-width is reported.\n"
-        "- Reproducibility: segment noise from Philox streams keyed by (seed, replica, branch) "
-        "with path ids that never meet check-stochastic's; survivor draws from a stream keyed by "
-        "(seed, replica); one replica a thread: the same bits for any --threads.\n";
-  cert.markdown_extra = md.str();
-  cert.extra["rows"] = jrows;
-  cert.extra["dt_study"] = jstudy;
-  cert.extra["rates"] = jrates;
-  cert.extra["options"] = {{"eps", o.eps},
-                           {"L", o.L},
-                           {"dt", o.dt},
-                           {"particles", o.particles},
-                           {"replicas", o.replicas},
-                           {"time_weight", o.time_weight},
-                           {"seed", o.seed},
-                           {"threads", o.threads},
-                           {"mc_paths", o.mc_paths},
-                           {"mc_eps_min", o.mc_eps_min},
-                           {"dt_study", o.dt_study},
-                           {"dt_study_eps", o.dt_study_eps}};
+  cert.claims = run_claims(rare_rules(o.events), x);
+  cert.markdown_extra = md_estimates(x) + md_cost(x) + md_dt_study(x) + md_rates(x) + md_method();
+  add_extra(x, cert);
   return cert;
 }
 

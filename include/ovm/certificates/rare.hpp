@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/simulation/ams.hpp"
 
@@ -33,8 +34,11 @@ struct RareOptions {
   bool progress = false;
 };
 
-// Ranges (throws BadInput naming the option).
+// Ranges (throws BadInput naming the option); each event at most once.
 void validate_rare_options(const RareOptions& o, const Scenario& s);
+
+// The claims of the part, each with the claims it uses (claim_graph.hpp).
+std::vector<ClaimDecl> rare_claim_decls();
 
 Certificate check_rare(const Scenario& s, const RareOptions& o);
 
