@@ -7,6 +7,7 @@
 #include <sstream>
 #include <utility>
 
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/constants.hpp"
 #include "ovm/certificates/guard.hpp"
 #include "ovm/io/figure.hpp"
@@ -331,95 +332,157 @@ void validate_sharpness_options(const SharpnessOptions& o) {
   }
 }
 
-Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
-  validate_sharpness_options(o);
-  const Params<Interval> p = s.enclosure();
-  Certificate c;
-  c.proof = "sharpness";
-  c.scenario = s;
+namespace {
 
-  std::vector<Piece> pieces;
-  double m_seconds = 0, c_seconds = 0;  // the brackets' time, reported as the claims'
-  for (const Params<Interval>& q : pieces_of(p, s.is_box() ? o.splits : 0)) {
-    Piece pc;
-    pc.q = q;
-    const auto start = std::chrono::steady_clock::now();
-    pc.m = bracket_width(q, o.bracket);
-    pc.cover_run = pc.m.proved && *pc.m.proved >= 1;
-    if (pc.cover_run) pc.cover = cover_width(q, *pc.m.proved, 256, o.bracket.threads);
-    const auto middle = std::chrono::steady_clock::now();
-    pc.c = bracket_cut(q, o.bracket);
-    m_seconds += std::chrono::duration<double>(middle - start).count();
-    c_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - middle).count();
-    pc.phi_lower = enclosure_or_whole([&] { return phi_lower(q); });
-    pc.phi_dagger_min = enclosure_or_whole([&] {
-      const BarrierConstants<Interval> b = barrier_constants(q);
-      return phi_dagger(q, b.K0, b.ybar);
-    });
-    pc.varpi_dagger = enclosure_or_whole([&] { return varpi_dagger(q); });
-    pc.fprime_bound = enclosure_or_whole([&] { return fprime_bound_paper(q); });
-    pc.fprime_sup = enclosure_or_whole([&] { return certify_fprime_sup(q).value; });
-    pieces.push_back(pc);
-  }
+// One piece of the parameter box: both brackets, the width cover and the enclosures beside
+// them; the brackets' time in *m_seconds and *c_seconds.
+Piece run_piece(const Params<Interval>& q, const SharpnessOptions& o, double* m_seconds,
+                double* c_seconds) {
+  Piece pc;
+  pc.q = q;
+  const auto start = std::chrono::steady_clock::now();
+  pc.m = bracket_width(q, o.bracket);
+  pc.cover_run = pc.m.proved && *pc.m.proved >= 1;
+  if (pc.cover_run) pc.cover = cover_width(q, *pc.m.proved, 256, o.bracket.threads);
+  const auto middle = std::chrono::steady_clock::now();
+  pc.c = bracket_cut(q, o.bracket);
+  *m_seconds += std::chrono::duration<double>(middle - start).count();
+  *c_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - middle).count();
+  pc.phi_lower = enclosure_or_whole([&] { return phi_lower(q); });
+  pc.phi_dagger_min = enclosure_or_whole([&] {
+    const BarrierConstants<Interval> b = barrier_constants(q);
+    return phi_dagger(q, b.K0, b.ybar);
+  });
+  pc.varpi_dagger = enclosure_or_whole([&] { return varpi_dagger(q); });
+  pc.fprime_bound = enclosure_or_whole([&] { return fprime_bound_paper(q); });
+  pc.fprime_sup = enclosure_or_whole([&] { return certify_fprime_sup(q).value; });
+  return pc;
+}
 
-  // Over the box: the hull of the pieces' enclosures for the functions of the parameters, and
-  // the worst case for the thresholds: inf over the box of the sharp m (and of the sharp
-  // width), sup over the box of the sharp c. A proof on a piece holds for all its parameters,
-  // a refutation at a piece's centre bounds the worst case on the other side.
+// Over the box: the hull of the pieces' enclosures for the functions of the parameters, and
+// the worst case for the thresholds: inf over the box of the sharp m (and of the sharp
+// width), sup over the box of the sharp c. A proof on a piece holds for all its parameters,
+// a refutation at a piece's centre bounds the worst case on the other side.
+struct BoxSummary {
   bool all_m_proved = true, all_m_refuted = true, all_c_proved = true, all_c_refuted = true;
   double m_every = kInf, m_ref_min = kInf, c_every = -kInf, c_ref_max = 0;
   double vs_lo = kInf, vs_hi = kInf;
-  Interval k_pl, k_pds, k_vd, k_fpb, k_fps;
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    const Piece& pc = pieces[i];
-    all_m_proved = all_m_proved && pc.cover_run;
-    all_m_refuted = all_m_refuted && pc.m.refuted.has_value();
-    all_c_proved = all_c_proved && pc.c.proved.has_value();
-    all_c_refuted = all_c_refuted && pc.c.refuted.has_value();
-    if (pc.cover_run) {
-      m_every = std::fmin(m_every, pc.cover.proved_to);
-      vs_lo = std::fmin(vs_lo, (pc.cover.proved_to * pc.varpi_dagger).lo());
-    }
-    if (pc.m.refuted) {
-      m_ref_min = std::fmin(m_ref_min, pc.m.refuted->value);
-      const Interval vd_at = enclosure_or_whole([&] { return varpi_dagger(centre_of(pc.q)); });
-      vs_hi = std::fmin(vs_hi, (pc.m.refuted->value * vd_at).hi());
-    }
-    if (pc.c.proved) c_every = std::fmax(c_every, *pc.c.proved);
-    if (pc.c.refuted) c_ref_max = std::fmax(c_ref_max, pc.c.refuted->value);
-    auto h = [&](Interval& acc, const Interval& v) { acc = i == 0 ? v : Interval::hull(acc, v); };
-    h(k_pl, pc.phi_lower);
-    h(k_pds, pc.phi_dagger_min);
-    h(k_vd, pc.varpi_dagger);
-    h(k_fpb, pc.fprime_bound);
-    h(k_fps, pc.fprime_sup);
+  Interval k_pl, k_pds, k_vd, k_fpb, k_fps;  // the hulls
+  Interval r_pl, r_fp;  // phi_lower / phi_dagger(ybar), fprime_bound / sup abs(f'), by piece
+};
+
+void add_thresholds(BoxSummary& b, const Piece& pc) {
+  b.all_m_proved = b.all_m_proved && pc.cover_run;
+  b.all_m_refuted = b.all_m_refuted && pc.m.refuted.has_value();
+  b.all_c_proved = b.all_c_proved && pc.c.proved.has_value();
+  b.all_c_refuted = b.all_c_refuted && pc.c.refuted.has_value();
+  if (pc.cover_run) {
+    b.m_every = std::fmin(b.m_every, pc.cover.proved_to);
+    b.vs_lo = std::fmin(b.vs_lo, (pc.cover.proved_to * pc.varpi_dagger).lo());
   }
-  const Interval k_mf = all_m_proved ? Interval(m_every, m_ref_min) : Interval::whole();
-  const Interval k_vs = all_m_proved ? Interval(vs_lo, vs_hi) : Interval::whole();
-  const Interval k_cf = all_c_proved ? Interval(c_ref_max, c_every) : Interval::whole();
-  const bool box = s.is_box();
+  if (pc.m.refuted) {
+    b.m_ref_min = std::fmin(b.m_ref_min, pc.m.refuted->value);
+    const Interval vd_at = enclosure_or_whole([&] { return varpi_dagger(centre_of(pc.q)); });
+    b.vs_hi = std::fmin(b.vs_hi, (pc.m.refuted->value * vd_at).hi());
+  }
+  if (pc.c.proved) b.c_every = std::fmax(b.c_every, *pc.c.proved);
+  if (pc.c.refuted) b.c_ref_max = std::fmax(b.c_ref_max, pc.c.refuted->value);
+}
+
+void add_hulls(BoxSummary& b, const Piece& pc, bool first) {
+  auto h = [&](Interval& acc, const Interval& v) { acc = first ? v : Interval::hull(acc, v); };
+  h(b.k_pl, pc.phi_lower);
+  h(b.k_pds, pc.phi_dagger_min);
+  h(b.k_vd, pc.varpi_dagger);
+  h(b.k_fpb, pc.fprime_bound);
+  h(b.k_fps, pc.fprime_sup);
+}
+
+void add_ratios(BoxSummary& b, const Piece& pc, bool first) {
+  const Interval a1 = enclosure_or_whole([&] { return pc.phi_lower / pc.phi_dagger_min; });
+  const Interval a2 = enclosure_or_whole([&] { return pc.fprime_bound / pc.fprime_sup; });
+  b.r_pl = first ? a1 : Interval::hull(b.r_pl, a1);
+  b.r_fp = first ? a2 : Interval::hull(b.r_fp, a2);
+}
+
+BoxSummary summarise(const std::vector<Piece>& pieces) {
+  BoxSummary b;
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    add_thresholds(b, pieces[i]);
+    add_hulls(b, pieces[i], i == 0);
+  }
+  for (std::size_t i = 0; i < pieces.size(); ++i) add_ratios(b, pieces[i], i == 0);
+  return b;
+}
+
+// The state of the part: the pieces, their summary over the box and the phrases the claims,
+// findings and page share.
+struct SharpCtx {
+  SharpCtx(const Scenario& s, const SharpnessOptions& opt)
+      : o(opt), p(s.enclosure()), box(s.is_box()) {}
+  const SharpnessOptions& o;
+  Params<Interval> p;
+  bool box = false;
+  std::vector<Piece> pieces;
+  double m_seconds = 0, c_seconds = 0;  // the brackets' time, reported as the claims'
+  BoxSummary sum;
+  Interval k_mf, k_vs, k_cf;  // the sharp width factor, width and cut factor
+  std::string where, at_centre, refute_how;
+  nlohmann::json m_witnesses = nlohmann::json::array(), c_witnesses = nlohmann::json::array();
+};
+
+SharpCtx sharpness_context(const Scenario& s, const SharpnessOptions& o) {
+  SharpCtx x(s, o);
+  for (const Params<Interval>& q : pieces_of(x.p, x.box ? o.splits : 0)) {
+    x.pieces.push_back(run_piece(q, o, &x.m_seconds, &x.c_seconds));
+  }
+  x.sum = summarise(x.pieces);
+  const BoxSummary& b = x.sum;
+  x.k_mf = b.all_m_proved ? Interval(b.m_every, b.m_ref_min) : Interval::whole();
+  x.k_vs = b.all_m_proved ? Interval(b.vs_lo, b.vs_hi) : Interval::whole();
+  x.k_cf = b.all_c_proved ? Interval(b.c_ref_max, b.c_every) : Interval::whole();
+  x.where = x.box
+                ? " for every parameter of the box (" + std::to_string(x.pieces.size()) + " pieces)"
+                : "";
+  x.at_centre = x.box ? " at the centre of a piece" : "";
+  for (const Piece& pc : x.pieces) {
+    if (pc.m.refuted) x.m_witnesses.push_back(trial_json(*pc.m.refuted));
+    if (pc.c.refuted) x.c_witnesses.push_back(trial_json(*pc.c.refuted));
+  }
+  x.refute_how =
+      "a refutation is the prover's best point (x, y) re-evaluated by plain interval arithmetic "
+      "(phi_enclosure): inside the region and digamma > 0 for every parameter of " +
+      std::string(x.box ? "the point at a piece's centre" : "the scenario");
+  return x;
+}
+
+std::vector<Constant> sharpness_constants(const SharpCtx& x) {
+  const BoxSummary& b = x.sum;
+  const bool box = x.box;
   const std::string over = box ? " (hull over the pieces of the box)" : "";
-  c.constants = {
-      {"phi_lower", k_pl, "the paper's lower bound of phi_dagger (E:uphidef)" + over},
-      {"phi_lower_sharp", k_pds,
+  return {
+      {"phi_lower", b.k_pl, "the paper's lower bound of phi_dagger (E:uphidef)" + over},
+      {"phi_lower_sharp", b.k_pds,
        "the sharp inf of phi_dagger on [-ybar, ybar] = phi_dagger(ybar)" + over},
-      {"varpi_dagger", k_vd, "the paper's transition width (E:varpidef)" + over},
-      {"varpi_factor_sharp", k_mf,
+      {"varpi_dagger", b.k_vd, "the paper's transition width (E:varpidef)" + over},
+      {"varpi_factor_sharp", x.k_mf,
        std::string(box ? "inf over the box of the " : "the ") +
            "sup of m such that E:digammaclaim holds for every varpi in [1, m] varpi_dagger"},
-      {"varpi_sharp", k_vs,
+      {"varpi_sharp", x.k_vs,
        std::string(box ? "inf over the box of " : "") +
            "varpi_factor_sharp varpi_dagger: the sharp transition width"},
-      {"cut_factor_sharp", k_cf,
+      {"cut_factor_sharp", x.k_cf,
        std::string(box ? "sup over the box of the " : "the ") +
            "inf of c such that E:digammaclaim holds on x >= c phi_lower (the paper: 1/2)"},
-      {"fprime_bound_paper", k_fpb,
+      {"fprime_bound_paper", b.k_fpb,
        "the paper's bound on sup abs(f') over R (E:fprimebound)" + over},
-      {"fprime_sup", k_fps, "the sharp sup abs(f') over R, branch and bound" + over},
+      {"fprime_sup", b.k_fps, "the sharp sup abs(f') over R, branch and bound" + over},
   };
+}
 
-  nlohmann::json piece_rows = nlohmann::json::array();
-  for (const Piece& pc : pieces) {
+nlohmann::json pieces_json(const SharpCtx& x) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const Piece& pc : x.pieces) {
     nlohmann::json j = {{"parameters", param_text(pc.q)},
                         {"m", bracket_json(pc.m)},
                         {"c", bracket_json(pc.c)},
@@ -433,159 +496,184 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
                       {"pieces", pc.cover.pieces},
                       {"complete", pc.cover.complete}};
     }
-    piece_rows.push_back(j);
+    rows.push_back(j);
   }
-  c.extra["pieces"] = piece_rows;
+  return rows;
+}
 
-  const std::string where =
-      box ? " for every parameter of the box (" + std::to_string(pieces.size()) + " pieces)" : "";
-  const std::string at_centre = box ? " at the centre of a piece" : "";
-  nlohmann::json m_witnesses = nlohmann::json::array(), c_witnesses = nlohmann::json::array();
-  for (const Piece& pc : pieces) {
-    if (pc.m.refuted) m_witnesses.push_back(trial_json(*pc.m.refuted));
-    if (pc.c.refuted) c_witnesses.push_back(trial_json(*pc.c.refuted));
-  }
-  const std::string refute_how =
-      "a refutation is the prover's best point (x, y) re-evaluated by plain interval arithmetic "
-      "(phi_enclosure): inside the region and digamma > 0 for every parameter of " +
-      std::string(box ? "the point at a piece's centre" : "the scenario");
-  // The transition width.
-  c.claims.push_back(guarded_claim("E:digammaclaim[varpi]", [&] {
-    Claim cl;
-    cl.id = "E:digammaclaim[varpi]";
-    if (!all_m_proved) {
-      cl.statement =
-          "E:digammaclaim with varpi = m varpi_dagger: not proved at the paper's m = 1" + where;
-      cl.verdict = Verdict::inconclusive;
-    } else {
-      cl.statement =
-          "E:digammaclaim with varpi = m varpi_dagger (cut x >= phi_lower/2) holds for "
-          "every m in [1, " +
-          fmt_lower(m_every, 6) + "]" + where +
-          (m_witnesses.empty()
-               ? "; no m up to the cap " + fmt_short(o.bracket.m_cap) + " refutes it"
-               : " and fails at m = " + fmt_double(m_ref_min) + at_centre +
-                     " (a witness where digamma > 0, re-checked)");
-      cl.verdict = Verdict::proved;
-    }
-    cl.method =
-        "the region prover with varpi = m varpi_dagger: m doubled from 1 to a value not "
-        "proved, then to one refuted; the proved end bisected to rel. " +
-        fmt_short(box ? std::fmax(o.bracket.rel_tol, o.bracket.piece_rel_tol) : o.bracket.rel_tol) +
-        ", the refuted end to rel. " + fmt_short(o.bracket.rel_tol) + "; " + refute_how +
-        "; every m in [1, m proved] at once by a cover of m-intervals (m is not known "
-        "to act monotonically)";
-    cl.details = {{"pieces", pieces.size()}, {"refutations", m_witnesses}};
-    return cl;
-  }));
-  c.claims.back().seconds += m_seconds;
-  // The cut.
-  c.claims.push_back(guarded_claim("E:digammaclaim[cut]", [&] {
-    Claim cl;
-    cl.id = "E:digammaclaim[cut]";
-    if (!all_c_proved) {
-      cl.statement =
-          "E:digammaclaim with the cut x >= c phi_lower: not proved for any c up to 64" + where;
-      cl.verdict = Verdict::inconclusive;
-    } else {
-      cl.statement =
-          "E:digammaclaim on {c phi_lower <= x <= phi(y), abs(y) <= ybar} (varpi = varpi_dagger) "
-          "holds for every c >= " +
-          fmt_upper(c_every, 6) + where +
-          (c_witnesses.empty() ? "; no c down to " + fmt_short(o.bracket.c_floor) + " refutes it"
-                               : " and fails at c = " + fmt_double(c_ref_max) + at_centre +
+// ----------------------------------------------------------------------------- claims
+
+// The transition width.
+Claim claim_width(SharpCtx& x, const ClaimUses&) {
+  const BracketOptions& o = x.o.bracket;
+  Claim cl;
+  cl.id = "E:digammaclaim[varpi]";
+  if (!x.sum.all_m_proved) {
+    cl.statement =
+        "E:digammaclaim with varpi = m varpi_dagger: not proved at the paper's m = 1" + x.where;
+    cl.verdict = Verdict::inconclusive;
+  } else {
+    cl.statement =
+        "E:digammaclaim with varpi = m varpi_dagger (cut x >= phi_lower/2) holds for "
+        "every m in [1, " +
+        fmt_lower(x.sum.m_every, 6) + "]" + x.where +
+        (x.m_witnesses.empty() ? "; no m up to the cap " + fmt_short(o.m_cap) + " refutes it"
+                               : " and fails at m = " + fmt_double(x.sum.m_ref_min) + x.at_centre +
                                      " (a witness where digamma > 0, re-checked)");
-      cl.verdict = Verdict::proved;
-    }
-    cl.method =
-        "the region prover with x_min = c phi_lower: c halved from 1/2 to a value not "
-        "proved, then to one refuted, both ends bisected as for the width; the region "
-        "shrinks as c grows, so a proof at c holds for every larger c; " +
-        refute_how;
-    cl.details = {{"pieces", pieces.size()}, {"refutations", c_witnesses}};
-    return cl;
-  }));
-  c.claims.back().seconds += c_seconds;
-
-  // Findings for the paper: how loose each choice is.
-  const std::string worst = box ? " (worst case over the box)" : "";
-  add_finding(c, [&] {
-    std::string f = "Transition width: E:digammaclaim holds for every varpi in [1, " +
-                    fmt_lower(m_every, 6) + "] varpi_dagger" + where;
-    if (!all_m_proved) return f + ": not proved at the paper's varpi_dagger.";
-    if (m_witnesses.empty())
-      return f + "; no refutation up to m = " + fmt_short(o.bracket.m_cap) + ".";
-    const ShapeTrial* t = nullptr;
-    for (const Piece& pc : pieces) {
-      if (pc.m.refuted && pc.m.refuted->value == m_ref_min) t = &*pc.m.refuted;
-    }
-    return f + " and fails at " + fmt_short(m_ref_min) + " varpi_dagger" + at_centre +
-           ": the paper's varpi_dagger is " + fmt_short(1.0 / m_ref_min) + " to " +
-           fmt_short(1.0 / m_every) + " of the largest admissible width" + worst +
-           ". Witness: (x, y) = (" + fmt_double(t->x) + ", " + fmt_double(t->y) + "), digamma in " +
-           fmt_interval(t->at_witness) + " at m = " + fmt_double(t->value) +
-           "; x is at the cut, so the width and the cut trade against each other.";
-  });
-  add_finding(c, [&] {
-    std::string f =
-        "Cut: the claim holds on x >= c phi_lower for every c >= " + fmt_upper(c_every, 6) + where +
-        " (the paper's c = 1/2)";
-    if (!all_c_proved) return f + ": not proved for any c.";
-    if (c_witnesses.empty())
-      return f + "; no refutation down to c = " + fmt_short(o.bracket.c_floor) + ".";
-    return f + " and fails at c = " + fmt_short(c_ref_max) + at_centre +
-           ": the paper's cut phi_lower/2 could be lowered by a factor between " +
-           fmt_short(0.5 / c_every) + " and " + fmt_short(0.5 / c_ref_max) + worst + ".";
-  });
-  Interval r_pl, r_fp;
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    const Interval a1 =
-        enclosure_or_whole([&] { return pieces[i].phi_lower / pieces[i].phi_dagger_min; });
-    const Interval a2 =
-        enclosure_or_whole([&] { return pieces[i].fprime_bound / pieces[i].fprime_sup; });
-    r_pl = i == 0 ? a1 : Interval::hull(r_pl, a1);
-    r_fp = i == 0 ? a2 : Interval::hull(r_fp, a2);
+    cl.verdict = Verdict::proved;
   }
-  add_finding(c, [&] {
-    return "phi_lower = " + fmt_interval(k_pl) +
-           " against the sharp inf phi_dagger(ybar) = " + fmt_interval(k_pds) + ": phi_lower is " +
-           fmt_ratio(r_pl, Interval(1.0)) + " of the sharp value" +
-           (box ? " (over the pieces)" : "") + ".";
-  });
-  // sup |f'| = 3 sqrt(3) / (8 sqrt(alpha beta)) (at y^2 = beta/(3 alpha)), which is the second
-  // term of E:fprimebound: the paper's bound exceeds it by its first term 1/sqrt(alpha beta).
-  std::string excess;
-  if (!box) {
-    const Interval diff = k_fpb - k_fps;
-    const Interval first_term = enclosure_or_whole([&] { return 1.0 / sqrt(p.alpha * p.beta); });
-    if (diff.overlaps(first_term)) {
-      excess = " The excess fprime_bound_paper - sup abs(f') in " + fmt_interval(diff) +
-               " meets 1/sqrt(alpha beta) = " + fmt_interval(first_term) +
-               ": the paper's second term (alpha/8) sqrt(27/(alpha^3 beta)) = 3 sqrt(3)/(8 "
-               "sqrt(alpha beta)) is sup abs(f') itself (at y^2 = beta/(3 alpha)), so the first "
-               "term can be dropped.";
-    }
-  }
-  add_finding(c, [&] {
-    return "fprime_bound_paper = " + fmt_interval(k_fpb) +
-           " bounds sup abs(f') over R (E:fprimebound, used in K_phi_dagger_2), which is " +
-           fmt_interval(k_fps) + ": the paper's bound is " + fmt_ratio(r_fp, Interval(1.0)) +
-           " times the sharp value" + (box ? " (over the pieces)" : "") + "." + excess;
-  });
+  cl.method =
+      "the region prover with varpi = m varpi_dagger: m doubled from 1 to a value not "
+      "proved, then to one refuted; the proved end bisected to rel. " +
+      fmt_short(x.box ? std::fmax(o.rel_tol, o.piece_rel_tol) : o.rel_tol) +
+      ", the refuted end to rel. " + fmt_short(o.rel_tol) + "; " + x.refute_how +
+      "; every m in [1, m proved] at once by a cover of m-intervals (m is not known "
+      "to act monotonically)";
+  cl.details = {{"pieces", x.pieces.size()}, {"refutations", x.m_witnesses}};
+  return cl;
+}
 
-  // digamma's sup against m and c at the centre of the box, for the figure.
-  if (o.figure_points > 0) {
-    const Params<Interval> centre = centre_of(p);
-    const Piece& first = pieces.front();
-    const double m_to = 1.5 * (first.m.refuted ? first.m.refuted->value : first.m.limit);
-    const double c_from = 0.5 * (first.c.refuted ? first.c.refuted->value : o.bracket.c_floor);
-    c.extra["sweep_m"] = sweep(centre, width_knob(o.bracket), 0.25, std::fmax(m_to, 2.0),
-                               o.figure_points, o.bracket.threads);
-    c.extra["sweep_c"] =
-        sweep(centre, cut_knob(o.bracket), c_from, 1.0, o.figure_points, o.bracket.threads);
+// The cut.
+Claim claim_cut(SharpCtx& x, const ClaimUses&) {
+  Claim cl;
+  cl.id = "E:digammaclaim[cut]";
+  if (!x.sum.all_c_proved) {
+    cl.statement =
+        "E:digammaclaim with the cut x >= c phi_lower: not proved for any c up to 64" + x.where;
+    cl.verdict = Verdict::inconclusive;
+  } else {
+    cl.statement =
+        "E:digammaclaim on {c phi_lower <= x <= phi(y), abs(y) <= ybar} (varpi = varpi_dagger) "
+        "holds for every c >= " +
+        fmt_upper(x.sum.c_every, 6) + x.where +
+        (x.c_witnesses.empty() ? "; no c down to " + fmt_short(x.o.bracket.c_floor) + " refutes it"
+                               : " and fails at c = " + fmt_double(x.sum.c_ref_max) + x.at_centre +
+                                     " (a witness where digamma > 0, re-checked)");
+    cl.verdict = Verdict::proved;
   }
+  cl.method =
+      "the region prover with x_min = c phi_lower: c halved from 1/2 to a value not "
+      "proved, then to one refuted, both ends bisected as for the width; the region "
+      "shrinks as c grows, so a proof at c holds for every larger c; " +
+      x.refute_how;
+  cl.details = {{"pieces", x.pieces.size()}, {"refutations", x.c_witnesses}};
+  return cl;
+}
 
-  // The page: a table per piece, and the sharp values beside the paper's.
+const std::vector<ClaimRule<SharpCtx>>& sharpness_rules() {
+  static const std::vector<ClaimRule<SharpCtx>> rules = {
+      {{"E:digammaclaim[varpi]", {}, ""}, claim_width},
+      {{"E:digammaclaim[cut]", {}, ""}, claim_cut},
+  };
+  return rules;
+}
+
+// ---------------------------------------------------------------------------- findings
+
+// Findings for the paper: how loose each choice is.
+std::string finding_width(const SharpCtx& x) {
+  const BoxSummary& b = x.sum;
+  std::string f = "Transition width: E:digammaclaim holds for every varpi in [1, " +
+                  fmt_lower(b.m_every, 6) + "] varpi_dagger" + x.where;
+  if (!b.all_m_proved) return f + ": not proved at the paper's varpi_dagger.";
+  if (x.m_witnesses.empty())
+    return f + "; no refutation up to m = " + fmt_short(x.o.bracket.m_cap) + ".";
+  const ShapeTrial* t = nullptr;
+  for (const Piece& pc : x.pieces) {
+    if (pc.m.refuted && pc.m.refuted->value == b.m_ref_min) t = &*pc.m.refuted;
+  }
+  return f + " and fails at " + fmt_short(b.m_ref_min) + " varpi_dagger" + x.at_centre +
+         ": the paper's varpi_dagger is " + fmt_short(1.0 / b.m_ref_min) + " to " +
+         fmt_short(1.0 / b.m_every) + " of the largest admissible width" +
+         (x.box ? " (worst case over the box)" : "") + ". Witness: (x, y) = (" + fmt_double(t->x) +
+         ", " + fmt_double(t->y) + "), digamma in " + fmt_interval(t->at_witness) +
+         " at m = " + fmt_double(t->value) +
+         "; x is at the cut, so the width and the cut trade against each other.";
+}
+
+std::string finding_cut(const SharpCtx& x) {
+  const BoxSummary& b = x.sum;
+  std::string f =
+      "Cut: the claim holds on x >= c phi_lower for every c >= " + fmt_upper(b.c_every, 6) +
+      x.where + " (the paper's c = 1/2)";
+  if (!b.all_c_proved) return f + ": not proved for any c.";
+  if (x.c_witnesses.empty())
+    return f + "; no refutation down to c = " + fmt_short(x.o.bracket.c_floor) + ".";
+  return f + " and fails at c = " + fmt_short(b.c_ref_max) + x.at_centre +
+         ": the paper's cut phi_lower/2 could be lowered by a factor between " +
+         fmt_short(0.5 / b.c_every) + " and " + fmt_short(0.5 / b.c_ref_max) +
+         (x.box ? " (worst case over the box)" : "") + ".";
+}
+
+std::string finding_phi_lower(const SharpCtx& x) {
+  return "phi_lower = " + fmt_interval(x.sum.k_pl) +
+         " against the sharp inf phi_dagger(ybar) = " + fmt_interval(x.sum.k_pds) +
+         ": phi_lower is " + fmt_ratio(x.sum.r_pl, Interval(1.0)) + " of the sharp value" +
+         (x.box ? " (over the pieces)" : "") + ".";
+}
+
+// sup |f'| = 3 sqrt(3) / (8 sqrt(alpha beta)) (at y^2 = beta/(3 alpha)), which is the second
+// term of E:fprimebound: the paper's bound exceeds it by its first term 1/sqrt(alpha beta).
+std::string fprime_excess(const SharpCtx& x) {
+  if (x.box) return "";
+  const Interval diff = x.sum.k_fpb - x.sum.k_fps;
+  const Interval first_term = enclosure_or_whole([&] { return 1.0 / sqrt(x.p.alpha * x.p.beta); });
+  if (!diff.overlaps(first_term)) return "";
+  return " The excess fprime_bound_paper - sup abs(f') in " + fmt_interval(diff) +
+         " meets 1/sqrt(alpha beta) = " + fmt_interval(first_term) +
+         ": the paper's second term (alpha/8) sqrt(27/(alpha^3 beta)) = 3 sqrt(3)/(8 "
+         "sqrt(alpha beta)) is sup abs(f') itself (at y^2 = beta/(3 alpha)), so the first "
+         "term can be dropped.";
+}
+
+std::string finding_fprime(const SharpCtx& x, const std::string& excess) {
+  return "fprime_bound_paper = " + fmt_interval(x.sum.k_fpb) +
+         " bounds sup abs(f') over R (E:fprimebound, used in K_phi_dagger_2), which is " +
+         fmt_interval(x.sum.k_fps) + ": the paper's bound is " +
+         fmt_ratio(x.sum.r_fp, Interval(1.0)) + " times the sharp value" +
+         (x.box ? " (over the pieces)" : "") + "." + excess;
+}
+
+void add_findings(Certificate& c, const SharpCtx& x) {
+  add_finding(c, [&] { return finding_width(x); });
+  add_finding(c, [&] { return finding_cut(x); });
+  add_finding(c, [&] { return finding_phi_lower(x); });
+  const std::string excess = fprime_excess(x);
+  add_finding(c, [&] { return finding_fprime(x, excess); });
+}
+
+// digamma's sup against m and c at the centre of the box, for the figure.
+void add_sweeps(Certificate& c, const SharpCtx& x) {
+  const SharpnessOptions& o = x.o;
+  if (o.figure_points <= 0) return;
+  const Params<Interval> centre = centre_of(x.p);
+  const Piece& first = x.pieces.front();
+  const double m_to = 1.5 * (first.m.refuted ? first.m.refuted->value : first.m.limit);
+  const double c_from = 0.5 * (first.c.refuted ? first.c.refuted->value : o.bracket.c_floor);
+  c.extra["sweep_m"] = sweep(centre, width_knob(o.bracket), 0.25, std::fmax(m_to, 2.0),
+                             o.figure_points, o.bracket.threads);
+  c.extra["sweep_c"] =
+      sweep(centre, cut_knob(o.bracket), c_from, 1.0, o.figure_points, o.bracket.threads);
+}
+
+// ---------------------------------------------------------------------------- markdown
+
+std::string md_piece_row(std::size_t i, const Piece& pc) {
+  std::ostringstream md;
+  md << "| " << i << " " << md_cell(param_text(pc.q)) << " | "
+     << (pc.cover_run ? fmt_short(pc.cover.proved_to) : std::string("-")) << " | "
+     << fmt_opt(pc.m.proved) << " | " << fmt_opt(refuted_value(pc.m)) << " | "
+     << (pc.m.refuted ? "(" + fmt_short(pc.m.refuted->x) + ", " + fmt_short(pc.m.refuted->y) + ")"
+                      : std::string("-"))
+     << " | " << fmt_opt(refuted_value(pc.c)) << " | " << fmt_opt(pc.c.proved) << " | "
+     << pc.m.trials.size() + pc.m.refute_trials.size() + pc.c.trials.size() +
+            pc.c.refute_trials.size() + static_cast<std::size_t>(pc.cover.pieces)
+     << " |\n";
+  return md.str();
+}
+
+// A table per piece.
+std::string md_brackets(const SharpCtx& x) {
   std::ostringstream md;
   md << "## Brackets\n\n"
         "The transition width `varpi = m varpi_dagger` (the paper: m = 1) and the cut `x >= c "
@@ -596,18 +684,14 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
         "box: at the centre of the piece).\n\n"
         "| piece | every m to | m proved at | m refuted at | witness (x, y) | c refuted at | "
         "c proved at | runs |\n|---|---|---|---|---|---|---|---|\n";
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    const Piece& pc = pieces[i];
-    md << "| " << i << " " << md_cell(param_text(pc.q)) << " | "
-       << (pc.cover_run ? fmt_short(pc.cover.proved_to) : std::string("-")) << " | "
-       << fmt_opt(pc.m.proved) << " | " << fmt_opt(refuted_value(pc.m)) << " | "
-       << (pc.m.refuted ? "(" + fmt_short(pc.m.refuted->x) + ", " + fmt_short(pc.m.refuted->y) + ")"
-                        : std::string("-"))
-       << " | " << fmt_opt(refuted_value(pc.c)) << " | " << fmt_opt(pc.c.proved) << " | "
-       << pc.m.trials.size() + pc.m.refute_trials.size() + pc.c.trials.size() +
-              pc.c.refute_trials.size() + static_cast<std::size_t>(pc.cover.pieces)
-       << " |\n";
-  }
+  for (std::size_t i = 0; i < x.pieces.size(); ++i) md << md_piece_row(i, x.pieces[i]);
+  return md.str();
+}
+
+// The sharp values beside the paper's.
+std::string md_sharp_values(const SharpCtx& x) {
+  const BoxSummary& b = x.sum;
+  std::ostringstream md;
   md << "\n## Sharp values beside the paper's\n\n| quantity | paper | sharp | paper / sharp "
         "|\n|---|---|---|---|\n";
   auto row = [&](const std::string& name, const Interval& paper, const Interval& sharp,
@@ -615,19 +699,42 @@ Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
     md << "| " << name << " | " << fmt_interval(paper) << " | " << fmt_interval(sharp) << " | "
        << ratio << " |\n";
   };
-  row("phi_lower (inf of phi_dagger)", k_pl, k_pds, fmt_ratio(r_pl, Interval(1.0)));
-  row("width factor m = varpi / varpi_dagger", Interval(1.0), k_mf, fmt_ratio(Interval(1.0), k_mf));
-  row("varpi_dagger (transition width)", k_vd, k_vs, box ? "-" : fmt_ratio(k_vd, k_vs));
-  row("cut factor c (x >= c phi_lower)", Interval(0.5), k_cf, fmt_ratio(Interval(0.5), k_cf));
-  row("fprime_bound_paper (sup abs(f'))", k_fpb, k_fps, fmt_ratio(r_fp, Interval(1.0)));
+  row("phi_lower (inf of phi_dagger)", b.k_pl, b.k_pds, fmt_ratio(b.r_pl, Interval(1.0)));
+  row("width factor m = varpi / varpi_dagger", Interval(1.0), x.k_mf,
+      fmt_ratio(Interval(1.0), x.k_mf));
+  row("varpi_dagger (transition width)", b.k_vd, x.k_vs, x.box ? "-" : fmt_ratio(b.k_vd, x.k_vs));
+  row("cut factor c (x >= c phi_lower)", Interval(0.5), x.k_cf, fmt_ratio(Interval(0.5), x.k_cf));
+  row("fprime_bound_paper (sup abs(f'))", b.k_fpb, b.k_fps, fmt_ratio(b.r_fp, Interval(1.0)));
   md << "\n";
-  if (box) {
+  if (x.box) {
     md << "Over the box phi_lower, phi_dagger(ybar), varpi_dagger, fprime_bound_paper and the "
           "sharp sup abs(f') are hulls over the pieces (ranges), with their ratios enclosed piece "
           "by piece; the sharp m and width are their inf over the box (the worst case), the sharp "
           "c its sup.\n\n";
   }
-  c.markdown_extra = md.str();
+  return md.str();
+}
+
+}  // namespace
+
+std::vector<ClaimDecl> sharpness_claim_decls() {
+  return declarations(sharpness_rules());
+}
+
+Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o) {
+  validate_sharpness_options(o);
+  SharpCtx x = sharpness_context(s, o);
+  Certificate c;
+  c.proof = "sharpness";
+  c.scenario = s;
+  c.constants = sharpness_constants(x);
+  c.extra["pieces"] = pieces_json(x);
+  c.claims = run_claims(sharpness_rules(), x);
+  c.claims[0].seconds += x.m_seconds;  // the brackets' time, reported as the claims'
+  c.claims[1].seconds += x.c_seconds;
+  add_findings(c, x);
+  add_sweeps(c, x);
+  c.markdown_extra = md_brackets(x) + md_sharp_values(x);
   return c;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ovm/certificates/certificate.hpp"
+#include "ovm/certificates/claim_graph.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/params.hpp"
 #include "ovm/provers/region.hpp"
@@ -78,6 +79,9 @@ struct SharpnessOptions {
   int figure_points = 24;  // per sweep of the figure
 };
 void validate_sharpness_options(const SharpnessOptions& o);  // throws BadInput
+
+// The claims of the part, each with the claims it uses (claim_graph.hpp).
+std::vector<ClaimDecl> sharpness_claim_decls();
 
 Certificate certify_sharpness(const Scenario& s, const SharpnessOptions& o = {});
 // sharpness.json, sharpness.md and the figure sharpness.png (digamma's sup against m and c).
