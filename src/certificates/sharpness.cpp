@@ -38,85 +38,110 @@ struct Knob {
   bool on_good_side(double a, double b) const { return bad_is_up ? a < b : a > b; }
 };
 
-// The proved end: from the paper's value, doubling or halving to a value that is not proved,
-// then bisected with "proved" on p. The refuted end: from there on, to a value refuted at
-// `at` (p itself, or the centre of a parameter box, where a witness can be strictly positive),
-// then bisected with "refuted". At a point one run serves both.
-ShapeBracket search(const Params<Interval>& p, const Params<Interval>& at, bool same, const Knob& k,
-                    const BracketOptions& o) {
+bool close(double a, double b, double tol) {
+  return std::fabs(b - a) <= tol * std::fabs(a);
+}
+
+// The runs of one bracket: proofs on p, refutations at `at` (p itself when `same`), every run
+// recorded in the bracket r.
+struct BracketSearch {
+  const Params<Interval>& p;
+  const Params<Interval>& at;
+  bool same;
+  const Knob& k;
+  const BracketOptions& o;
   ShapeBracket r;
-  r.knob = k.name;
-  r.paper = k.paper;
-  auto prove = [&](double v) {
+
+  bool prove(double v) {
     r.trials.push_back(try_shape(p, k.shape(v), v, o.threads));
     return r.trials.back().proved;
-  };
-  auto refute = [&](double v) {
-    const std::vector<ShapeTrial>& runs = same ? r.trials : r.refute_trials;
+  }
+  const std::vector<ShapeTrial>& refute_runs() const { return same ? r.trials : r.refute_trials; }
+  bool refute(double v) {
+    const std::vector<ShapeTrial>& runs = refute_runs();
     auto known =
         std::find_if(runs.begin(), runs.end(), [&](const ShapeTrial& t) { return t.value == v; });
     ShapeTrial t = known != runs.end() ? *known : try_shape(at, k.shape(v), v, o.threads);
     if (known == runs.end()) (same ? r.trials : r.refute_trials).push_back(t);
     if (t.refuted && (!r.refuted || k.on_good_side(v, r.refuted->value))) r.refuted = t;
     return t.refuted;
-  };
-  auto close = [&](double a, double b, double tol) {
-    return std::fabs(b - a) <= tol * std::fabs(a);
-  };
-  std::optional<double> good, not_good;
-  if (prove(k.paper)) {
-    good = k.paper;
-    for (double v = k.bad_step(k.paper); !k.beyond_bad(v); v = k.bad_step(v)) {
-      if (!prove(v)) {
-        not_good = v;
-        break;
+  }
+
+  // From the paper's value, doubling or halving to the first value on the other side: a proved
+  // value and one not proved beside it (either missing when the search met its limit).
+  std::pair<std::optional<double>, std::optional<double>> first_ends() {
+    std::optional<double> good, not_good;
+    if (prove(k.paper)) {
+      good = k.paper;
+      for (double v = k.bad_step(k.paper); !k.beyond_bad(v); v = k.bad_step(v)) {
+        if (!prove(v)) return {good, v};
+        good = v;
       }
-      good = v;
+      return {good, not_good};
     }
-  } else {
     not_good = k.paper;
     for (double v = k.good_step(k.paper); !k.beyond_good(v); v = k.good_step(v)) {
-      if (prove(v)) {
-        good = v;
-        break;
-      }
+      if (prove(v)) return {v, not_good};
       not_good = v;
     }
+    return {good, not_good};
   }
-  if (good) r.limit = *good;
-  if (!good || !not_good) return r;  // never proved, or proved up to the cap
-  const double proof_tol = same ? o.rel_tol : std::fmax(o.rel_tol, o.piece_rel_tol);
-  for (double lo = *good, hi = *not_good; !close(lo, hi, proof_tol);) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid == lo || mid == hi) break;
-    (prove(mid) ? lo : hi) = mid;
-    good = lo;
+
+  // The proved end bisected (over a box only to the piece tolerance).
+  double bisect_proved(double lo, double hi) {
+    const double proof_tol = same ? o.rel_tol : std::fmax(o.rel_tol, o.piece_rel_tol);
+    while (!close(lo, hi, proof_tol)) {
+      const double mid = 0.5 * (lo + hi);
+      if (mid == lo || mid == hi) break;
+      (prove(mid) ? lo : hi) = mid;
+    }
+    return lo;
   }
-  r.proved = good;
+
   // The refuted end, searched from the first value that was not proved.
-  std::optional<double> bad;
-  for (double v = *not_good; !k.beyond_bad(v); v = k.bad_step(v)) {
-    if (refute(v)) {
-      bad = v;
-      break;
+  std::optional<double> first_refuted(double not_good) {
+    for (double v = not_good; !k.beyond_bad(v); v = k.bad_step(v)) {
+      if (refute(v)) return v;
+    }
+    return std::nullopt;
+  }
+
+  // From the known value nearest the refuted one that did not refute (the proved end holds
+  // at `at` too, so it does not refute), bisected with "refuted".
+  void bisect_refuted(double good, double bad) {
+    double a = good;
+    for (const ShapeTrial& u : refute_runs()) {
+      if (!u.refuted && k.on_good_side(a, u.value) && k.on_good_side(u.value, bad)) a = u.value;
+    }
+    for (double b = bad; !close(a, b, o.rel_tol);) {
+      const double mid = 0.5 * (a + b);
+      if (mid == a || mid == b) break;
+      (refute(mid) ? b : a) = mid;
     }
   }
+};
+
+// The proved end: from the paper's value, doubling or halving to a value that is not proved,
+// then bisected with "proved" on p. The refuted end: from there on, to a value refuted at
+// `at` (p itself, or the centre of a parameter box, where a witness can be strictly positive),
+// then bisected with "refuted". At a point one run serves both.
+ShapeBracket search(const Params<Interval>& p, const Params<Interval>& at, bool same, const Knob& k,
+                    const BracketOptions& o) {
+  BracketSearch b{p, at, same, k, o, {}};
+  b.r.knob = k.name;
+  b.r.paper = k.paper;
+  const auto [good, not_good] = b.first_ends();
+  if (good) b.r.limit = *good;
+  if (!good || !not_good) return b.r;  // never proved, or proved up to the cap
+  const double proved = b.bisect_proved(*good, *not_good);
+  b.r.proved = proved;
+  const std::optional<double> bad = b.first_refuted(*not_good);
   if (!bad) {
-    r.limit = k.bad_limit;
-    return r;
+    b.r.limit = k.bad_limit;
+    return b.r;
   }
-  // From the known value nearest the refuted one that did not refute (the proved end holds
-  // at `at` too, so it does not refute).
-  double a = *good;
-  for (const ShapeTrial& u : same ? r.trials : r.refute_trials) {
-    if (!u.refuted && k.on_good_side(a, u.value) && k.on_good_side(u.value, *bad)) a = u.value;
-  }
-  for (double b = *bad; !close(a, b, o.rel_tol);) {
-    const double mid = 0.5 * (a + b);
-    if (mid == a || mid == b) break;
-    (refute(mid) ? b : a) = mid;
-  }
-  return r;
+  b.bisect_refuted(proved, *bad);
+  return b.r;
 }
 
 // The pieces of a parameter box: `splits` rounds of bisection of every piece across its
