@@ -534,85 +534,100 @@ EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const F
   return r;
 }
 
-MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+namespace {
+
+// The branch and bound of the minimum gap: a queue of (piece, step, time interval) by lower
+// bound of x, and the smallest x attained so far (ub, at g.t_at).
+struct GapEntry {
+  double lower;
+  int piece, step;  // step -1: the capture set after capture
+  Interval S;
+  bool operator<(const GapEntry& other) const { return lower > other.lower; }
+};
+
+struct GapSearch {
+  const FlowEnclosure& e;
   MinGap g;
-  struct Entry {
-    double lower;
-    int piece, step;  // step -1: the capture set after capture
-    Interval S;
-    bool operator<(const Entry& other) const { return lower > other.lower; }
-  };
-  std::priority_queue<Entry> queue;
+  std::priority_queue<GapEntry> queue;
   double ub = kInf;
   std::vector<ode::Integrator<2>> integs;
   std::map<std::pair<int, int>, StepTaylorForm> forms;
-  for (int i = 0; i < static_cast<int>(e.pieces.size()); ++i) {
-    const FlowPiece& pc = e.pieces[i];
-    integs.push_back(make_integrator(pc.p, pc.coordinates, o));
-    if (pc.p.x0.hi() < ub) {
-      ub = pc.p.x0.hi();
-      g.t_at = 0;
+
+  void attained(double x, double t) {
+    if (x < ub) {
+      ub = x;
+      g.t_at = t;
     }
-    for (int j = 0; j < static_cast<int>(pc.steps.size()); ++j) {
-      const ode::Step<2>& st = pc.steps[j];
-      queue.push({st.enclosure[0].lo(), i, j, Interval(0.0, kInf)});
-      if (st.end[0].hi() < ub) {
-        ub = st.end[0].hi();
-        g.t_at = st.t.hi();
-      }
-    }
-    if (pc.captured) queue.push({pc.final_x_range.lo(), i, -1, Interval(0.0)});
   }
-  long pops = 0;
-  while (!queue.empty()) {
-    const Entry top = queue.top();
-    if (top.step < 0) break;
-    // Tight to the rounding, or to the width of the enclosure (a box of initial data).
-    const ode::Box<2>& end = e.pieces[top.piece].steps[top.step].end;
-    const double tol = 1e-14 * std::fabs(ub) + std::fmax(end[0].width(), end[1].width());
-    if (ub - top.lower <= tol || ++pops > 40000) break;
-    const FlowPiece& pc = e.pieces[top.piece];
-    if (pc.in_band(top.step)) break;  // a band's slab: its lower bound cannot be refined
-    queue.pop();
-    const auto key = std::make_pair(top.piece, top.step);
+  const StepTaylorForm& form(int piece, int step) {
+    const auto key = std::make_pair(piece, step);
     auto it = forms.find(key);
     if (it == forms.end()) {
-      const ode::Box<2> start = top.step == 0 ? pc.start : pc.steps[top.step - 1].end;
-      it = forms.emplace(key, taylor_form(integs[top.piece], start, pc.steps[top.step])).first;
+      const FlowPiece& pc = e.pieces[piece];
+      const ode::Box<2> start = step == 0 ? pc.start : pc.steps[step - 1].end;
+      it = forms.emplace(key, taylor_form(integs[piece], start, pc.steps[step])).first;
     }
-    const StepTaylorForm& f = it->second;
-    const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
-    const double m = S.mid();
-    if (!(m > S.lo() && m < S.hi())) {
-      queue.push({std::fmax(top.lower, f.lower(0, S)), top.piece, top.step, S});
-      break;  // cannot split further
-    }
-    for (const Interval& half : {Interval(S.lo(), m), Interval(m, S.hi())}) {
-      const double at = f.at(Interval(half.mid()))[0].hi();
-      if (at < ub) {
-        ub = at;
-        g.t_at = f.t0 + half.mid();
-      }
-      queue.push({std::fmax(top.lower, f.lower(0, half)), top.piece, top.step, half});
-    }
+    return it->second;
   }
-  g.boxes = pops;
-  const double lb = queue.empty() ? ub : queue.top().lower;
-  g.value = Interval(std::fmin(lb, ub), ub);
-  // The times where x can still be below ub.
+};
+
+// Every step of every piece (and the capture set) in the queue, the ends of the steps as the
+// first values attained.
+void seed_gap_search(GapSearch& gs, const FlowOptions& o) {
+  for (int i = 0; i < static_cast<int>(gs.e.pieces.size()); ++i) {
+    const FlowPiece& pc = gs.e.pieces[i];
+    gs.integs.push_back(make_integrator(pc.p, pc.coordinates, o));
+    gs.attained(pc.p.x0.hi(), 0);
+    for (int j = 0; j < static_cast<int>(pc.steps.size()); ++j) {
+      const ode::Step<2>& st = pc.steps[j];
+      gs.queue.push({st.enclosure[0].lo(), i, j, Interval(0.0, kInf)});
+      gs.attained(st.end[0].hi(), st.t.hi());
+    }
+    if (pc.captured) gs.queue.push({pc.final_x_range.lo(), i, -1, Interval(0.0)});
+  }
+}
+
+// Splits the entry with the smallest lower bound in time; false when the search stops.
+bool refine_gap(GapSearch& gs, long& pops) {
+  const GapEntry top = gs.queue.top();
+  if (top.step < 0) return false;
+  // Tight to the rounding, or to the width of the enclosure (a box of initial data).
+  const FlowPiece& pc = gs.e.pieces[top.piece];
+  const ode::Box<2>& end = pc.steps[top.step].end;
+  const double tol = 1e-14 * std::fabs(gs.ub) + std::fmax(end[0].width(), end[1].width());
+  if (gs.ub - top.lower <= tol || ++pops > 40000) return false;
+  if (pc.in_band(top.step)) return false;  // a band's slab: its lower bound cannot be refined
+  gs.queue.pop();
+  const StepTaylorForm& f = gs.form(top.piece, top.step);
+  const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
+  const double m = S.mid();
+  if (!(m > S.lo() && m < S.hi())) {
+    gs.queue.push({std::fmax(top.lower, f.lower(0, S)), top.piece, top.step, S});
+    return false;  // cannot split further
+  }
+  for (const Interval& half : {Interval(S.lo(), m), Interval(m, S.hi())}) {
+    gs.attained(f.at(Interval(half.mid()))[0].hi(), f.t0 + half.mid());
+    gs.queue.push({std::fmax(top.lower, f.lower(0, half)), top.piece, top.step, half});
+  }
+  return true;
+}
+
+// The times where x can still be below ub (the entries left in the queue).
+Interval gap_times(GapSearch& gs) {
   double t_lo = kInf, t_hi = -kInf;
-  while (!queue.empty()) {
-    const Entry en = queue.top();
-    queue.pop();
-    if (en.lower > ub) break;
+  while (!gs.queue.empty()) {
+    const GapEntry en = gs.queue.top();
+    gs.queue.pop();
+    if (en.lower > gs.ub) break;
+    const FlowPiece& pc = gs.e.pieces[en.piece];
     if (en.step < 0) {
-      t_lo = std::fmin(t_lo, e.pieces[en.piece].final_time);
+      t_lo = std::fmin(t_lo, pc.final_time);
       t_hi = kInf;
       continue;
     }
-    const ode::Step<2>& st = e.pieces[en.piece].steps[en.step];
+    const ode::Step<2>& st = pc.steps[en.step];
     // Times after a band are known up to its slack.
-    const double slack = e.pieces[en.piece].slack(en.step);
+    const double slack = pc.slack(en.step);
     if (en.S.hi() == kInf) {
       t_lo = std::fmin(t_lo, st.t.lo());
       t_hi = std::fmax(t_hi, (Interval(st.t.hi()) + slack).hi());
@@ -622,8 +637,22 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
           std::fmax(t_hi, (std::fmin((st.t.lo() + en.S).hi(), st.t.hi()) + Interval(slack)).hi());
     }
   }
-  g.t_range = t_lo <= t_hi ? Interval(t_lo, t_hi) : Interval(g.t_at);
-  return g;
+  return t_lo <= t_hi ? Interval(t_lo, t_hi) : Interval(gs.g.t_at);
+}
+
+}  // namespace
+
+MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+  GapSearch gs{e, {}, {}, kInf, {}, {}};
+  seed_gap_search(gs, o);
+  long pops = 0;
+  while (!gs.queue.empty() && refine_gap(gs, pops)) {
+  }
+  gs.g.boxes = pops;
+  const double lb = gs.queue.empty() ? gs.ub : gs.queue.top().lower;
+  gs.g.value = Interval(std::fmin(lb, gs.ub), gs.ub);
+  gs.g.t_range = gap_times(gs);
+  return gs.g;
 }
 
 }  // namespace ovm
