@@ -80,16 +80,11 @@ double near_collision_bound(const SmallNoiseConstants& k, const Interval& r, dou
   return drifted_passage_upper(m.lo(), A.hi(), eps, L);
 }
 
-std::string small_noise_derivations_md(const SmallNoiseConstants& k, const Interval& r) {
-  auto iv = [](const Interval& x) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "[%.17g, %.17g]", x.lo(), x.hi());
-    return std::string(buf);
-  };
-  const Interval rh(r.hi());
-  const Interval m = k.U0 - (k.p.alpha * rh - k.p.beta / rh);
-  std::ostringstream s;
-  s << R"(## Small-noise bounds: derivations
+namespace {
+
+// The heading and the standing assumptions of both derivations.
+const char* md_assumptions() {
+  return R"(## Small-noise bounds: derivations
 
 Standing assumptions. (A1) The SDE E:initial_stochastic, dX = Y dt, dY = B_2(X, Y) dt - eps dW,
 with B_2 = -P'(X) - gamma(X) Y, gamma(x) = alpha + beta/x^2, W a standard Brownian motion, has a
@@ -99,7 +94,12 @@ beta > 0. (A3) P >= 0 on (0, inf): P(x_inf) = 0 and P' = alpha (V(x/d) - v0) is 
 is) with its zero at x_inf (R:Pstructure). Nothing else is assumed; in particular not the
 paper's regularisation.
 
-### (a) T:Hbounded, exponentially
+)";
+}
+
+// Derivation (a): T:Hbounded, exponentially.
+const char* md_derivation_a() {
+  return R"(### (a) T:Hbounded, exponentially
 
 1. Ito's formula for H = Y^2/2 + P(X): dH = P'(X) Y dt + Y dY + (eps^2/2) dt
    = (eps^2/2 - gamma(X) Y^2) dt + dM, with M_t = -eps int_0^t Y dW (the sign of the noise is
@@ -131,7 +131,12 @@ paper's regularisation.
    only when it is >= 2 alpha_hi/eps^2 rounded up; the exponents with the enclosures of alpha
    and ybar; exp rounded up; the hi end is the bound.
 
-### (b) Near collision from the structural identity
+)";
+}
+
+// Derivation (b): near collision from the structural identity.
+const char* md_derivation_b() {
+  return R"(### (b) Near collision from the structural identity
 
 Assumptions in addition: r < x0; A_+ = alpha (1 + tanh 2 - v0), so P'(x) < A_+ for every x > 0
 (V < 1 + tanh 2); for the version before tau^H: E:xbar and E:levelsetscompact ({H <= h0 + 1} lies
@@ -161,7 +166,12 @@ in (0, xbar] x [-ybar, ybar]) and P' increasing give P'(X_s) <= A_H = P'(xbar) f
    (correctly rounded) rounded up, and the exp, product and sum are rounded up (128-bit MPFR,
    whose exponent range holds exp(2 A m/eps^2) and the tiny erfc).
 
-Limits: both bounds control one excursion of length L; they become vacuous as L grows
+)";
+}
+
+// What the two bounds do not give, and the head of the constants table.
+const char* md_limits() {
+  return R"(Limits: both bounds control one excursion of length L; they become vacuous as L grows
 (eps^2 L >= 2 for (a), L >= m/A for (b)), so they do not prove the Extensions conjecture that
 the times are exponentially large in 1/eps^2 (that needs a renewal argument over blocks of
 length L started from a set where U is bounded below).
@@ -169,6 +179,19 @@ length L started from a set where U is bounded below).
 | constant | enclosure | role |
 |---|---|---|
 )";
+}
+
+std::string iv(const Interval& x) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "[%.17g, %.17g]", x.lo(), x.hi());
+  return std::string(buf);
+}
+
+// The rows of the constants table.
+std::string md_constants(const SmallNoiseConstants& k, const Interval& r) {
+  const Interval rh(r.hi());
+  const Interval m = k.U0 - (k.p.alpha * rh - k.p.beta / rh);
+  std::ostringstream s;
   s << "| ybar | " << iv(k.ybar) << " | (a) step 6 |\n"
     << "| U0 = y0 + alpha x0 - beta/x0 | " << iv(k.U0) << " | (b) |\n"
     << "| A_+ = alpha (1 + tanh 2 - v0) | " << iv(k.drift_sup) << " | (b), no tau^H |\n"
@@ -179,6 +202,13 @@ length L started from a set where U is bounded below).
     << "| m/A_+ | " << iv(m / k.drift_sup)
     << " | horizon below which (b) is exponentially small |\n\n";
   return s.str();
+}
+
+}  // namespace
+
+std::string small_noise_derivations_md(const SmallNoiseConstants& k, const Interval& r) {
+  return std::string(md_assumptions()) + md_derivation_a() + md_derivation_b() + md_limits() +
+         md_constants(k, r);
 }
 
 Verdict bound_verdict(const BinomialInterval& ci, double bound) {
