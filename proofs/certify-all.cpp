@@ -10,6 +10,61 @@
 #include "ovm/io/progress.hpp"
 #include "ovm/provers/parallel.hpp"
 
+namespace {
+
+void add_all_options(CLI::App& app, std::string& tex_prefix, int& threads) {
+  app.add_option("--tex-prefix", tex_prefix,
+                 "first letters of every macro in constants.tex (default ovm), so that the "
+                 "constants of two scenarios can be \\input into one paper");
+  app.add_option("--threads", threads,
+                 "parts run concurrently on this many threads (the report does not depend on "
+                 "it; default 2)");
+}
+
+// Every option of every part, before any part runs.
+void validate_all(const ovm::Scenario& s, const std::string& tex_prefix, int threads) {
+  ovm::validate_tex_prefix(tex_prefix);
+  if (threads < 1 || threads > 64) {
+    throw ovm::BadInput("--threads must be in [1, 64], got " + std::to_string(threads));
+  }
+  for (const ovm::RegisteredProof& p : ovm::registered_proofs()) p.validate(s);
+}
+
+// The parts are independent: they run concurrently, the longest (the simulation) first, each
+// into its own slot, so the report does not depend on --threads.
+std::vector<ovm::Certificate> run_parts(const ovm::Scenario& s, int threads) {
+  const auto& proofs = ovm::registered_proofs();
+  const int n = static_cast<int>(proofs.size());
+  std::vector<int> order;
+  for (int i = 0; i < n; ++i) {
+    if (proofs[i].name == "stochastic")
+      order.insert(order.begin(), i);
+    else
+      order.push_back(i);
+  }
+  std::vector<ovm::Certificate> parts(proofs.size());
+  ovm::parallel_for(n, threads, [&](int k) {
+    const ovm::RegisteredProof& p = proofs[order[k]];
+    ovm::progress_note("certify-all: running " + p.name + " ...");
+    const auto start = std::chrono::steady_clock::now();
+    ovm::Certificate c = p.run(s);
+    c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    parts[order[k]] = std::move(c);
+  });
+  return parts;
+}
+
+void write_all(const std::vector<ovm::Certificate>& parts, const ovm::Certificate& report,
+               const std::filesystem::path& out, const std::string& tex_prefix) {
+  const auto& proofs = ovm::registered_proofs();
+  for (std::size_t i = 0; i < parts.size(); ++i) proofs[i].write(parts[i], out);
+  ovm::write_certificate(report, out);
+  ovm::write_blueprint(report, out);  // blueprint.md/.dot, errata.md/.tex
+  ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(parts, tex_prefix));
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::vector<ovm::Certificate> parts;
   ovm::ProofProgram program;
@@ -21,52 +76,16 @@ int main(int argc, char** argv) {
       "(OUT/blueprint.md, .dot) and its errata (OUT/errata.md, .tex).";
   std::string tex_prefix = "ovm";
   int threads = 2;
-  program.add_options = [&](CLI::App& app) {
-    app.add_option("--tex-prefix", tex_prefix,
-                   "first letters of every macro in constants.tex (default ovm), so that the "
-                   "constants of two scenarios can be \\input into one paper");
-    app.add_option("--threads", threads,
-                   "parts run concurrently on this many threads (the report does not depend on "
-                   "it; default 2)");
-  };
-  program.validate = [&](const ovm::Scenario& s) {
-    ovm::validate_tex_prefix(tex_prefix);
-    if (threads < 1 || threads > 64) {
-      throw ovm::BadInput("--threads must be in [1, 64], got " + std::to_string(threads));
-    }
-    for (const ovm::RegisteredProof& p : ovm::registered_proofs()) p.validate(s);
-  };
+  program.add_options = [&](CLI::App& app) { add_all_options(app, tex_prefix, threads); };
+  program.validate = [&](const ovm::Scenario& s) { validate_all(s, tex_prefix, threads); };
   program.run = [&](const ovm::Scenario& s) {
-    // The parts are independent: they run concurrently, the longest (the simulation) first,
-    // each into its own slot, so the report does not depend on --threads.
-    const auto& proofs = ovm::registered_proofs();
-    const int n = static_cast<int>(proofs.size());
-    std::vector<int> order;
-    for (int i = 0; i < n; ++i) {
-      if (proofs[i].name == "stochastic")
-        order.insert(order.begin(), i);
-      else
-        order.push_back(i);
-    }
-    parts.assign(proofs.size(), ovm::Certificate{});
-    ovm::parallel_for(n, threads, [&](int k) {
-      const ovm::RegisteredProof& p = proofs[order[k]];
-      ovm::progress_note("certify-all: running " + p.name + " ...");
-      const auto start = std::chrono::steady_clock::now();
-      ovm::Certificate c = p.run(s);
-      c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      parts[order[k]] = std::move(c);
-    });
+    parts = run_parts(s, threads);
     // A claim that uses a claim of another part is proved only when that one is.
     ovm::resolve_uses_across_parts(parts);
     return ovm::assemble_report(s, parts);
   };
   program.write = [&](const ovm::Certificate& report, const std::filesystem::path& out) {
-    const auto& proofs = ovm::registered_proofs();
-    for (std::size_t i = 0; i < parts.size(); ++i) proofs[i].write(parts[i], out);
-    ovm::write_certificate(report, out);
-    ovm::write_blueprint(report, out);  // blueprint.md/.dot, errata.md/.tex
-    ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(parts, tex_prefix));
+    write_all(parts, report, out, tex_prefix);
   };
   return ovm::proof_main(argc, argv, program);
 }

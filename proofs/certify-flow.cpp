@@ -4,6 +4,62 @@
 #include "ovm/certificates/flow.hpp"
 #include "ovm/io/cli.hpp"
 
+namespace {
+
+// The options as given on the command line beside FlowOptions.
+struct FlowArgs {
+  std::string coords = "xy", bands = "on";
+};
+
+void add_flow_options(CLI::App& app, ovm::FlowOptions& o, FlowArgs& g) {
+  app.add_option("--coordinates", g.coords,
+                 "state of the integrator: xy (default) or xU (x and U = y + alpha x - "
+                 "beta/x)");
+  app.add_option("--bands", g.bands,
+                 "on (default): cross the stiff near-collision phase by proved trapping bands "
+                 "around the y-nullcline; off: the validated integrator alone");
+  app.add_option("--t-max", o.t_max,
+                 "give up (inconclusive) when not captured by this time (default 5000)");
+  app.add_option("--max-pieces", o.max_pieces,
+                 "split the box of initial data (and parameters) into at most this many pieces "
+                 "(default 1024)");
+  app.add_option("--max-seconds", o.max_seconds,
+                 "give up (inconclusive) when the enclosure takes longer (default 600)");
+  app.add_option("--order", o.ode.order,
+                 "Taylor order of the validated integrator (0: from --tol; at most 40)");
+  app.add_option("--tol", o.ode.tol, "local error target per step (default 1e-17)");
+}
+
+// --coordinates and --bands into o.
+void apply_flow_words(const FlowArgs& g, ovm::FlowOptions& o) {
+  if (g.coords == "xy") {
+    o.coordinates = ovm::FlowCoordinates::xy;
+  } else if (g.coords == "xU") {
+    o.coordinates = ovm::FlowCoordinates::xU;
+  } else {
+    throw ovm::BadInput("--coordinates must be xy or xU, got " + g.coords);
+  }
+  if (g.bands != "on" && g.bands != "off")
+    throw ovm::BadInput("--bands must be on or off, got " + g.bands);
+  o.bands = g.bands == "on";
+}
+
+void validate_flow_ranges(const ovm::FlowOptions& o) {
+  if (!(o.t_max > 0 && o.t_max <= 1e6)) throw ovm::BadInput("--t-max must be in (0, 1e6]");
+  if (o.max_pieces < 1 || o.max_pieces > 1000000) {
+    throw ovm::BadInput("--max-pieces must be in [1, 1000000]");
+  }
+  if (!(o.max_seconds > 0 && o.max_seconds <= 1e6)) {
+    throw ovm::BadInput("--max-seconds must be in (0, 1e6]");
+  }
+  if (o.ode.order < 0 || o.ode.order > 40) {
+    throw ovm::BadInput("--order must be in [0, 40], got " + std::to_string(o.ode.order));
+  }
+  if (!(o.ode.tol > 0 && o.ode.tol <= 1e-3)) throw ovm::BadInput("--tol must be in (0, 1e-3]");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   ovm::ProofProgram program;
   program.name = "certify-flow";
@@ -17,51 +73,11 @@ int main(int argc, char** argv) {
       "the certified minimum gap min_gap. Writes OUT/flow.json, OUT/flow.md and the phase "
       "portrait (OUT/flow.png when gnuplot is installed).";
   ovm::FlowOptions options;
-  std::string coords = "xy", bands = "on";
-  program.add_options = [&](CLI::App& app) {
-    app.add_option("--coordinates", coords,
-                   "state of the integrator: xy (default) or xU (x and U = y + alpha x - "
-                   "beta/x)");
-    app.add_option("--bands", bands,
-                   "on (default): cross the stiff near-collision phase by proved trapping bands "
-                   "around the y-nullcline; off: the validated integrator alone");
-    app.add_option("--t-max", options.t_max,
-                   "give up (inconclusive) when not captured by this time (default 5000)");
-    app.add_option("--max-pieces", options.max_pieces,
-                   "split the box of initial data (and parameters) into at most this many pieces "
-                   "(default 1024)");
-    app.add_option("--max-seconds", options.max_seconds,
-                   "give up (inconclusive) when the enclosure takes longer (default 600)");
-    app.add_option("--order", options.ode.order,
-                   "Taylor order of the validated integrator (0: from --tol; at most 40)");
-    app.add_option("--tol", options.ode.tol, "local error target per step (default 1e-17)");
-  };
+  FlowArgs args;
+  program.add_options = [&](CLI::App& app) { add_flow_options(app, options, args); };
   program.validate = [&](const ovm::Scenario&) {
-    if (coords == "xy") {
-      options.coordinates = ovm::FlowCoordinates::xy;
-    } else if (coords == "xU") {
-      options.coordinates = ovm::FlowCoordinates::xU;
-    } else {
-      throw ovm::BadInput("--coordinates must be xy or xU, got " + coords);
-    }
-    if (bands != "on" && bands != "off")
-      throw ovm::BadInput("--bands must be on or off, got " + bands);
-    options.bands = bands == "on";
-    if (!(options.t_max > 0 && options.t_max <= 1e6)) {
-      throw ovm::BadInput("--t-max must be in (0, 1e6]");
-    }
-    if (options.max_pieces < 1 || options.max_pieces > 1000000) {
-      throw ovm::BadInput("--max-pieces must be in [1, 1000000]");
-    }
-    if (!(options.max_seconds > 0 && options.max_seconds <= 1e6)) {
-      throw ovm::BadInput("--max-seconds must be in (0, 1e6]");
-    }
-    if (options.ode.order < 0 || options.ode.order > 40) {
-      throw ovm::BadInput("--order must be in [0, 40], got " + std::to_string(options.ode.order));
-    }
-    if (!(options.ode.tol > 0 && options.ode.tol <= 1e-3)) {
-      throw ovm::BadInput("--tol must be in (0, 1e-3]");
-    }
+    apply_flow_words(args, options);
+    validate_flow_ranges(options);
   };
   program.run = [&](const ovm::Scenario& s) { return ovm::certify_flow(s, options); };
   program.write = ovm::write_flow;

@@ -5,12 +5,98 @@
 #include "ovm/certificates/rare.hpp"
 #include "ovm/io/cli.hpp"
 
-int main(int argc, char** argv) {
+namespace {
+
+// The options as given on the command line.
+struct RareArgs {
   std::string eps, r, events, dt_study, dt_study_eps;
   double L = 0, dt = 0, mc_eps_min = 0, time_weight = 0;
   long long particles = 0, replicas = 0, threads = 0, mc_paths = -1;
   std::string seed;
   bool skip_rate = false;
+};
+
+void add_rare_options(CLI::App& a, RareArgs& g) {
+  a.add_option("--eps", g.eps, "noise strengths, comma-separated (default 0.8,0.6,0.5,0.4,0.3)");
+  a.add_option("--L", g.L, "horizon, a multiple of --dt (default 2.5)");
+  a.add_option("--dt", g.dt, "time step (default 5e-4)");
+  a.add_option("--event", g.events,
+               "exceedance, near-collision or both, comma-separated (default both)");
+  a.add_option("--r", g.r,
+               "near-collision thresholds, comma-separated (default x0/2 and "
+               "phi_lower/2)");
+  a.add_option("--particles", g.particles, "AMS particles per replica (default 100)");
+  a.add_option("--time-weight", g.time_weight,
+               "exceedance: the AMS coordinate is H + this * t (default 0.3)");
+  a.add_option("--replicas", g.replicas, "independent AMS replicas per cell (default 32)");
+  a.add_option("--mc-paths", g.mc_paths,
+               "brute-force paths for the cells with eps >= --mc-eps-min (default 100000; 0: "
+               "none)");
+  a.add_option("--mc-eps-min", g.mc_eps_min, "smallest eps with brute force (default 0.6)");
+  a.add_option("--dt-study", g.dt_study,
+               "extra step sizes for the time-step study, comma-separated (default none)");
+  a.add_option("--dt-study-eps", g.dt_study_eps, "eps of the time-step study (default 0.8,0.4)");
+  a.add_flag("--skip-rate", g.skip_rate, "skip the minimum-action rate of each event");
+  a.add_option("--seed", g.seed, "seed of the Philox streams");
+  a.add_option("--threads", g.threads, "worker threads (results do not depend on it; default 2)");
+}
+
+// --event: a comma-separated list of exceedance, near-collision and both.
+std::vector<ovm::ams::Event> parse_events(const std::string& text) {
+  std::vector<ovm::ams::Event> events;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item == "both") {
+      events = {ovm::ams::Event::exceedance, ovm::ams::Event::near_collision};
+    } else {
+      events.push_back(ovm::ams::parse_event(item));
+    }
+  }
+  return events;
+}
+
+long long count_in(const char* name, long long v, long long lo, long long hi) {
+  if (v < lo || v > hi) {
+    throw ovm::BadInput(std::string(name) + ": expected " + std::to_string(lo) + " .. " +
+                        std::to_string(hi));
+  }
+  return v;
+}
+
+// The options given on the command line in place of the defaults.
+void apply_rare_options(const CLI::App& app, const RareArgs& g, ovm::RareOptions& o) {
+  if (app.count("--eps")) o.eps = ovm::parse_number_list(g.eps, "--eps");
+  if (app.count("--L")) o.L = g.L;
+  if (app.count("--dt")) o.dt = g.dt;
+  if (app.count("--event")) o.events = parse_events(g.events);
+  if (app.count("--r")) o.r = ovm::parse_number_list(g.r, "--r");
+  if (app.count("--particles")) {
+    o.particles = static_cast<int>(count_in("--particles", g.particles, 2, 1000000));
+  }
+  if (app.count("--replicas")) {
+    o.replicas = static_cast<int>(count_in("--replicas", g.replicas, 2, 1000000));
+  }
+  if (app.count("--threads"))
+    o.threads = static_cast<int>(count_in("--threads", g.threads, 1, 256));
+  if (app.count("--mc-paths")) {
+    o.mc_paths = static_cast<std::uint64_t>(count_in("--mc-paths", g.mc_paths, 0, 100000000));
+  }
+  if (app.count("--mc-eps-min")) o.mc_eps_min = g.mc_eps_min;
+  if (app.count("--time-weight")) o.time_weight = g.time_weight;
+  if (app.count("--dt-study")) o.dt_study = ovm::parse_number_list(g.dt_study, "--dt-study");
+  if (app.count("--dt-study-eps")) {
+    o.dt_study_eps = ovm::parse_number_list(g.dt_study_eps, "--dt-study-eps");
+  }
+  if (app.count("--seed")) o.seed = ovm::parse_seed(g.seed);
+  o.rates = !g.skip_rate;
+  o.progress = app.count("--quiet") == 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  RareArgs args;
   CLI::App* app = nullptr;
   ovm::RareOptions options;
 
@@ -26,74 +112,10 @@ int main(int argc, char** argv) {
       "refutation.";
   program.add_options = [&](CLI::App& a) {
     app = &a;
-    a.add_option("--eps", eps, "noise strengths, comma-separated (default 0.8,0.6,0.5,0.4,0.3)");
-    a.add_option("--L", L, "horizon, a multiple of --dt (default 2.5)");
-    a.add_option("--dt", dt, "time step (default 5e-4)");
-    a.add_option("--event", events,
-                 "exceedance, near-collision or both, comma-separated (default both)");
-    a.add_option("--r", r,
-                 "near-collision thresholds, comma-separated (default x0/2 and "
-                 "phi_lower/2)");
-    a.add_option("--particles", particles, "AMS particles per replica (default 100)");
-    a.add_option("--time-weight", time_weight,
-                 "exceedance: the AMS coordinate is H + this * t (default 0.3)");
-    a.add_option("--replicas", replicas, "independent AMS replicas per cell (default 32)");
-    a.add_option("--mc-paths", mc_paths,
-                 "brute-force paths for the cells with eps >= --mc-eps-min (default 100000; 0: "
-                 "none)");
-    a.add_option("--mc-eps-min", mc_eps_min, "smallest eps with brute force (default 0.6)");
-    a.add_option("--dt-study", dt_study,
-                 "extra step sizes for the time-step study, comma-separated (default none)");
-    a.add_option("--dt-study-eps", dt_study_eps, "eps of the time-step study (default 0.8,0.4)");
-    a.add_flag("--skip-rate", skip_rate, "skip the minimum-action rate of each event");
-    a.add_option("--seed", seed, "seed of the Philox streams");
-    a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
+    add_rare_options(a, args);
   };
   program.validate = [&](const ovm::Scenario& s) {
-    if (app->count("--eps")) options.eps = ovm::parse_number_list(eps, "--eps");
-    if (app->count("--L")) options.L = L;
-    if (app->count("--dt")) options.dt = dt;
-    if (app->count("--event")) {
-      options.events.clear();
-      std::stringstream in(events);
-      std::string item;
-      while (std::getline(in, item, ',')) {
-        if (item == "both") {
-          options.events = {ovm::ams::Event::exceedance, ovm::ams::Event::near_collision};
-        } else {
-          options.events.push_back(ovm::ams::parse_event(item));
-        }
-      }
-    }
-    if (app->count("--r")) options.r = ovm::parse_number_list(r, "--r");
-    auto count = [&](const char* name, long long v, long long lo, long long hi) {
-      if (v < lo || v > hi) {
-        throw ovm::BadInput(std::string(name) + ": expected " + std::to_string(lo) + " .. " +
-                            std::to_string(hi));
-      }
-      return v;
-    };
-    if (app->count("--particles")) {
-      options.particles = static_cast<int>(count("--particles", particles, 2, 1000000));
-    }
-    if (app->count("--replicas")) {
-      options.replicas = static_cast<int>(count("--replicas", replicas, 2, 1000000));
-    }
-    if (app->count("--threads")) {
-      options.threads = static_cast<int>(count("--threads", threads, 1, 256));
-    }
-    if (app->count("--mc-paths")) {
-      options.mc_paths = static_cast<std::uint64_t>(count("--mc-paths", mc_paths, 0, 100000000));
-    }
-    if (app->count("--mc-eps-min")) options.mc_eps_min = mc_eps_min;
-    if (app->count("--time-weight")) options.time_weight = time_weight;
-    if (app->count("--dt-study")) options.dt_study = ovm::parse_number_list(dt_study, "--dt-study");
-    if (app->count("--dt-study-eps")) {
-      options.dt_study_eps = ovm::parse_number_list(dt_study_eps, "--dt-study-eps");
-    }
-    if (app->count("--seed")) options.seed = ovm::parse_seed(seed);
-    options.rates = !skip_rate;
-    options.progress = app->count("--quiet") == 0;
+    apply_rare_options(*app, args, options);
     ovm::validate_rare_options(options, s);
   };
   program.run = [&](const ovm::Scenario& s) { return ovm::check_rare(s, options); };

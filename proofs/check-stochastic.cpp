@@ -9,15 +9,96 @@
 #include "ovm/simulation/path_share_mpi.hpp"
 #endif
 
-int main(int argc, char** argv) {
+namespace {
+
+bool mpi_requested(int argc, char** argv) {
   bool use_mpi = false;
   for (int i = 1; i < argc; ++i) use_mpi = use_mpi || std::strcmp(argv[i], "--mpi") == 0;
+  return use_mpi;
+}
+
+// Ranks of mpirun without --mpi would not share their paths: refused, with a message.
+bool ranks_without_mpi(bool use_mpi) {
   const char* ranks = std::getenv("OMPI_COMM_WORLD_SIZE");
-  if (!use_mpi && ranks != nullptr && std::atoi(ranks) > 1) {
-    std::cerr << "check-stochastic: started as one of " << ranks
-              << " MPI ranks without --mpi: pass --mpi so that they share the paths\n";
-    return ovm::kExitBadInput;
+  if (use_mpi || ranks == nullptr || std::atoi(ranks) <= 1) return false;
+  std::cerr << "check-stochastic: started as one of " << ranks
+            << " MPI ranks without --mpi: pass --mpi so that they share the paths\n";
+  return true;
+}
+
+#ifdef OVM_HAVE_MPI
+// After the run of rank 0 or of a follower: the path share closed and MPI finished.
+void finish_mpi(std::unique_ptr<ovm::sde::PathShare>& share, int rc, bool validated, bool ran) {
+  if (!share) return;
+  // Rank 0 stopped between the validation and the run (its output folder was refused): the
+  // other ranks, which validated the same input, wait for its paths; stop them too.
+  if (share->rank() == 0 && validated && !ran) ovm::sde::mpi::abort(rc);
+  ovm::sde::set_path_share(nullptr);
+  share.reset();
+  ovm::sde::mpi::finish();
+}
+#endif
+
+const char* const kDescription =
+    "Check the paper's stochastic claims on simulated paths (Monte Carlo, never a proof): "
+    "T:Hbounded, P:longcollision and T:main on a grid of (eps, L) with Clopper-Pearson "
+    "intervals beside the explicit bounds, the default (X, U) scheme beside naive "
+    "Euler-Maruyama, P:consistency, and the pathwise floor of MATH.md's structural identity. "
+    "Writes OUT/stochastic.json, OUT/stochastic.md and OUT/stochastic.png (with gnuplot). The "
+    "scenario may carry \"eps\", \"L\" (lists) and \"paths\".";
+
+// The options as given on the command line.
+struct StochasticArgs {
+  std::string eps, L, scheme;
+  long long paths = 0, threads = 2;
+  double dt = 0, r = 0;
+  std::string seed;
+  bool mpi_flag = false;
+};
+
+void add_stochastic_options(CLI::App& a, StochasticArgs& g) {
+  a.add_option("--eps", g.eps, "noise strengths, comma-separated (default 5,2,1,0.5)");
+  a.add_option("--L", g.L,
+               "horizons, comma-separated multiples of --dt (default 0.0025,0.025,0.25,2.5)");
+  a.add_option("--paths", g.paths, "paths per (eps, L) cell (default 4000)");
+  a.add_option("--dt", g.dt, "time step (default 5e-4)");
+  a.add_option("--scheme", g.scheme, "default (X, U), naive (Euler-Maruyama) or regularised");
+  a.add_option("--seed", g.seed, "seed of the Philox streams");
+  a.add_option("--r", g.r, "also estimate P(first X < r before L), an estimate without a bound");
+  a.add_option("--threads", g.threads, "worker threads (results do not depend on it; default 2)");
+  a.add_flag("--mpi", g.mpi_flag,
+             "share the paths of each cell with the other MPI ranks (run by mpirun; the "
+             "counts are those of one process; rank 0 writes the outputs)");
+}
+
+// The scenario's options, with those given on the command line in their place.
+ovm::StochasticOptions options_from(const CLI::App& app, const StochasticArgs& g,
+                                    const ovm::Scenario& s) {
+  ovm::StochasticOptions o = ovm::stochastic_options(s);
+  if (app.count("--eps")) o.eps = ovm::parse_number_list(g.eps, "--eps");
+  if (app.count("--L")) o.L = ovm::parse_number_list(g.L, "--L");
+  if (app.count("--paths")) {
+    if (g.paths < 1) throw ovm::BadInput("--paths: expected a positive integer");
+    o.paths = static_cast<std::uint64_t>(g.paths);
   }
+  if (app.count("--dt")) o.dt = g.dt;
+  if (app.count("--scheme")) o.scheme = ovm::sde::parse_scheme(g.scheme);
+  if (app.count("--seed")) o.seed = ovm::parse_seed(g.seed);
+  if (app.count("--r")) o.r = g.r;
+  if (app.count("--threads")) {
+    if (g.threads < 1 || g.threads > 256) throw ovm::BadInput("--threads: expected 1 .. 256");
+    o.threads = static_cast<int>(g.threads);
+  }
+  o.progress = app.count("--quiet") == 0;
+  ovm::validate_stochastic_options(o);
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool use_mpi = mpi_requested(argc, argv);
+  if (ranks_without_mpi(use_mpi)) return ovm::kExitBadInput;
 #ifdef OVM_HAVE_MPI
   std::unique_ptr<ovm::sde::PathShare> share;
   if (use_mpi) {
@@ -32,56 +113,20 @@ int main(int argc, char** argv) {
     return ovm::kExitBadInput;
   }
 #endif
-  std::string eps, L, scheme;
-  long long paths = 0, threads = 2;
-  double dt = 0, r = 0;
-  std::string seed;
+  StochasticArgs args;
   CLI::App* app = nullptr;
-  bool mpi_flag = false, validated = false, ran = false;
+  bool validated = false, ran = false;
   ovm::StochasticOptions options;
 
   ovm::ProofProgram program;
   program.name = "check-stochastic";
-  program.description =
-      "Check the paper's stochastic claims on simulated paths (Monte Carlo, never a proof): "
-      "T:Hbounded, P:longcollision and T:main on a grid of (eps, L) with Clopper-Pearson "
-      "intervals beside the explicit bounds, the default (X, U) scheme beside naive "
-      "Euler-Maruyama, P:consistency, and the pathwise floor of MATH.md's structural identity. "
-      "Writes OUT/stochastic.json, OUT/stochastic.md and OUT/stochastic.png (with gnuplot). The "
-      "scenario may carry \"eps\", \"L\" (lists) and \"paths\".";
+  program.description = kDescription;
   program.add_options = [&](CLI::App& a) {
     app = &a;
-    a.add_option("--eps", eps, "noise strengths, comma-separated (default 5,2,1,0.5)");
-    a.add_option("--L", L,
-                 "horizons, comma-separated multiples of --dt (default 0.0025,0.025,0.25,2.5)");
-    a.add_option("--paths", paths, "paths per (eps, L) cell (default 4000)");
-    a.add_option("--dt", dt, "time step (default 5e-4)");
-    a.add_option("--scheme", scheme, "default (X, U), naive (Euler-Maruyama) or regularised");
-    a.add_option("--seed", seed, "seed of the Philox streams");
-    a.add_option("--r", r, "also estimate P(first X < r before L), an estimate without a bound");
-    a.add_option("--threads", threads, "worker threads (results do not depend on it; default 2)");
-    a.add_flag("--mpi", mpi_flag,
-               "share the paths of each cell with the other MPI ranks (run by mpirun; the "
-               "counts are those of one process; rank 0 writes the outputs)");
+    add_stochastic_options(a, args);
   };
   program.validate = [&](const ovm::Scenario& s) {
-    options = ovm::stochastic_options(s);
-    if (app->count("--eps")) options.eps = ovm::parse_number_list(eps, "--eps");
-    if (app->count("--L")) options.L = ovm::parse_number_list(L, "--L");
-    if (app->count("--paths")) {
-      if (paths < 1) throw ovm::BadInput("--paths: expected a positive integer");
-      options.paths = static_cast<std::uint64_t>(paths);
-    }
-    if (app->count("--dt")) options.dt = dt;
-    if (app->count("--scheme")) options.scheme = ovm::sde::parse_scheme(scheme);
-    if (app->count("--seed")) options.seed = ovm::parse_seed(seed);
-    if (app->count("--r")) options.r = r;
-    if (app->count("--threads")) {
-      if (threads < 1 || threads > 256) throw ovm::BadInput("--threads: expected 1 .. 256");
-      options.threads = static_cast<int>(threads);
-    }
-    options.progress = app->count("--quiet") == 0;
-    ovm::validate_stochastic_options(options);
+    options = options_from(*app, args, s);
     validated = true;
   };
   program.run = [&](const ovm::Scenario& s) {
@@ -92,14 +137,7 @@ int main(int argc, char** argv) {
 #ifdef OVM_HAVE_MPI
   program.follower = share && share->rank() > 0;
   const int rc = ovm::proof_main(argc, argv, program);
-  if (share) {
-    // Rank 0 stopped between the validation and the run (its output folder was refused): the
-    // other ranks, which validated the same input, wait for its paths; stop them too.
-    if (share->rank() == 0 && validated && !ran) ovm::sde::mpi::abort(rc);
-    ovm::sde::set_path_share(nullptr);
-    share.reset();
-    ovm::sde::mpi::finish();
-  }
+  finish_mpi(share, rc, validated, ran);
   return rc;
 #else
   return ovm::proof_main(argc, argv, program);
