@@ -5,6 +5,8 @@
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/constants.hpp"
 #include "ovm/certificates/flow.hpp"
+#include "ovm/certificates/rare.hpp"
+#include "ovm/certificates/sharpness.hpp"
 #include "ovm/certificates/stochastic.hpp"
 
 namespace ovm {
@@ -20,9 +22,14 @@ std::vector<ClaimDecl> region_claim_decls() {
 
 const std::vector<PartClaims>& part_claims() {
   static const std::vector<PartClaims> parts = {
-      {"constants", constants_claim_decls()},   {"barrier", barrier_claim_decls()},
-      {"region", region_claim_decls()},         {"flow", flow_claim_decls()},
+      {"constants", constants_claim_decls()},
+      {"barrier", barrier_claim_decls()},
+      {"region", region_claim_decls()},
+      {"flow", flow_claim_decls()},
       {"stochastic", stochastic_claim_decls()},
+      // Run on their own (check-rare, certify-sharpness), not by certify-all.
+      {"rare", rare_claim_decls()},
+      {"sharpness", sharpness_claim_decls()},
   };
   return parts;
 }

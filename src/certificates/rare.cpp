@@ -353,14 +353,19 @@ Claim claim_near_collision_ams(RareCtx& x, const ClaimUses&) {
 }
 
 // The claims in the order of the certificate: the brute-force validation, then one bound
-// claim per event in the order of --event.
+// claim per event in the order of --event. A bound claim reads the AMS intervals, so it rests
+// on their agreement with brute force where both run (an empirical use: consistent on
+// consistent; a refutation, a witness of its own, stays).
 std::vector<ClaimRule<RareCtx>> rare_rules(const std::vector<ams::Event>& events) {
+  static const std::string validated =
+      "AMS/brute-force: the AMS intervals the bound is checked against are validated by brute "
+      "force";
   std::vector<ClaimRule<RareCtx>> rules = {{{kBruteForce, {}, ""}, claim_ams_brute_force}};
   for (ams::Event e : events) {
     if (e == ams::Event::exceedance) {
-      rules.push_back({{kExceedanceAms, {}, ""}, claim_exceedance_ams});
+      rules.push_back({{kExceedanceAms, {kBruteForce}, validated}, claim_exceedance_ams});
     } else {
-      rules.push_back({{kNearCollisionAms, {}, ""}, claim_near_collision_ams});
+      rules.push_back({{kNearCollisionAms, {kBruteForce}, validated}, claim_near_collision_ams});
     }
   }
   return rules;

@@ -585,10 +585,17 @@ Claim claim_cut(SharpCtx& x, const ClaimUses&) {
   return cl;
 }
 
+// Both claims run the region prover on the shaped barrier, whose phi_dagger part is enclosed
+// on a y-interval from its ends (phi_enclosure): that needs phi_dagger decreasing, which the
+// barrier part proves (L:stochasticbarrier; resolved by certify-all, listed in
+// details.uses_elsewhere by a run of this part alone).
 const std::vector<ClaimRule<SharpCtx>>& sharpness_rules() {
+  static const std::string decreasing =
+      "L:stochasticbarrier: phi_dagger is enclosed from the ends of a y-interval, which needs it "
+      "decreasing";
   static const std::vector<ClaimRule<SharpCtx>> rules = {
-      {{"E:digammaclaim[varpi]", {}, ""}, claim_width},
-      {{"E:digammaclaim[cut]", {}, ""}, claim_cut},
+      {{"E:digammaclaim[varpi]", {"L:stochasticbarrier"}, decreasing}, claim_width},
+      {{"E:digammaclaim[cut]", {"L:stochasticbarrier"}, decreasing}, claim_cut},
   };
   return rules;
 }

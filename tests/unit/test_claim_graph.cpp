@@ -1,6 +1,7 @@
 // The claim graph (claim_graph.hpp, part_claims.hpp): claims evaluated in dependency order, a
-// claim proved only when the claims it uses are, cycles and unknown ids found, and every
-// registered part's declarations checked against the paper's uses (blueprint/labels.json).
+// claim proved only when the claims it uses are, cycles and unknown ids found, every
+// registered part's declarations checked against the paper's uses (blueprint/labels.json), and
+// the declared uses of the parts at work (barrier, stochastic, rare, sharpness).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,7 +13,9 @@
 #include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/constants.hpp"
 #include "ovm/certificates/part_claims.hpp"
+#include "ovm/certificates/rare.hpp"
 #include "ovm/certificates/registry.hpp"
+#include "ovm/certificates/sharpness.hpp"
 #include "ovm/certificates/stochastic.hpp"
 
 namespace {
@@ -233,4 +236,74 @@ TEST(ClaimGraph, TheStochasticPartResolvesTheBarrierClaimsItHolds) {
   EXPECT_EQ(lc.details["uses_elsewhere"], nlohmann::json::array({"E:digammaclaim"}));
   EXPECT_EQ(lc.verdict, Verdict::consistent);
   EXPECT_EQ(out.at("T:main").verdict, Verdict::consistent);
+}
+
+// check-rare: each bound claim rests on the AMS/brute-force validation (declared), recorded on
+// the claims of a real run; when the validation fails, a consistent bound check is no longer
+// consistent (inconclusive, with the reason), and a refutation stays.
+TEST(ClaimGraph, RareBoundChecksRestOnTheBruteForceValidation) {
+  ovm::RareOptions o;
+  o.eps = {0.8};
+  o.L = 0.5;
+  o.dt = 0.002;
+  o.particles = 10;
+  o.replicas = 3;
+  o.mc_paths = 500;
+  o.rates = false;
+  ovm::Certificate c = ovm::check_rare(ovm::default_scenario(), o);
+  const auto decls = ovm::rare_claim_decls();
+  ASSERT_EQ(c.claims.size(), decls.size());
+  for (std::size_t i = 0; i < decls.size(); ++i) {
+    EXPECT_EQ(c.claims[i].id, decls[i].id);
+    EXPECT_EQ(c.claims[i].uses, decls[i].uses);
+  }
+  ASSERT_EQ(c.claims[0].id, "AMS/brute-force");
+  for (std::size_t i = 1; i < c.claims.size(); ++i) {
+    EXPECT_EQ(c.claims[i].uses, (std::vector<std::string>{"AMS/brute-force"}));
+    c.claims[i].verdict = i == 1 ? Verdict::consistent : Verdict::refuted;
+  }
+  c.claims[0].verdict = Verdict::refuted;
+  std::vector<ovm::Certificate> parts = {c};
+  ovm::resolve_uses_across_parts(parts);
+  const auto out = by_id(parts[0].claims);
+  const Claim& exceed = out.at("T:Hbounded/exponential (AMS)");
+  EXPECT_EQ(exceed.verdict, Verdict::inconclusive);
+  EXPECT_EQ(exceed.details["why"], "it uses AMS/brute-force, which is refuted");
+  EXPECT_EQ(exceed.details["verdict_before_uses"], "consistent");
+  EXPECT_EQ(out.at("T:main/near-collision (AMS)").verdict, Verdict::refuted);
+}
+
+// certify-sharpness: both brackets use L:stochasticbarrier of the barrier part; with it not
+// proved, neither is reported proved.
+TEST(ClaimGraph, SharpnessClaimsRestOnTheBarrierPart) {
+  const ovm::Scenario s = ovm::default_scenario();
+  ovm::SharpnessOptions o;
+  o.bracket.rel_tol = 1e-2;
+  o.figure_points = 0;
+  const ovm::Certificate sharp = ovm::certify_sharpness(s, o);
+  const auto decls = ovm::sharpness_claim_decls();
+  ASSERT_EQ(sharp.claims.size(), decls.size());
+  for (std::size_t i = 0; i < decls.size(); ++i) {
+    EXPECT_EQ(sharp.claims[i].id, decls[i].id);
+    EXPECT_EQ(sharp.claims[i].uses, (std::vector<std::string>{"L:stochasticbarrier"}));
+    EXPECT_EQ(sharp.claims[i].verdict, Verdict::proved) << sharp.claims[i].id;
+    EXPECT_EQ(sharp.claims[i].details["uses_elsewhere"],
+              nlohmann::json::array({"L:stochasticbarrier"}));
+  }
+  std::vector<ovm::Certificate> honest = {ovm::certify_barrier(s), sharp};
+  std::vector<ovm::Certificate> tampered = honest;
+  ovm::resolve_uses_across_parts(honest);
+  for (const Claim& c : honest[1].claims) {
+    EXPECT_EQ(c.verdict, Verdict::proved) << c.id;
+    EXPECT_FALSE(c.details.contains("uses_elsewhere")) << c.id;
+  }
+  for (Claim& c : tampered[0].claims) {
+    if (c.id == "L:stochasticbarrier") c.verdict = Verdict::inconclusive;
+  }
+  ovm::resolve_uses_across_parts(tampered);
+  for (const Claim& c : tampered[1].claims) {
+    EXPECT_EQ(c.verdict, Verdict::inconclusive) << c.id;
+    EXPECT_EQ(c.details["why"], "it uses L:stochasticbarrier, which is inconclusive");
+    EXPECT_EQ(c.details["verdict_before_uses"], "proved");
+  }
 }

@@ -1,7 +1,7 @@
 // The declared claims of every registered part (claim_graph.hpp), and the resolution of the
-// uses that cross parts. Barrier, stochastic, constants and flow compute one function per
-// claim from their declarations; region still computes its claim inline and applies its
-// declaration afterwards (apply_declared_uses), with the same rule.
+// uses that cross parts. Barrier, stochastic, constants, flow, rare and sharpness compute one
+// function per claim from their declarations; region still computes its claim inline and applies
+// its declaration afterwards (apply_declared_uses), with the same rule.
 #pragma once
 
 #include <string>
@@ -12,7 +12,8 @@
 
 namespace ovm {
 
-// One entry per registered part (registry.hpp), named by the certificate's proof name.
+// One entry per registered part (registry.hpp), and for the parts run on their own (rare,
+// sharpness), named by the certificate's proof name.
 const std::vector<PartClaims>& part_claims();
 const PartClaims* find_part_claims(const std::string& part);  // nullptr when none
 
