@@ -233,108 +233,128 @@ ode::Box<2> to_coordinates(const Params<Interval>& p, FlowCoordinates coords,
   return z;
 }
 
-FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
-                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
-                        bool& out_of_time) {
-  FlowPiece piece;
-  piece.p = p;
-  piece.capture = S;
-  piece.coordinates = coords;
-  piece.start = start;
-  if (!S.proved) {
-    piece.diagnostic = S.why;
-    return piece;
-  }
-  try {
-    const ode::Integrator<2> integ = make_integrator(p, coords, o);
-    bool captured = false, done = false, wide = false;
-    double seen = p.x0.hi();  // an upper bound of the gaps seen so far
-    long count = 0;
-    // Segments: integrated from `from` at time t0 (true times up to `slack` later) until
-    // capture, failure, or a band entry; a band's exit starts the next segment.
-    ode::Box<2> from = start;
-    double t0 = 0, slack = 0;
-    ode::Result<2> r;
-    bool bands = o.bands;
+// The integration of one piece in segments: from `from` at time t0 (true times up to `slack`
+// later) until capture, failure, or a band entry; a band's exit starts the next segment.
+struct PieceRun {
+  const Params<Interval>& p;
+  const CaptureSet& S;
+  const FlowOptions& o;
+  Clock::time_point deadline;
+  bool& out_of_time;
+  FlowPiece& piece;
+  bool captured = false, done = false, wide = false;
+  double seen = 0;  // an upper bound of the gaps seen so far
+  long count = 0;
+  ode::Box<2> from;
+  double t0 = 0, slack = 0;
+  ode::Result<2> r;
+  bool bands = false;
+  double band_below = 0, b_stop = 0;
+  BandOptions first_slab;
+  double too_wide = 0;  // of the current segment
+  bool band_next = false;
+
+  PieceRun(const Params<Interval>& p_, const CaptureSet& S_, const FlowOptions& o_,
+           Clock::time_point deadline_, bool& out_of_time_, FlowPiece& piece_)
+      : p(p_), S(S_), o(o_), deadline(deadline_), out_of_time(out_of_time_), piece(piece_) {
+    seen = p.x0.hi();
+    from = piece.start;
+    bands = o.bands;
     const Interval xi = x_inf(p);
-    double band_below = xi.lo() / 2;
-    const double b_stop = o.band.stiff * (p.alpha + p.beta / sqr(xi)).hi();
-    BandOptions first_slab = o.band;
+    band_below = xi.lo() / 2;
+    b_stop = o.band.stiff * (p.alpha + p.beta / sqr(xi)).hi();
+    first_slab = o.band;
     first_slab.max_slabs = 1;
-    while (true) {
-      const double from_width = std::fmax(from[0].width(), from[1].width());
-      const double too_wide = std::fmax(16.0 * from_width, 1e-3 * S.x_range.width());
-      bool band_next = false;
-      r = integ.integrate(from, t0, o.t_max, [&](const ode::Step<2>& st) {
-        if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
-        const ode::Box<2> z = piece.xy(st.end);
-        seen = std::fmin(seen, z[0].hi());
-        if (!captured && S.contains(p, z[0], z[1])) {
-          captured = true;
-          piece.capture_time = st.t.hi() + slack;
-          piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
-        }
-        if (captured) {
-          // The smallest sublevel set holding the end box; done when it lies right of the gaps
-          // seen (or after a long time).
-          const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
-          if (S.contains(p, z[0], z[1], w) &&
-              (lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w ||
-               st.t.hi() > piece.capture_time + 1000.0)) {
-            const Interval xr = S.x_range_at(p, w);
-            if (xr.lo() > seen || st.t.hi() > piece.capture_time + 1000.0) {
-              piece.final_time = st.t.hi() + slack;
-              piece.final_level = w;
-              piece.final_x_range = xr;
-              piece.final_y_range = S.y_range_at(p, w, xr);
-              return done = true;
-            }
-          }
-          return false;
-        }
-        // A band is tried left of where the last one ended (the cheap tests first).
-        if (bands && z[1].lo() > 0 && z[0].hi() < band_below &&
-            (p.alpha + p.beta / sqr(z[0])).lo() > b_stop && band_worthwhile(p, z, o.band) &&
-            !trapping_band(p, z, first_slab).slabs.empty()) {
-          return band_next = true;
-        }
-        return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
-      });
-      piece.steps.insert(piece.steps.end(), r.steps.begin(), r.steps.end());
-      if (!band_next) break;
-      const TrappingBand band = trapping_band(p, piece.xy(r.end), o.band);
-      if (band.slabs.empty()) {
-        // (Not expected: its first slab was proved.) Go on integrating without bands.
-        bands = false;
-        from = r.end;
-        t0 = r.t_reached;
-        continue;
-      }
-      FlowPiece::Band b;
-      b.first = piece.steps.size();
-      b.count = band.slabs.size();
-      // The entry time is r.t_reached + [0, slack].
-      Interval t_in = Interval(r.t_reached) + Interval(0.0, slack);
-      for (const BandSlab& s : band.slabs) {
-        ode::Step<2> st;
-        const Interval t_out = t_in + s.duration;
-        st.t = Interval(t_in.lo(), t_out.hi());
-        st.enclosure = to_coordinates(p, coords, s.over);
-        st.end = to_coordinates(p, coords, s.exit);
-        st.order = 0;
-        piece.steps.push_back(st);
-        b.durations.push_back(s.duration);
-        seen = std::fmin(seen, s.exit[0].hi());
-        t_in = t_out;
-      }
-      b.exit_time = t_in;
-      band_below = std::fmin(band_below, band.slabs.front().x.lo());
-      piece.bands.push_back(b);
-      from = piece.steps.back().end;
-      t0 = t_in.lo();
-      slack = (t_in - t0).hi();
-      if (!(t0 < o.t_max)) break;
+  }
+
+  // After capture: the smallest sublevel set holding the end box; done when it lies right of
+  // the gaps seen (or after a long time).
+  bool settled(const ode::Step<2>& st, const ode::Box<2>& z) {
+    const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
+    const bool late = st.t.hi() > piece.capture_time + 1000.0;
+    if (!S.contains(p, z[0], z[1], w) ||
+        !(lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w || late)) {
+      return false;
     }
+    const Interval xr = S.x_range_at(p, w);
+    if (!(xr.lo() > seen || late)) return false;
+    piece.final_time = st.t.hi() + slack;
+    piece.final_level = w;
+    piece.final_x_range = xr;
+    piece.final_y_range = S.y_range_at(p, w, xr);
+    return done = true;
+  }
+
+  // A band is tried left of where the last one ended (the cheap tests first).
+  bool band_ahead(const ode::Box<2>& z) const {
+    return bands && z[1].lo() > 0 && z[0].hi() < band_below &&
+           (p.alpha + p.beta / sqr(z[0])).lo() > b_stop && band_worthwhile(p, z, o.band) &&
+           !trapping_band(p, z, first_slab).slabs.empty();
+  }
+
+  // The integrator's stop test after each step.
+  bool stop_after(const ode::Step<2>& st) {
+    if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
+    const ode::Box<2> z = piece.xy(st.end);
+    seen = std::fmin(seen, z[0].hi());
+    if (!captured && S.contains(p, z[0], z[1])) {
+      captured = true;
+      piece.capture_time = st.t.hi() + slack;
+      piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
+    }
+    if (captured) return settled(st, z);
+    if (band_ahead(z)) return band_next = true;
+    return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
+  }
+
+  // One segment; whether a band follows it.
+  bool segment(const ode::Integrator<2>& integ) {
+    const double from_width = std::fmax(from[0].width(), from[1].width());
+    too_wide = std::fmax(16.0 * from_width, 1e-3 * S.x_range.width());
+    band_next = false;
+    r = integ.integrate(from, t0, o.t_max, [&](const ode::Step<2>& st) { return stop_after(st); });
+    piece.steps.insert(piece.steps.end(), r.steps.begin(), r.steps.end());
+    return band_next;
+  }
+
+  // The band entered at the end of the segment, as steps; whether to integrate on.
+  bool cross_band(FlowCoordinates coords) {
+    const TrappingBand band = trapping_band(p, piece.xy(r.end), o.band);
+    if (band.slabs.empty()) {
+      // (Not expected: its first slab was proved.) Go on integrating without bands.
+      bands = false;
+      from = r.end;
+      t0 = r.t_reached;
+      return true;
+    }
+    FlowPiece::Band b;
+    b.first = piece.steps.size();
+    b.count = band.slabs.size();
+    // The entry time is r.t_reached + [0, slack].
+    Interval t_in = Interval(r.t_reached) + Interval(0.0, slack);
+    for (const BandSlab& sl : band.slabs) {
+      ode::Step<2> st;
+      const Interval t_out = t_in + sl.duration;
+      st.t = Interval(t_in.lo(), t_out.hi());
+      st.enclosure = to_coordinates(p, coords, sl.over);
+      st.end = to_coordinates(p, coords, sl.exit);
+      st.order = 0;
+      piece.steps.push_back(st);
+      b.durations.push_back(sl.duration);
+      seen = std::fmin(seen, sl.exit[0].hi());
+      t_in = t_out;
+    }
+    b.exit_time = t_in;
+    band_below = std::fmin(band_below, band.slabs.front().x.lo());
+    piece.bands.push_back(b);
+    from = piece.steps.back().end;
+    t0 = t_in.lo();
+    slack = (t_in - t0).hi();
+    return t0 < o.t_max;
+  }
+
+  // The end of the piece: captured, or why not.
+  void finish() {
     if (captured && !done && r.ok) {
       // t_max reached after capture: the capture set itself.
       piece.final_time = r.t_reached + slack;
@@ -358,6 +378,27 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
     } else {
       piece.diagnostic = "not captured by t_max = " + fmt_short(o.t_max);
     }
+  }
+};
+
+FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
+                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
+                        bool& out_of_time) {
+  FlowPiece piece;
+  piece.p = p;
+  piece.capture = S;
+  piece.coordinates = coords;
+  piece.start = start;
+  if (!S.proved) {
+    piece.diagnostic = S.why;
+    return piece;
+  }
+  try {
+    const ode::Integrator<2> integ = make_integrator(p, coords, o);
+    PieceRun run(p, S, o, deadline, out_of_time, piece);
+    while (run.segment(integ) && run.cross_band(coords)) {
+    }
+    run.finish();
   } catch (const DomainError& e) {
     piece.diagnostic = e.what();
   }
