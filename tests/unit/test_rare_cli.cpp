@@ -36,11 +36,26 @@ class CheckRare : public ::testing::Test {
 };
 
 TEST_F(CheckRare, BadOptionsExitTwoAndWriteNothing) {
-  for (const char* args :
-       {"--eps -1", "--eps 0.5,x", "--eps 1e-200", "--seed 18446744073709551616", "--L 0", "--dt 0",
-        "--dt 2", "--L 0.0011 --dt 0.001", "--particles 1", "--replicas 1", "--threads 0",
-        "--event collision", "--r 0", "--r 1.5", "--mc-paths -3", "--time-weight -1",
-        "--dt-study 0", "--dt-study-eps -1", "--mc-eps-min nan"}) {
+  for (const char* args : {"--eps -1",
+                           "--eps 0.5,x",
+                           "--eps 1e-200",
+                           "--seed 18446744073709551616",
+                           "--L 0",
+                           "--dt 0",
+                           "--dt 2",
+                           "--L 0.0011 --dt 0.001",
+                           "--particles 1",
+                           "--replicas 1",
+                           "--threads 0",
+                           "--event collision",
+                           "--event both,exceedance",
+                           "--r 0",
+                           "--r 1.5",
+                           "--mc-paths -3",
+                           "--time-weight -1",
+                           "--dt-study 0",
+                           "--dt-study-eps -1",
+                           "--mc-eps-min nan"}) {
     const RunResult r = check(args, "out");
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find("check-rare"), std::string::npos) << r.output;
