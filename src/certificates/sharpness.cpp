@@ -614,9 +614,13 @@ std::string finding_width(const SharpCtx& x) {
   for (const Piece& pc : x.pieces) {
     if (pc.m.refuted && pc.m.refuted->value == b.m_ref_min) t = &*pc.m.refuted;
   }
-  return f + " and fails at " + fmt_short(b.m_ref_min) + " varpi_dagger" + x.at_centre +
-         ": the paper's varpi_dagger is " + fmt_short(1.0 / b.m_ref_min) + " to " +
-         fmt_short(1.0 / b.m_every) + " of the largest admissible width" +
+  // The largest w with every varpi in [varpi_dagger, w] admissible lies in [m_every,
+  // m_ref_min] varpi_dagger, so the ratio is printed outward.
+  const Interval ratio = Interval(1.0) / Interval(b.m_every, b.m_ref_min);
+  return f + " and fails at " + fmt_double(b.m_ref_min) + " varpi_dagger" + x.at_centre +
+         ": the paper's varpi_dagger is " + fmt_lower(ratio.lo(), 6) + " to " +
+         fmt_upper(ratio.hi(), 6) +
+         " of the largest width up to which every transition width is admissible" +
          (x.box ? " (worst case over the box)" : "") + ". Witness: (x, y) = (" + fmt_double(t->x) +
          ", " + fmt_double(t->y) + "), digamma in " + fmt_interval(t->at_witness) +
          " at m = " + fmt_double(t->value) +
@@ -631,9 +635,10 @@ std::string finding_cut(const SharpCtx& x) {
   if (!b.all_c_proved) return f + ": not proved for any c.";
   if (x.c_witnesses.empty())
     return f + "; no refutation down to c = " + fmt_short(x.o.bracket.c_floor) + ".";
-  return f + " and fails at c = " + fmt_short(b.c_ref_max) + x.at_centre +
+  const Interval factor = Interval(0.5) / Interval(b.c_ref_max, b.c_every);
+  return f + " and fails at c = " + fmt_double(b.c_ref_max) + x.at_centre +
          ": the paper's cut phi_lower/2 could be lowered by a factor between " +
-         fmt_short(0.5 / b.c_every) + " and " + fmt_short(0.5 / b.c_ref_max) +
+         fmt_lower(factor.lo(), 6) + " and " + fmt_upper(factor.hi(), 6) +
          (x.box ? " (worst case over the box)" : "") + ".";
 }
 
@@ -693,11 +698,13 @@ void add_sweeps(Certificate& c, const SharpCtx& x) {
 std::string md_piece_row(std::size_t i, const Piece& pc) {
   std::ostringstream md;
   md << "| " << i << " " << md_cell(param_text(pc.q)) << " | "
-     << (pc.cover_run ? fmt_short(pc.cover.proved_to) : std::string("-")) << " | "
-     << fmt_opt(pc.m.proved) << " | " << fmt_opt(refuted_value(pc.m)) << " | "
-     << (pc.m.refuted ? "(" + fmt_short(pc.m.refuted->x) + ", " + fmt_short(pc.m.refuted->y) + ")"
+     << (pc.cover_run ? fmt_lower(pc.cover.proved_to, 6) : std::string("-")) << " | "
+     << (pc.m.proved ? fmt_lower(*pc.m.proved) : std::string("none")) << " | "
+     << fmt_opt(refuted_value(pc.m)) << " | "
+     << (pc.m.refuted ? "(" + fmt_double(pc.m.refuted->x) + ", " + fmt_double(pc.m.refuted->y) + ")"
                       : std::string("-"))
-     << " | " << fmt_opt(refuted_value(pc.c)) << " | " << fmt_opt(pc.c.proved) << " | "
+     << " | " << fmt_opt(refuted_value(pc.c)) << " | "
+     << (pc.c.proved ? fmt_upper(*pc.c.proved) : std::string("none")) << " | "
      << pc.m.trials.size() + pc.m.refute_trials.size() + pc.c.trials.size() +
             pc.c.refute_trials.size() + static_cast<std::size_t>(pc.cover.pieces)
      << " |\n";

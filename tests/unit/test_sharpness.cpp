@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -214,6 +215,48 @@ TEST(Sharpness, OverABoxTheProvedEndHoldsAtEveryParameterOfThePiece) {
     EXPECT_LE(ovm::certify_digamma_max(q, {Interval(1.0), Interval(cut)}, 30000, 2).value.hi(),
               0.0);
   }
+}
+
+// The findings cite the refuted ends as the exact witnesses (round-trip digits) and the ratios
+// to the paper's choices outward (a review found "fails at c = 0.295022" where the witness was
+// 0.29502195..., a point outside the region at 0.295022).
+TEST(Sharpness, FindingsCiteTheWitnessesExactlyAndTheRatiosOutward) {
+  ovm::SharpnessOptions o;
+  o.bracket = fast();
+  o.figure_points = 0;
+  const ovm::Certificate c = ovm::certify_sharpness(ovm::default_scenario(), o);
+  const ovm::Constant* mf = c.constant("varpi_factor_sharp");
+  const ovm::Constant* cf = c.constant("cut_factor_sharp");
+  ASSERT_TRUE(mf && cf);
+  const double m_ref = mf->value.hi(), m_every = mf->value.lo();
+  const double c_ref = cf->value.lo(), c_every = cf->value.hi();
+  bool width = false, cut = false;
+  for (const std::string& f : c.findings) {
+    double at = 0, a = 0, b = 0;
+    const std::size_t w = f.find(" and fails at ");
+    if (f.rfind("Transition width:", 0) == 0 && w != std::string::npos) {
+      width = true;
+      ASSERT_EQ(std::sscanf(f.c_str() + w, " and fails at %lf varpi_dagger", &at), 1) << f;
+      EXPECT_EQ(at, m_ref) << f;
+      const std::size_t k = f.find("the paper's varpi_dagger is ");
+      ASSERT_NE(k, std::string::npos) << f;
+      ASSERT_EQ(std::sscanf(f.c_str() + k, "the paper's varpi_dagger is %lf to %lf", &a, &b), 2);
+      EXPECT_LE(a, (Interval(1.0) / Interval(m_ref)).lo()) << f;
+      EXPECT_GE(b, (Interval(1.0) / Interval(m_every)).hi()) << f;
+    }
+    const std::size_t k = f.find("and fails at c = ");
+    if (f.rfind("Cut:", 0) == 0 && k != std::string::npos) {
+      cut = true;
+      ASSERT_EQ(std::sscanf(f.c_str() + k, "and fails at c = %lf", &at), 1);
+      EXPECT_EQ(at, c_ref) << f;
+      const std::size_t j = f.find("by a factor between ");
+      ASSERT_NE(j, std::string::npos) << f;
+      ASSERT_EQ(std::sscanf(f.c_str() + j, "by a factor between %lf and %lf", &a, &b), 2);
+      EXPECT_LE(a, (Interval(0.5) / Interval(c_every)).lo()) << f;
+      EXPECT_GE(b, (Interval(0.5) / Interval(c_ref)).hi()) << f;
+    }
+  }
+  EXPECT_TRUE(width && cut);
 }
 
 TEST(Sharpness, BadOptionsExitTwoAndWriteNothing) {
