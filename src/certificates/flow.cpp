@@ -233,108 +233,128 @@ ode::Box<2> to_coordinates(const Params<Interval>& p, FlowCoordinates coords,
   return z;
 }
 
-FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
-                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
-                        bool& out_of_time) {
-  FlowPiece piece;
-  piece.p = p;
-  piece.capture = S;
-  piece.coordinates = coords;
-  piece.start = start;
-  if (!S.proved) {
-    piece.diagnostic = S.why;
-    return piece;
-  }
-  try {
-    const ode::Integrator<2> integ = make_integrator(p, coords, o);
-    bool captured = false, done = false, wide = false;
-    double seen = p.x0.hi();  // an upper bound of the gaps seen so far
-    long count = 0;
-    // Segments: integrated from `from` at time t0 (true times up to `slack` later) until
-    // capture, failure, or a band entry; a band's exit starts the next segment.
-    ode::Box<2> from = start;
-    double t0 = 0, slack = 0;
-    ode::Result<2> r;
-    bool bands = o.bands;
+// The integration of one piece in segments: from `from` at time t0 (true times up to `slack`
+// later) until capture, failure, or a band entry; a band's exit starts the next segment.
+struct PieceRun {
+  const Params<Interval>& p;
+  const CaptureSet& S;
+  const FlowOptions& o;
+  Clock::time_point deadline;
+  bool& out_of_time;
+  FlowPiece& piece;
+  bool captured = false, done = false, wide = false;
+  double seen = 0;  // an upper bound of the gaps seen so far
+  long count = 0;
+  ode::Box<2> from;
+  double t0 = 0, slack = 0;
+  ode::Result<2> r;
+  bool bands = false;
+  double band_below = 0, b_stop = 0;
+  BandOptions first_slab;
+  double too_wide = 0;  // of the current segment
+  bool band_next = false;
+
+  PieceRun(const Params<Interval>& p_, const CaptureSet& S_, const FlowOptions& o_,
+           Clock::time_point deadline_, bool& out_of_time_, FlowPiece& piece_)
+      : p(p_), S(S_), o(o_), deadline(deadline_), out_of_time(out_of_time_), piece(piece_) {
+    seen = p.x0.hi();
+    from = piece.start;
+    bands = o.bands;
     const Interval xi = x_inf(p);
-    double band_below = xi.lo() / 2;
-    const double b_stop = o.band.stiff * (p.alpha + p.beta / sqr(xi)).hi();
-    BandOptions first_slab = o.band;
+    band_below = xi.lo() / 2;
+    b_stop = o.band.stiff * (p.alpha + p.beta / sqr(xi)).hi();
+    first_slab = o.band;
     first_slab.max_slabs = 1;
-    while (true) {
-      const double from_width = std::fmax(from[0].width(), from[1].width());
-      const double too_wide = std::fmax(16.0 * from_width, 1e-3 * S.x_range.width());
-      bool band_next = false;
-      r = integ.integrate(from, t0, o.t_max, [&](const ode::Step<2>& st) {
-        if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
-        const ode::Box<2> z = piece.xy(st.end);
-        seen = std::fmin(seen, z[0].hi());
-        if (!captured && S.contains(p, z[0], z[1])) {
-          captured = true;
-          piece.capture_time = st.t.hi() + slack;
-          piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
-        }
-        if (captured) {
-          // The smallest sublevel set holding the end box; done when it lies right of the gaps
-          // seen (or after a long time).
-          const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
-          if (S.contains(p, z[0], z[1], w) &&
-              (lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w ||
-               st.t.hi() > piece.capture_time + 1000.0)) {
-            const Interval xr = S.x_range_at(p, w);
-            if (xr.lo() > seen || st.t.hi() > piece.capture_time + 1000.0) {
-              piece.final_time = st.t.hi() + slack;
-              piece.final_level = w;
-              piece.final_x_range = xr;
-              piece.final_y_range = S.y_range_at(p, w, xr);
-              return done = true;
-            }
-          }
-          return false;
-        }
-        // A band is tried left of where the last one ended (the cheap tests first).
-        if (bands && z[1].lo() > 0 && z[0].hi() < band_below &&
-            (p.alpha + p.beta / sqr(z[0])).lo() > b_stop && band_worthwhile(p, z, o.band) &&
-            !trapping_band(p, z, first_slab).slabs.empty()) {
-          return band_next = true;
-        }
-        return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
-      });
-      piece.steps.insert(piece.steps.end(), r.steps.begin(), r.steps.end());
-      if (!band_next) break;
-      const TrappingBand band = trapping_band(p, piece.xy(r.end), o.band);
-      if (band.slabs.empty()) {
-        // (Not expected: its first slab was proved.) Go on integrating without bands.
-        bands = false;
-        from = r.end;
-        t0 = r.t_reached;
-        continue;
-      }
-      FlowPiece::Band b;
-      b.first = piece.steps.size();
-      b.count = band.slabs.size();
-      // The entry time is r.t_reached + [0, slack].
-      Interval t_in = Interval(r.t_reached) + Interval(0.0, slack);
-      for (const BandSlab& s : band.slabs) {
-        ode::Step<2> st;
-        const Interval t_out = t_in + s.duration;
-        st.t = Interval(t_in.lo(), t_out.hi());
-        st.enclosure = to_coordinates(p, coords, s.over);
-        st.end = to_coordinates(p, coords, s.exit);
-        st.order = 0;
-        piece.steps.push_back(st);
-        b.durations.push_back(s.duration);
-        seen = std::fmin(seen, s.exit[0].hi());
-        t_in = t_out;
-      }
-      b.exit_time = t_in;
-      band_below = std::fmin(band_below, band.slabs.front().x.lo());
-      piece.bands.push_back(b);
-      from = piece.steps.back().end;
-      t0 = t_in.lo();
-      slack = (t_in - t0).hi();
-      if (!(t0 < o.t_max)) break;
+  }
+
+  // After capture: the smallest sublevel set holding the end box; done when it lies right of
+  // the gaps seen (or after a long time).
+  bool settled(const ode::Step<2>& st, const ode::Box<2>& z) {
+    const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
+    const bool late = st.t.hi() > piece.capture_time + 1000.0;
+    if (!S.contains(p, z[0], z[1], w) ||
+        !(lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w || late)) {
+      return false;
     }
+    const Interval xr = S.x_range_at(p, w);
+    if (!(xr.lo() > seen || late)) return false;
+    piece.final_time = st.t.hi() + slack;
+    piece.final_level = w;
+    piece.final_x_range = xr;
+    piece.final_y_range = S.y_range_at(p, w, xr);
+    return done = true;
+  }
+
+  // A band is tried left of where the last one ended (the cheap tests first).
+  bool band_ahead(const ode::Box<2>& z) const {
+    return bands && z[1].lo() > 0 && z[0].hi() < band_below &&
+           (p.alpha + p.beta / sqr(z[0])).lo() > b_stop && band_worthwhile(p, z, o.band) &&
+           !trapping_band(p, z, first_slab).slabs.empty();
+  }
+
+  // The integrator's stop test after each step.
+  bool stop_after(const ode::Step<2>& st) {
+    if (++count % 256 == 0 && past(deadline)) return out_of_time = true;
+    const ode::Box<2> z = piece.xy(st.end);
+    seen = std::fmin(seen, z[0].hi());
+    if (!captured && S.contains(p, z[0], z[1])) {
+      captured = true;
+      piece.capture_time = st.t.hi() + slack;
+      piece.capture_width = std::fmax(st.end[0].width(), st.end[1].width());
+    }
+    if (captured) return settled(st, z);
+    if (band_ahead(z)) return band_next = true;
+    return wide = std::fmax(st.end[0].width(), st.end[1].width()) > too_wide;
+  }
+
+  // One segment; whether a band follows it.
+  bool segment(const ode::Integrator<2>& integ) {
+    const double from_width = std::fmax(from[0].width(), from[1].width());
+    too_wide = std::fmax(16.0 * from_width, 1e-3 * S.x_range.width());
+    band_next = false;
+    r = integ.integrate(from, t0, o.t_max, [&](const ode::Step<2>& st) { return stop_after(st); });
+    piece.steps.insert(piece.steps.end(), r.steps.begin(), r.steps.end());
+    return band_next;
+  }
+
+  // The band entered at the end of the segment, as steps; whether to integrate on.
+  bool cross_band(FlowCoordinates coords) {
+    const TrappingBand band = trapping_band(p, piece.xy(r.end), o.band);
+    if (band.slabs.empty()) {
+      // (Not expected: its first slab was proved.) Go on integrating without bands.
+      bands = false;
+      from = r.end;
+      t0 = r.t_reached;
+      return true;
+    }
+    FlowPiece::Band b;
+    b.first = piece.steps.size();
+    b.count = band.slabs.size();
+    // The entry time is r.t_reached + [0, slack].
+    Interval t_in = Interval(r.t_reached) + Interval(0.0, slack);
+    for (const BandSlab& sl : band.slabs) {
+      ode::Step<2> st;
+      const Interval t_out = t_in + sl.duration;
+      st.t = Interval(t_in.lo(), t_out.hi());
+      st.enclosure = to_coordinates(p, coords, sl.over);
+      st.end = to_coordinates(p, coords, sl.exit);
+      st.order = 0;
+      piece.steps.push_back(st);
+      b.durations.push_back(sl.duration);
+      seen = std::fmin(seen, sl.exit[0].hi());
+      t_in = t_out;
+    }
+    b.exit_time = t_in;
+    band_below = std::fmin(band_below, band.slabs.front().x.lo());
+    piece.bands.push_back(b);
+    from = piece.steps.back().end;
+    t0 = t_in.lo();
+    slack = (t_in - t0).hi();
+    return t0 < o.t_max;
+  }
+
+  // The end of the piece: captured, or why not.
+  void finish() {
     if (captured && !done && r.ok) {
       // t_max reached after capture: the capture set itself.
       piece.final_time = r.t_reached + slack;
@@ -358,6 +378,27 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
     } else {
       piece.diagnostic = "not captured by t_max = " + fmt_short(o.t_max);
     }
+  }
+};
+
+FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
+                        const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
+                        bool& out_of_time) {
+  FlowPiece piece;
+  piece.p = p;
+  piece.capture = S;
+  piece.coordinates = coords;
+  piece.start = start;
+  if (!S.proved) {
+    piece.diagnostic = S.why;
+    return piece;
+  }
+  try {
+    const ode::Integrator<2> integ = make_integrator(p, coords, o);
+    PieceRun run(p, S, o, deadline, out_of_time, piece);
+    while (run.segment(integ) && run.cross_band(coords)) {
+    }
+    run.finish();
   } catch (const DomainError& e) {
     piece.diagnostic = e.what();
   }
@@ -534,85 +575,100 @@ EntryVelocity entry_velocity(const FlowPiece& pc, const Interval& level, const F
   return r;
 }
 
-MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+namespace {
+
+// The branch and bound of the minimum gap: a queue of (piece, step, time interval) by lower
+// bound of x, and the smallest x attained so far (ub, at g.t_at).
+struct GapEntry {
+  double lower;
+  int piece, step;  // step -1: the capture set after capture
+  Interval S;
+  bool operator<(const GapEntry& other) const { return lower > other.lower; }
+};
+
+struct GapSearch {
+  const FlowEnclosure& e;
   MinGap g;
-  struct Entry {
-    double lower;
-    int piece, step;  // step -1: the capture set after capture
-    Interval S;
-    bool operator<(const Entry& other) const { return lower > other.lower; }
-  };
-  std::priority_queue<Entry> queue;
+  std::priority_queue<GapEntry> queue;
   double ub = kInf;
   std::vector<ode::Integrator<2>> integs;
   std::map<std::pair<int, int>, StepTaylorForm> forms;
-  for (int i = 0; i < static_cast<int>(e.pieces.size()); ++i) {
-    const FlowPiece& pc = e.pieces[i];
-    integs.push_back(make_integrator(pc.p, pc.coordinates, o));
-    if (pc.p.x0.hi() < ub) {
-      ub = pc.p.x0.hi();
-      g.t_at = 0;
+
+  void attained(double x, double t) {
+    if (x < ub) {
+      ub = x;
+      g.t_at = t;
     }
-    for (int j = 0; j < static_cast<int>(pc.steps.size()); ++j) {
-      const ode::Step<2>& st = pc.steps[j];
-      queue.push({st.enclosure[0].lo(), i, j, Interval(0.0, kInf)});
-      if (st.end[0].hi() < ub) {
-        ub = st.end[0].hi();
-        g.t_at = st.t.hi();
-      }
-    }
-    if (pc.captured) queue.push({pc.final_x_range.lo(), i, -1, Interval(0.0)});
   }
-  long pops = 0;
-  while (!queue.empty()) {
-    const Entry top = queue.top();
-    if (top.step < 0) break;
-    // Tight to the rounding, or to the width of the enclosure (a box of initial data).
-    const ode::Box<2>& end = e.pieces[top.piece].steps[top.step].end;
-    const double tol = 1e-14 * std::fabs(ub) + std::fmax(end[0].width(), end[1].width());
-    if (ub - top.lower <= tol || ++pops > 40000) break;
-    const FlowPiece& pc = e.pieces[top.piece];
-    if (pc.in_band(top.step)) break;  // a band's slab: its lower bound cannot be refined
-    queue.pop();
-    const auto key = std::make_pair(top.piece, top.step);
+  const StepTaylorForm& form(int piece, int step) {
+    const auto key = std::make_pair(piece, step);
     auto it = forms.find(key);
     if (it == forms.end()) {
-      const ode::Box<2> start = top.step == 0 ? pc.start : pc.steps[top.step - 1].end;
-      it = forms.emplace(key, taylor_form(integs[top.piece], start, pc.steps[top.step])).first;
+      const FlowPiece& pc = e.pieces[piece];
+      const ode::Box<2> start = step == 0 ? pc.start : pc.steps[step - 1].end;
+      it = forms.emplace(key, taylor_form(integs[piece], start, pc.steps[step])).first;
     }
-    const StepTaylorForm& f = it->second;
-    const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
-    const double m = S.mid();
-    if (!(m > S.lo() && m < S.hi())) {
-      queue.push({std::fmax(top.lower, f.lower(0, S)), top.piece, top.step, S});
-      break;  // cannot split further
-    }
-    for (const Interval& half : {Interval(S.lo(), m), Interval(m, S.hi())}) {
-      const double at = f.at(Interval(half.mid()))[0].hi();
-      if (at < ub) {
-        ub = at;
-        g.t_at = f.t0 + half.mid();
-      }
-      queue.push({std::fmax(top.lower, f.lower(0, half)), top.piece, top.step, half});
-    }
+    return it->second;
   }
-  g.boxes = pops;
-  const double lb = queue.empty() ? ub : queue.top().lower;
-  g.value = Interval(std::fmin(lb, ub), ub);
-  // The times where x can still be below ub.
+};
+
+// Every step of every piece (and the capture set) in the queue, the ends of the steps as the
+// first values attained.
+void seed_gap_search(GapSearch& gs, const FlowOptions& o) {
+  for (int i = 0; i < static_cast<int>(gs.e.pieces.size()); ++i) {
+    const FlowPiece& pc = gs.e.pieces[i];
+    gs.integs.push_back(make_integrator(pc.p, pc.coordinates, o));
+    gs.attained(pc.p.x0.hi(), 0);
+    for (int j = 0; j < static_cast<int>(pc.steps.size()); ++j) {
+      const ode::Step<2>& st = pc.steps[j];
+      gs.queue.push({st.enclosure[0].lo(), i, j, Interval(0.0, kInf)});
+      gs.attained(st.end[0].hi(), st.t.hi());
+    }
+    if (pc.captured) gs.queue.push({pc.final_x_range.lo(), i, -1, Interval(0.0)});
+  }
+}
+
+// Splits the entry with the smallest lower bound in time; false when the search stops.
+bool refine_gap(GapSearch& gs, long& pops) {
+  const GapEntry top = gs.queue.top();
+  if (top.step < 0) return false;
+  // Tight to the rounding, or to the width of the enclosure (a box of initial data).
+  const FlowPiece& pc = gs.e.pieces[top.piece];
+  const ode::Box<2>& end = pc.steps[top.step].end;
+  const double tol = 1e-14 * std::fabs(gs.ub) + std::fmax(end[0].width(), end[1].width());
+  if (gs.ub - top.lower <= tol || ++pops > 40000) return false;
+  if (pc.in_band(top.step)) return false;  // a band's slab: its lower bound cannot be refined
+  gs.queue.pop();
+  const StepTaylorForm& f = gs.form(top.piece, top.step);
+  const Interval S = top.S.hi() == kInf ? Interval(0.0, f.h) : top.S;
+  const double m = S.mid();
+  if (!(m > S.lo() && m < S.hi())) {
+    gs.queue.push({std::fmax(top.lower, f.lower(0, S)), top.piece, top.step, S});
+    return false;  // cannot split further
+  }
+  for (const Interval& half : {Interval(S.lo(), m), Interval(m, S.hi())}) {
+    gs.attained(f.at(Interval(half.mid()))[0].hi(), f.t0 + half.mid());
+    gs.queue.push({std::fmax(top.lower, f.lower(0, half)), top.piece, top.step, half});
+  }
+  return true;
+}
+
+// The times where x can still be below ub (the entries left in the queue).
+Interval gap_times(GapSearch& gs) {
   double t_lo = kInf, t_hi = -kInf;
-  while (!queue.empty()) {
-    const Entry en = queue.top();
-    queue.pop();
-    if (en.lower > ub) break;
+  while (!gs.queue.empty()) {
+    const GapEntry en = gs.queue.top();
+    gs.queue.pop();
+    if (en.lower > gs.ub) break;
+    const FlowPiece& pc = gs.e.pieces[en.piece];
     if (en.step < 0) {
-      t_lo = std::fmin(t_lo, e.pieces[en.piece].final_time);
+      t_lo = std::fmin(t_lo, pc.final_time);
       t_hi = kInf;
       continue;
     }
-    const ode::Step<2>& st = e.pieces[en.piece].steps[en.step];
+    const ode::Step<2>& st = pc.steps[en.step];
     // Times after a band are known up to its slack.
-    const double slack = e.pieces[en.piece].slack(en.step);
+    const double slack = pc.slack(en.step);
     if (en.S.hi() == kInf) {
       t_lo = std::fmin(t_lo, st.t.lo());
       t_hi = std::fmax(t_hi, (Interval(st.t.hi()) + slack).hi());
@@ -622,8 +678,22 @@ MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
           std::fmax(t_hi, (std::fmin((st.t.lo() + en.S).hi(), st.t.hi()) + Interval(slack)).hi());
     }
   }
-  g.t_range = t_lo <= t_hi ? Interval(t_lo, t_hi) : Interval(g.t_at);
-  return g;
+  return t_lo <= t_hi ? Interval(t_lo, t_hi) : Interval(gs.g.t_at);
+}
+
+}  // namespace
+
+MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+  GapSearch gs{e, {}, {}, kInf, {}, {}};
+  seed_gap_search(gs, o);
+  long pops = 0;
+  while (!gs.queue.empty() && refine_gap(gs, pops)) {
+  }
+  gs.g.boxes = pops;
+  const double lb = gs.queue.empty() ? gs.ub : gs.queue.top().lower;
+  gs.g.value = Interval(std::fmin(lb, gs.ub), gs.ub);
+  gs.g.t_range = gap_times(gs);
+  return gs.g;
 }
 
 }  // namespace ovm
