@@ -60,9 +60,7 @@ nlohmann::json claim_json(const Claim& c, const std::string& part) {
 // budget of boxes (the top of the queue bounds the sup whenever the budget runs out). Where
 // it is proved, the cover the search ended with goes with it (extra "cover"), so that
 // check-atlas re-verifies the bound leaf by leaf instead of searching again.
-Certificate region_part(const Box& b, const Options& o) {
-  DigammaCover cover;
-  const Region2dMaximum m = certify_digamma_max(params_of(b), o.region_boxes, 0, &cover);
+Certificate region_certificate(const Region2dMaximum& m) {
   Certificate c;
   c.proof = "region";
   Claim cl;
@@ -73,7 +71,14 @@ Certificate region_part(const Box& b, const Options& o) {
   if (cl.verdict == Verdict::refuted) cl.witness = {{"x", m.argmax_x}, {"y", m.argmax_y}};
   c.claims.push_back(cl);
   c.constants.push_back({"digamma_max", m.value, "sup digamma over the danger region"});
-  if (cl.verdict == Verdict::proved) c.extra["cover"] = cover_json(cover);
+  return c;
+}
+
+Certificate region_part(const Box& b, const Options& o) {
+  DigammaCover cover;
+  const Region2dMaximum m = certify_digamma_max(params_of(b), o.region_boxes, 0, &cover);
+  Certificate c = region_certificate(m);
+  if (c.claims.front().verdict == Verdict::proved) c.extra["cover"] = cover_json(cover);
   return c;
 }
 
@@ -249,6 +254,15 @@ nlohmann::json part_json(const Certificate& c, const std::string& part) {
 }
 
 }  // namespace
+
+nlohmann::json proved_region_record(const Interval& digamma_max, const nlohmann::json& cover) {
+  Region2dMaximum m;
+  m.value = digamma_max;
+  Certificate c = region_certificate(m);
+  if (c.claims.front().verdict != Verdict::proved) return nullptr;
+  c.extra["cover"] = cover;
+  return part_json(c, "region");
+}
 
 const std::string& factor_part() {
   static const std::string name = "longcollision";

@@ -119,16 +119,14 @@ std::string check_region_cover(const Box& box, const nlohmann::json& recorded) {
     why = std::string("a malformed cover: ") + e.what();
   }
   if (!why.empty()) return why;
-  for (const auto& cl : recorded.at("claims")) {
-    if (cl.at("id") != "E:digammaclaim") continue;
-    const nlohmann::json margin = comparable(interval_json(-value));
-    if (cl.at("verdict") != to_string(verdict_le(value, Interval(0.0))) ||
-        comparable(cl.at("margin")) != margin) {
-      return "the recorded E:digammaclaim verdict or margin does not follow from digamma_max";
-    }
-    return "";
+  // The whole record, claims and constants, must be the one the prover writes for this bound
+  // and cover: one E:digammaclaim, proved, with its margin, and nothing else.
+  const nlohmann::json expected = proved_region_record(value, recorded.at("cover"));
+  if (expected.is_null()) return "a cover is recorded for a bound that does not prove the claim";
+  if (comparable(expected) != comparable(recorded)) {
+    return "the recorded claims or constants are not those the bound and the cover give";
   }
-  return "no E:digammaclaim recorded beside its cover";
+  return "";
 }
 
 }  // namespace
@@ -356,6 +354,17 @@ std::vector<Claim> summary_claims(const nlohmann::json& file, const Cover& v, bo
     out.push_back(cl);
   }
   apply_box_uses(out, decls);
+  bool ranges_follow = false;
+  try {
+    ranges_follow = comparable(file.at("constants")) ==
+                    comparable(whole_box_constants_json(file["atlas"].at("nodes")));
+  } catch (const std::exception&) {  // a piece's enclosure is not an interval
+  }
+  if (!ranges_follow) {
+    summary_why =
+        "the recorded ranges of the constants over the box are not the hull of the "
+        "pieces' enclosures";
+  }
   for (Claim& cl : out) {
     const std::string recorded = recorded_verdict(file.at("claims"), cl.id);
     if (recorded != to_string(cl.verdict) && summary_why.empty()) {
@@ -398,12 +407,16 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
       "every piece's recorded verdicts, margins and constants hold on the box the checker "
       "rebuilt: E:digammaclaim from the piece's stored cover, leaf by leaf without search (" +
           std::to_string(covers) + " covers), the other parts re-run (" +
-          std::to_string(jobs.size() - static_cast<std::size_t>(covers)) + " evaluations)",
+          std::to_string(jobs.size() - static_cast<std::size_t>(covers)) +
+          " evaluations); the lower end of a covered piece's digamma_max, the value at a point "
+          "the search found, is not evaluated again",
       pieces_why));
   std::string summary_why;
   const std::vector<Claim> claims = summary_claims(file, v, pieces_why.empty(), summary_why);
-  c.claims.push_back(verdict_claim(
-      "atlas:summary", "the recorded whole-box verdicts are those the pieces give", summary_why));
+  c.claims.push_back(
+      verdict_claim("atlas:summary",
+                    "the recorded whole-box verdicts and constant ranges are those the pieces give",
+                    summary_why));
   c.claims.insert(c.claims.end(), claims.begin(), claims.end());
   return c;
 }

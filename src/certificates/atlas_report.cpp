@@ -280,7 +280,9 @@ std::optional<Interval> sampled_hull(const Atlas& a, const std::string& name) {
   return sampled;
 }
 
-Range constant_range(const Atlas& a, const Tree& t, const std::string& name) {
+// The hull of the leaves' enclosures of `name` (each leaf's own or its nearest ancestor's),
+// and on how many leaves it is known.
+Range leaf_hull(const Tree& t, const std::string& name) {
   Range g;
   for (const std::string& leaf : t.leaves) {
     const auto v = name == "longcollision_factor" ? factor_at(t.by_path, leaf)
@@ -288,6 +290,23 @@ Range constant_range(const Atlas& a, const Tree& t, const std::string& name) {
     if (v) g.hull = g.hull ? Interval::hull(*g.hull, *v) : *v;
     g.known += v ? 1 : 0;
   }
+  return g;
+}
+
+// The constants whose range over the box the atlas states: those known on every leaf.
+std::vector<Constant> whole_box_constants(const Tree& t) {
+  std::vector<Constant> out;
+  for (const std::string& name : constant_names(t)) {
+    const Range g = leaf_hull(t, name);
+    if (g.hull && g.known == t.leaves.size()) {
+      out.push_back({name, *g.hull, "range over the box: hull of the pieces' enclosures"});
+    }
+  }
+  return out;
+}
+
+Range constant_range(const Atlas& a, const Tree& t, const std::string& name) {
+  Range g = leaf_hull(t, name);
   g.whole = constant_at(t.by_path, "", name);
   g.sampled = sampled_hull(a, name);
   return g;
@@ -321,12 +340,11 @@ nlohmann::json range_json(const Range& g) {
 std::string add_constant_ranges(const Atlas& a, const Tree& t, Certificate& c,
                                 nlohmann::json& over) {
   std::string md = constants_intro_md(a.samples.size());
+  const std::vector<Constant> whole = whole_box_constants(t);
+  c.constants.insert(c.constants.end(), whole.begin(), whole.end());
   for (const std::string& name : constant_names(t)) {
     const Range g = constant_range(a, t, name);
     if (!g.hull) continue;
-    if (g.known == t.leaves.size()) {
-      c.constants.push_back({name, *g.hull, "range over the box: hull of the pieces' enclosures"});
-    }
     md += constant_row_md(name, g, t.leaves.size());
     over[name] = range_json(g);
   }
@@ -530,6 +548,19 @@ void write_atlas(const Certificate& c, const std::filesystem::path& dir) {
   if (maps.empty()) md += "The scenario is a point: one piece, no map.\n\n";
   out.markdown_extra += md;
   write_certificate(out, dir);
+}
+
+nlohmann::json whole_box_constants_json(const nlohmann::json& nodes) {
+  Tree t;
+  t.nodes = nodes;
+  for (const auto& n : nodes) {
+    const std::string p = n.at("path").get<std::string>();
+    t.by_path[p] = n;
+    if (n.at("split").is_null()) t.leaves.push_back(p);
+  }
+  Certificate c;
+  c.constants = whole_box_constants(t);
+  return c.to_json().at("constants");
 }
 
 }  // namespace ovm::atlas

@@ -386,6 +386,43 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
   }
   EXPECT_EQ(check(t), 1);
 
+  // A second, contradicting E:digammaclaim record beside a covered piece's own (a review made
+  // check-atlas read the first for the cover and the last for the tally).
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] == leaf) {
+      nlohmann::json& claims = n["result"]["parts"]["region"]["claims"];
+      claims.push_back(claims[0]);
+      claims.back()["verdict"] = "refuted";
+    }
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_NE(witness("atlas:pieces").find("piece '" + leaf + "'"), std::string::npos)
+      << witness("atlas:pieces");
+  // A covered piece's digamma_max raised above 0, its verdict and margin made to follow: the
+  // cover proves no such thing.
+  t = a;
+  for (auto& n : t["atlas"]["nodes"]) {
+    if (n["path"] != leaf) continue;
+    nlohmann::json& region = n["result"]["parts"]["region"];
+    region["constants"]["digamma_max"] = {
+        {"lo", 0.0625}, {"lo_hex", "0x1p-4"}, {"hi", 0.125}, {"hi_hex", "0x1p-3"}};
+    region["claims"][0]["verdict"] = "refuted";
+    region["claims"][0]["margin"] = {
+        {"lo", -0.125}, {"lo_hex", "-0x1p-3"}, {"hi", -0.0625}, {"hi_hex", "-0x1p-4"}};
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_NE(witness("atlas:pieces").find("piece '" + leaf + "'"), std::string::npos)
+      << witness("atlas:pieces");
+  // A whole-box range of a constant that is not the hull of the pieces'.
+  t = a;
+  ASSERT_TRUE(t["constants"].contains("phi_lower"));
+  t["constants"]["phi_lower"]["lo_hex"] = "0x1.ecp+6";
+  t["constants"]["phi_lower"]["lo"] = 123.0;
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:summary").rfind("refuted", 0), 0u) << witness("atlas:summary");
+  EXPECT_EQ(witness("atlas:pieces").rfind("proved", 0), 0u) << witness("atlas:pieces");
+
   // A recorded whole-box verdict that the pieces do not give.
   t = a;
   for (auto& n : t["atlas"]["nodes"]) {
