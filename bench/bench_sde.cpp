@@ -1,9 +1,11 @@
 // Path-steps per second of the SDE module: the default (X, U) scheme with tau^H tracking and
 // the Brownian-bridge correction (the configuration check-stochastic runs), on one and two
-// threads, beside a plain Euler-Maruyama loop with std::mt19937_64 and
-// std::normal_distribution on the same model in the same run.
+// threads, with the kernel variant chosen at run time (third argument 0: automatic, the
+// default; 1: generic; 2: avx2; the label names the variant that ran), beside a plain
+// Euler-Maruyama loop with std::mt19937_64 and std::normal_distribution on the same model in
+// the same run.
 //
-//   build/<dir>/bench/bench_sde --benchmark_counters_tabular=true
+//   build/<dir>/bench/bench_sde --benchmark_counters_tabular=true --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -34,7 +36,11 @@ void set_counters(benchmark::State& state, double steps, double wall_seconds) {
 void BM_DefaultScheme(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const std::uint64_t paths = static_cast<std::uint64_t>(state.range(1));
+  constexpr ovm::simd::Isa kIsa[] = {ovm::simd::Isa::automatic, ovm::simd::Isa::generic,
+                                     ovm::simd::Isa::avx2};
   ovm::sde::Config c;
+  c.isa = kIsa[state.range(2)];
+  state.SetLabel(ovm::simd::isa_name(ovm::sde::resolve_kernel(c.isa)));
   c.p = params();
   c.eps = kEps;
   c.dt = kDt;
@@ -54,8 +60,10 @@ void BM_DefaultScheme(benchmark::State& state) {
                wall);
 }
 BENCHMARK(BM_DefaultScheme)
-    ->Args({1, 256})
-    ->Args({2, 512})
+    ->Args({1, 256, 0})
+    ->Args({2, 512, 0})
+    ->Args({1, 256, 1})
+    ->Args({2, 512, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 

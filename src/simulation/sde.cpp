@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <thread>
@@ -18,8 +19,9 @@
 namespace ovm::sde {
 
 using simd::kLanes;
-using simd::kPairs;
-using simd::Vec;
+using simd::kWidth;
+using simd::lanes;
+using simd::VecOf;
 
 std::string scheme_name(Scheme s) {
   switch (s) {
@@ -64,15 +66,16 @@ constexpr int kBuffer = 64;  // normals per lane per refill (32 Philox blocks)
 // The standard normals z_j of kLanes paths, j = 0, 1, ...: z_{2q} from words 0, 1 and z_{2q+1}
 // from words 2, 3 of block q of the path's normal stream, by the ziggurat (the rare draws it
 // does not accept at once continue on the stream normal_tail, at blocks j 2^20 + k).
+template <int W>
 class NormalSource {
  public:
   NormalSource(std::uint64_t seed, std::uint64_t first_path) : zig_(Ziggurat::instance()) {
     for (int l = 0; l < kLanes; ++l) streams_.emplace_back(seed, first_path + l);
   }
   // z_j for every lane; j must not decrease.
-  Vec get(std::int64_t j) {
+  VecOf<W> get(std::int64_t j) {
     if (j >= base_ + kBuffer || j < base_) refill(j - j % kBuffer);
-    return Vec::load(buf_[j - base_]);
+    return VecOf<W>::load(buf_[j - base_]);
   }
   const PhiloxStream& stream(int lane) const { return streams_[lane]; }
 
@@ -91,7 +94,7 @@ class NormalSource {
   const Ziggurat& zig_;
   std::vector<PhiloxStream> streams_;
   std::int64_t base_ = -kBuffer;
-  alignas(16) double buf_[kBuffer][kLanes];
+  alignas(64) double buf_[kBuffer][kLanes];
 };
 
 // Records the first step of an event for the lanes in `hits` that have not seen it yet.
@@ -122,38 +125,64 @@ class PotentialBound {
     }
     ub_[kCells] = kInf;
   }
-  // An upper bound of P(x) in both lanes; +inf outside [0, hi).
-  simd::Pair upper(simd::Pair x) const {
-    alignas(32) double ts[simd::kPairLanes];
-    simd::pstore(ts, simd::pmul(x, simd::pset(inv_h_)));
-    double out[simd::kPairLanes];
-    for (int l = 0; l < simd::kPairLanes; ++l) {
-      const double t = ts[l];
-      out[l] = ub_[(t >= 0.0 && t < kCells) ? static_cast<int>(t) : kCells];
-    }
-#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
-    return _mm_set_pd(out[1], out[0]);  // not through memory: no store-forwarding stall
-#else
-    return simd::pload(out);
+  // An upper bound of P(x) in every lane; +inf outside [0, hi).
+  template <class P>
+  P upper(P x) const {
+    alignas(64) double ts[kWidth<P>];
+    simd::pstore(ts, simd::pmul(x, lanes<P>(inv_h_)));
+    double out[kWidth<P>];
+    for (int l = 0; l < kWidth<P>; ++l) out[l] = ub_[cell(ts[l])];
+#if defined(OVM_SIMD_SSE2)
+    if constexpr (kWidth<P> == 2)
+      return _mm_set_pd(out[1], out[0]);  // not through memory: no store-forwarding stall
 #endif
+    return simd::lanes_load<P>(out);
   }
+#if defined(OVM_SIMD_SSE2)
+  // The same by a gather: cell() is the truncation, with kCells where t is outside [0, kCells)
+  // or not a number.
+  OVM_TARGET_AVX2 __m256d upper(__m256d x) const {
+    const __m256d t = _mm256_mul_pd(x, _mm256_set1_pd(inv_h_));
+    const __m256d last = _mm256_set1_pd(kCells);
+    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(_mm256_setzero_pd(), t, _CMP_LE_OQ),
+                                     _mm256_cmp_pd(t, last, _CMP_LT_OQ));
+    const __m128i cell = _mm256_cvttpd_epi32(_mm256_blendv_pd(last, t, in));
+    const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), ub_, cell, all, 8);
+  }
+#endif
 
  private:
   static constexpr int kCells = 4096;
+  static int cell(double t) {
+    return (t >= 0.0 && t < kCells) ? static_cast<int>(t) : kCells;
+  }
   double hi_, inv_h_;
   double ub_[kCells + 1];
 };
 
 // H on a packet, out of line: the exact evaluation is the kernel's rare branch, and inlining
 // its exp and log copies would crowd the hot path.
-[[gnu::noinline]] Vec H_of(const Params<double>& p, const Vec& x, const Vec& y) {
+[[gnu::noinline]] simd::Vec H_of(const Params<double>& p, const simd::Vec& x, const simd::Vec& y) {
   return H(p, x, y);
 }
+#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
+[[gnu::noinline, gnu::flatten]] OVM_TARGET_AVX2 VecOf<4> H_of(const Params<double>& p,
+                                                              const VecOf<4>& x,
+                                                              const VecOf<4>& y) {
+  return H(p, x, y);
+}
+#endif
 
-// One packet of kLanes paths, first_path .. first_path + kLanes - 1; `trace` (optional) gets the
-// grid values of every lane.
-[[gnu::flatten]] void run_packet(const Config& c, const PotentialBound& pbound,
-                                 std::uint64_t first_path, PathResult* out, Trajectory* trace) {
+// One packet of kLanes paths, first_path .. first_path + kLanes - 1, on hardware vectors of
+// type P; `trace` (optional) gets the grid values of every lane. Inlined whole into the
+// variants below (the AVX2 one compiled for AVX2), so that no function on P is left out of line.
+template <int W>
+void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t first_path,
+                PathResult* out, Trajectory* trace) {
+  using Vec = VecOf<W>;
+  using Pair = typename Vec::Pair;
+  constexpr int kPairs = Vec::kPairs, kPairLanes = W;
   const Params<double> p = c.p;  // a local copy: loop-invariant for the optimiser
   const Levels lv = c.levels;
   const double dt = c.dt;
@@ -163,11 +192,14 @@ class PotentialBound {
   // xu: (1 + alpha dt) X^2 - b X - beta dt = 0.
   const double qa = 1.0 + p.alpha * dt;
   const double inv_2qa = 1.0 / (2.0 * qa);
-  const simd::Pair k_dt = simd::pset(dt), k_eps = simd::pset(eps);
-  const simd::Pair k_4qbd = simd::pset(4.0 * qa * p.beta * dt), k_inv_2qa = simd::pset(inv_2qa);
-  const simd::Pair k_2bd = simd::pset(2.0 * p.beta * dt);
+  const Pair k_dt = lanes<Pair>(dt), k_eps = lanes<Pair>(eps);
+  const Pair k_4qbd = lanes<Pair>(4.0 * qa * p.beta * dt);
+  const Pair k_inv_2qa = lanes<Pair>(inv_2qa), k_2bd = lanes<Pair>(2.0 * p.beta * dt);
+  const Pair k_zero = lanes<Pair>(0.0), k_half = lanes<Pair>(0.5);
+  const Pair k_bridge = lanes<Pair>(bridge_scale), k_40 = lanes<Pair>(40.0);
+  const Pair k_inf = lanes<Pair>(kInf);
 
-  NormalSource normals(c.seed, first_path);
+  NormalSource<W> normals(c.seed, first_path);
   Vec X(p.x0), Y(p.y0);
   Vec U = U_of(p, X, Y);
   Vec Hc = H_of(p, X, Y);          // H at the last grid point: exact, or an upper bound < h_exceed
@@ -210,7 +242,7 @@ class PotentialBound {
         const Pair b = padd(X.p[k], pmul(k_dt, un));
         const Pair s = psqrt(padd(pmul(b, b), k_4qbd));
         Pair xn = pmul(padd(b, s), k_inv_2qa);
-        const Pair neg = plt(b, pset(0.0));  // then the other form of the root avoids cancellation
+        const Pair neg = plt(b, k_zero);  // then the other form of the root avoids cancellation
         if (pbits(neg)) [[unlikely]]
           xn = psel(neg, pdiv(k_2bd, psub(s, b)), xn);
         Un.p[k] = un;
@@ -240,14 +272,13 @@ class PotentialBound {
 #pragma GCC unroll 16
       for (int k = 0; k < kPairs; ++k) {
         using namespace simd;
-        const Pair hub = padd(pmul(pset(0.5), pmul(Yn.p[k], Yn.p[k])), pbound.upper(Xn.p[k]));
+        const Pair hub = padd(pmul(k_half, pmul(Yn.p[k], Yn.p[k])), pbound.upper(Xn.p[k]));
         Pair nd = ple(c_H.p[k], hub);
         if (c.bridge) {
-          const Pair lhs =
-              pmul(pmul(pset(bridge_scale), psub(c_H.p[k], Hc.p[k])), psub(c_H.p[k], hub));
-          nd = por(nd, plt(lhs, pmul(pset(40.0), pmul(Y.p[k], Y.p[k]))));
+          const Pair lhs = pmul(pmul(k_bridge, psub(c_H.p[k], Hc.p[k])), psub(c_H.p[k], hub));
+          nd = por(nd, plt(lhs, pmul(k_40, pmul(Y.p[k], Y.p[k]))));
         }
-        need |= static_cast<unsigned>(pbits(nd)) << (simd::kPairLanes * k);
+        need |= static_cast<unsigned>(pbits(nd)) << (kPairLanes * k);
         Hn.p[k] = hub;
       }
       exact = (need & open_H & alive) != 0;
@@ -291,7 +322,7 @@ class PotentialBound {
     const unsigned col = ~positive & alive;  // X <= 0, or not a number
     if (col) {                               // a collided lane keeps its last state from now on
       record(col, alive, t, n_col);
-      alignas(16) double m[kLanes];
+      alignas(64) double m[kLanes];
       for (int l = 0; l < kLanes; ++l) m[l] = (alive >> l & 1u) ? -1.0 : 0.0;
       live = Vec::load(m) < zero;
     }
@@ -309,8 +340,8 @@ class PotentialBound {
     for (int k = 0; k < kPairs; ++k) {
       using namespace simd;
       const Pair newmin = plt(Xn.p[k], xmin.p[k]);
-      M.p[k] = pmax(M.p[k], psub(pset(0.0), Un.p[k]));
-      slack.p[k] = pmin(slack.p[k], psel(newmin, padd(g.p[k], M.p[k]), pset(kInf)));
+      M.p[k] = pmax(M.p[k], psub(k_zero, Un.p[k]));
+      slack.p[k] = pmin(slack.p[k], psel(newmin, padd(g.p[k], M.p[k]), k_inf));
       xmin.p[k] = pmin(xmin.p[k], Xn.p[k]);
     }
     X = Xn;
@@ -319,7 +350,7 @@ class PotentialBound {
     Hc = Hn;
     Pp = Ppn;
     if (trace) {
-      alignas(16) double xs[kLanes], ys[kLanes];
+      alignas(64) double xs[kLanes], ys[kLanes];
       X.store(xs);
       Y.store(ys);
       for (int l = 0; l < kLanes; ++l) {
@@ -350,11 +381,50 @@ class PotentialBound {
   }
 }
 
+using PacketKernel = void (*)(const Config&, const PotentialBound&, std::uint64_t, PathResult*,
+                              Trajectory*);
+
+[[gnu::flatten]] void run_packet_generic(const Config& c, const PotentialBound& pbound,
+                                         std::uint64_t first_path, PathResult* out,
+                                         Trajectory* trace) {
+  run_packet<simd::kPairLanes>(c, pbound, first_path, out, trace);
+}
+#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
+[[gnu::flatten]] OVM_TARGET_AVX2 void run_packet_avx2(const Config& c, const PotentialBound& pbound,
+                                                      std::uint64_t first_path, PathResult* out,
+                                                      Trajectory* trace) {
+  run_packet<4>(c, pbound, first_path, out, trace);
+}
+#endif
+
+// The variant for c.isa (simd_dispatch.hpp); automatic may be overridden by the environment
+// variable OVM_KERNEL (generic or avx2), for comparisons of whole runs.
+PacketKernel packet_kernel(const Config& c) {
+#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
+  if (resolve_kernel(c.isa) == simd::Isa::avx2) return run_packet_avx2;
+#else
+  (void)c;
+#endif
+  return run_packet_generic;
+}
+
+PathShare* g_share = nullptr;
+
 }  // namespace
 
-namespace {
-PathShare* g_share = nullptr;
-}  // namespace
+simd::Isa resolve_kernel(simd::Isa isa) {
+  if (isa == simd::Isa::automatic) {
+    if (const char* env = std::getenv("OVM_KERNEL"); env && *env) isa = parse_isa(env);
+  }
+  return simd::resolve_isa(isa);
+}
+
+simd::Isa parse_isa(const std::string& name) {
+  if (name == "automatic") return simd::Isa::automatic;
+  if (name == "generic") return simd::Isa::generic;
+  if (name == "avx2") return simd::Isa::avx2;
+  throw BadInput("kernel " + name + ": expected automatic, generic or avx2");
+}
 
 void set_path_share(PathShare* share) {
   g_share = share;
@@ -379,6 +449,7 @@ std::vector<PathResult> simulate(const Config& c, std::uint64_t paths, int threa
   const std::uint64_t own_lo = first[static_cast<std::size_t>(rank)] / kLanes;
   const std::uint64_t own_hi = (first[static_cast<std::size_t>(rank) + 1] + kLanes - 1) / kLanes;
   std::atomic<std::uint64_t> next{own_lo};
+  const PacketKernel run_packet = packet_kernel(c);
   auto work = [&] {
     PathResult buf[kLanes];
     for (std::uint64_t k = next++; k < own_hi; k = next++) {
@@ -401,6 +472,7 @@ std::vector<PathResult> simulate(const Config& c, std::uint64_t paths, int threa
 std::vector<Trajectory> trajectories(const Config& c, std::uint64_t first, std::uint64_t count) {
   std::vector<Trajectory> out;
   const PotentialBound pbound(c.p);
+  const PacketKernel run_packet = packet_kernel(c);
   PathResult buf[kLanes];
   Trajectory tr[kLanes];
   for (std::uint64_t k = first; k < first + count; k += kLanes) {

@@ -13,18 +13,6 @@
 
 namespace ovm::simd {
 
-// A lane value with every lane equal to c.
-template <class L>
-L lanes(double c);
-template <>
-inline double lanes<double>(double c) {
-  return c;
-}
-template <>
-inline Pair lanes<Pair>(double c) {
-  return pset(c);
-}
-
 // Whether any lane of the mask m is set.
 template <class L>
 bool pany(L m) {
@@ -93,8 +81,8 @@ template <class L>
   return padd(table, pmul(table, q));  // 2^(j/64) e^r
 }
 template <class L>
-[[gnu::noinline]] L exp_wide(L x) {
-  x = pmin(lanes<L>(710.0), pmax(lanes<L>(-746.0), x));
+[[gnu::always_inline]] inline L exp_wide_body(const L& x0) {
+  const L x = pmin(lanes<L>(710.0), pmax(lanes<L>(-746.0), x0));
   L kb;
   const L y = exp_core(x, kb);
   const L mb = pi_srl<6>(kb), mb1 = pi_srl<1>(mb);                        // m + 4096, m1 + 2048
@@ -102,6 +90,15 @@ template <class L>
   const L s2 = pi_sll<52>(pi_add(pi_sub(mb, mb1), std::int64_t{-1025}));  // 2^m2, m2 = m - m1
   return pmul(pmul(y, s1), s2);
 }
+// Out of line: the rare branch of exp_lanes (one function per pair type, the AVX2 one compiled
+// for AVX2 so that it keeps its lanes in registers).
+template <class L>
+[[gnu::noinline]] L exp_wide(L x) {
+  return exp_wide_body(x);
+}
+#if defined(OVM_SIMD_SSE2)
+[[gnu::noinline]] OVM_TARGET_AVX2 __m256d exp_wide(__m256d x);  // in simd_dispatch.cpp
+#endif
 }  // namespace detail
 
 template <class L>

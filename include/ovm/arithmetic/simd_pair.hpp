@@ -1,10 +1,12 @@
-// The hardware vector ("pair") of the path simulation and its lane-wise operations: SSE2
-// (2 lanes) by default on x86-64, AVX2 (4 lanes) in a build for AVX2 machines, or a portable
-// struct of 2 doubles (elsewhere, or with OVM_SIMD_PORTABLE). Every operation is lane by lane
-// and IEEE (correctly rounded +, -, *, /, sqrt; exact comparisons, selections and bit
-// operations), so a lane's result is the same in every variant. The same operations exist on
-// plain doubles, with the same semantics (masks are doubles with all bits set or clear), so
-// that code written once on a lane type runs on either (simd_math.hpp).
+// The hardware vector ("pair") of the path simulation and its lane-wise operations: on x86-64
+// SSE2 (2 lanes, __m128d) and AVX2 (4 lanes, __m256d, compiled for AVX2 in every build and run
+// only where the CPU has it, simd_dispatch.hpp), elsewhere (or with OVM_SIMD_PORTABLE) a
+// portable struct of 2 doubles. Pair is the build's default: AVX2 in a build for AVX2 machines
+// (-mavx2), else SSE2. Every operation is lane by lane and IEEE (correctly rounded +, -, *, /,
+// sqrt, never fused; exact comparisons, selections and bit operations), so a lane's result is
+// the same in every variant. The same operations exist on plain doubles, with the same
+// semantics (masks are doubles with all bits set or clear), so that code written once on a
+// lane type runs on either (simd_math.hpp).
 #pragma once
 
 #include <bit>
@@ -13,10 +15,13 @@
 
 #if defined(__x86_64__) && defined(__SSE2__) && !defined(OVM_SIMD_PORTABLE)
 #include <immintrin.h>
-#define OVM_SIMD_SSE2 1
+#define OVM_SIMD_SSE2 1  // SSE2 pairs, and AVX2 ones for the code that checked the CPU
 #if defined(__AVX2__)
-#define OVM_SIMD_AVX2 1  // a build for AVX2 machines (e.g. -mavx2): 4 lanes a pair
+#define OVM_SIMD_AVX2 1  // a build for AVX2 machines (e.g. -mavx2): 4 lanes a default pair
 #endif
+// A function on AVX2 pairs: compiled for AVX2 whatever the build's flags, and called only
+// from functions compiled for it (simd_dispatch.hpp).
+#define OVM_TARGET_AVX2 __attribute__((target("avx2")))
 #endif
 
 namespace ovm::simd {
@@ -106,205 +111,223 @@ inline double pgather(const double* table, double index) {
   return table[bits_of(index)];
 }
 
-#if defined(OVM_SIMD_AVX2)
-using Pair = __m256d;  // a "pair" is the hardware vector: 4 lanes here
-inline constexpr int kPairLanes = 4;
-inline Pair pset(double a) {
-  return _mm256_set1_pd(a);
+// pset_as(a, (P*)0), pload_as(p, (P*)0) and pload_bits_as(p, (P*)0): the pair of type P with
+// every lane a, with the lanes p[0], p[1], ..., or with the words p[0], p[1], ... as the bits
+// of the lanes (see lanes<P> below: the type is an argument, not a template argument, which
+// would lose a vector type's attributes).
+inline double pset_as(double a, double*) {
+  return a;
 }
-inline Pair pload(const double* p) {
-  return _mm256_loadu_pd(p);
+inline double pload_as(const double* p, double*) {
+  return *p;
 }
-inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
-  return _mm256_castsi256_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+inline double pload_bits_as(const std::uint64_t* p, double*) {
+  return std::bit_cast<double>(*p);
 }
-inline void pstore(double* p, Pair a) {
-  _mm256_storeu_pd(p, a);
-}
-inline Pair padd(Pair a, Pair b) {
-  return _mm256_add_pd(a, b);
-}
-inline Pair psub(Pair a, Pair b) {
-  return _mm256_sub_pd(a, b);
-}
-inline Pair pmul(Pair a, Pair b) {
-  return _mm256_mul_pd(a, b);
-}
-inline Pair pdiv(Pair a, Pair b) {
-  return _mm256_div_pd(a, b);
-}
-inline Pair psqrt(Pair a) {
-  return _mm256_sqrt_pd(a);
-}
-inline Pair pmin(Pair a, Pair b) {
-  return _mm256_min_pd(a, b);
-}
-inline Pair pmax(Pair a, Pair b) {
-  return _mm256_max_pd(a, b);
-}
-inline Pair plt(Pair a, Pair b) {
-  return _mm256_cmp_pd(a, b, _CMP_LT_OQ);
-}
-inline Pair ple(Pair a, Pair b) {
-  return _mm256_cmp_pd(a, b, _CMP_LE_OQ);
-}
-inline Pair pnle(Pair a, Pair b) {
-  return _mm256_cmp_pd(a, b, _CMP_NLE_UQ);
-}  // also where a or b is NaN
-inline Pair pand(Pair a, Pair b) {
-  return _mm256_and_pd(a, b);
-}
-inline Pair por(Pair a, Pair b) {
-  return _mm256_or_pd(a, b);
-}
-inline Pair pandnot(Pair a, Pair b) {
-  return _mm256_andnot_pd(a, b);
-}  // ~a & b
-inline Pair psel(Pair m, Pair a, Pair b) {
-  return _mm256_blendv_pd(b, a, m);
-}
-inline int pbits(Pair m) {
-  return _mm256_movemask_pd(m);
-}
-inline Pair pabs(Pair a) {
-  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a);
-}
-inline __m256i pi_bits(Pair a) {
-  return _mm256_castpd_si256(a);
-}
-inline Pair pi_add(Pair a, std::int64_t c) {
-  return _mm256_castsi256_pd(_mm256_add_epi64(pi_bits(a), _mm256_set1_epi64x(c)));
-}
-inline Pair pi_add(Pair a, Pair b) {
-  return _mm256_castsi256_pd(_mm256_add_epi64(pi_bits(a), pi_bits(b)));
-}
-inline Pair pi_sub(Pair a, Pair b) {
-  return _mm256_castsi256_pd(_mm256_sub_epi64(pi_bits(a), pi_bits(b)));
-}
-inline Pair pi_and(Pair a, std::int64_t c) {
-  return _mm256_castsi256_pd(_mm256_and_si256(pi_bits(a), _mm256_set1_epi64x(c)));
-}
-inline Pair pi_or(Pair a, std::int64_t c) {
-  return _mm256_castsi256_pd(_mm256_or_si256(pi_bits(a), _mm256_set1_epi64x(c)));
-}
-template <int N>
-Pair pi_srl(Pair a) {
-  return _mm256_castsi256_pd(_mm256_srli_epi64(pi_bits(a), N));
-}
-template <int N>
-Pair pi_sll(Pair a) {
-  return _mm256_castsi256_pd(_mm256_slli_epi64(pi_bits(a), N));
-}
-inline Pair pgather(const double* table, Pair index) {
-  return _mm256_i64gather_pd(table, pi_bits(index), 8);
-}
-#elif defined(OVM_SIMD_SSE2)
-using Pair = __m128d;
-inline constexpr int kPairLanes = 2;
-inline Pair pset(double a) {
+
+#if defined(OVM_SIMD_SSE2)
+// SSE2, 2 lanes (every x86-64 machine).
+inline __m128d pset_as(double a, __m128d*) {
   return _mm_set1_pd(a);
 }
-inline Pair pload(const double* p) {
+inline __m128d pload_as(const double* p, __m128d*) {
   return _mm_loadu_pd(p);
 }
-inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
+inline __m128d pload_bits_as(const std::uint64_t* p, __m128d*) {  // words as the bits of the lanes
   return _mm_castsi128_pd(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
 }
-inline void pstore(double* p, Pair a) {
+inline void pstore(double* p, __m128d a) {
   _mm_storeu_pd(p, a);
 }
-inline Pair padd(Pair a, Pair b) {
+inline __m128d padd(__m128d a, __m128d b) {
   return _mm_add_pd(a, b);
 }
-inline Pair psub(Pair a, Pair b) {
+inline __m128d psub(__m128d a, __m128d b) {
   return _mm_sub_pd(a, b);
 }
-inline Pair pmul(Pair a, Pair b) {
+inline __m128d pmul(__m128d a, __m128d b) {
   return _mm_mul_pd(a, b);
 }
-inline Pair pdiv(Pair a, Pair b) {
+inline __m128d pdiv(__m128d a, __m128d b) {
   return _mm_div_pd(a, b);
 }
-inline Pair psqrt(Pair a) {
+inline __m128d psqrt(__m128d a) {
   return _mm_sqrt_pd(a);
 }
 // min/max with std::fmin/fmax semantics are not needed: no lane is NaN where these are used.
-inline Pair pmin(Pair a, Pair b) {
+inline __m128d pmin(__m128d a, __m128d b) {
   return _mm_min_pd(a, b);
 }
-inline Pair pmax(Pair a, Pair b) {
+inline __m128d pmax(__m128d a, __m128d b) {
   return _mm_max_pd(a, b);
 }
-inline Pair plt(Pair a, Pair b) {
+inline __m128d plt(__m128d a, __m128d b) {
   return _mm_cmplt_pd(a, b);
 }
-inline Pair ple(Pair a, Pair b) {
+inline __m128d ple(__m128d a, __m128d b) {
   return _mm_cmple_pd(a, b);
 }
-inline Pair pnle(Pair a, Pair b) {
+inline __m128d pnle(__m128d a, __m128d b) {
   return _mm_cmpnle_pd(a, b);
 }  // also where a or b is NaN
-inline Pair pand(Pair a, Pair b) {
+inline __m128d pand(__m128d a, __m128d b) {
   return _mm_and_pd(a, b);
 }
-inline Pair por(Pair a, Pair b) {
+inline __m128d por(__m128d a, __m128d b) {
   return _mm_or_pd(a, b);
 }
-inline Pair pandnot(Pair a, Pair b) {
+inline __m128d pandnot(__m128d a, __m128d b) {
   return _mm_andnot_pd(a, b);
 }  // ~a & b
-inline Pair psel(Pair m, Pair a, Pair b) {
+inline __m128d psel(__m128d m, __m128d a, __m128d b) {
   return por(pand(m, a), pandnot(m, b));
 }
-inline int pbits(Pair m) {
+inline int pbits(__m128d m) {
   return _mm_movemask_pd(m);
 }
-inline Pair pabs(Pair a) {
+inline __m128d pabs(__m128d a) {
   return _mm_andnot_pd(_mm_set1_pd(-0.0), a);
 }
-inline __m128i pi_bits(Pair a) {
+inline __m128i pi_bits(__m128d a) {
   return _mm_castpd_si128(a);
 }
-inline Pair pi_add(Pair a, std::int64_t c) {
+inline __m128d pi_add(__m128d a, std::int64_t c) {
   return _mm_castsi128_pd(_mm_add_epi64(pi_bits(a), _mm_set1_epi64x(c)));
 }
-inline Pair pi_add(Pair a, Pair b) {
+inline __m128d pi_add(__m128d a, __m128d b) {
   return _mm_castsi128_pd(_mm_add_epi64(pi_bits(a), pi_bits(b)));
 }
-inline Pair pi_sub(Pair a, Pair b) {
+inline __m128d pi_sub(__m128d a, __m128d b) {
   return _mm_castsi128_pd(_mm_sub_epi64(pi_bits(a), pi_bits(b)));
 }
-inline Pair pi_and(Pair a, std::int64_t c) {
+inline __m128d pi_and(__m128d a, std::int64_t c) {
   return _mm_castsi128_pd(_mm_and_si128(pi_bits(a), _mm_set1_epi64x(c)));
 }
-inline Pair pi_or(Pair a, std::int64_t c) {
+inline __m128d pi_or(__m128d a, std::int64_t c) {
   return _mm_castsi128_pd(_mm_or_si128(pi_bits(a), _mm_set1_epi64x(c)));
 }
 template <int N>
-Pair pi_srl(Pair a) {
+__m128d pi_srl(__m128d a) {
   return _mm_castsi128_pd(_mm_srli_epi64(pi_bits(a), N));
 }
 template <int N>
-Pair pi_sll(Pair a) {
+__m128d pi_sll(__m128d a) {
   return _mm_castsi128_pd(_mm_slli_epi64(pi_bits(a), N));
 }
-inline Pair pgather(const double* table, Pair index) {
+inline __m128d pgather(const double* table, __m128d index) {
   const __m128i i = pi_bits(index);
   return _mm_loadh_pd(_mm_load_sd(table + _mm_cvtsi128_si64(i)),
                       table + _mm_cvtsi128_si64(_mm_unpackhi_epi64(i, i)));
 }
+
+// AVX2, 4 lanes.
+OVM_TARGET_AVX2 inline __m256d pset_as(double a, __m256d*) {
+  return _mm256_set1_pd(a);
+}
+OVM_TARGET_AVX2 inline __m256d pload_as(const double* p, __m256d*) {
+  return _mm256_loadu_pd(p);
+}
+OVM_TARGET_AVX2 inline __m256d pload_bits_as(const std::uint64_t* p,
+                                             __m256d*) {  // words as the bits of the lanes
+  return _mm256_castsi256_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+}
+OVM_TARGET_AVX2 inline void pstore(double* p, __m256d a) {
+  _mm256_storeu_pd(p, a);
+}
+OVM_TARGET_AVX2 inline __m256d padd(__m256d a, __m256d b) {
+  return _mm256_add_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d psub(__m256d a, __m256d b) {
+  return _mm256_sub_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d pmul(__m256d a, __m256d b) {
+  return _mm256_mul_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d pdiv(__m256d a, __m256d b) {
+  return _mm256_div_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d psqrt(__m256d a) {
+  return _mm256_sqrt_pd(a);
+}
+OVM_TARGET_AVX2 inline __m256d pmin(__m256d a, __m256d b) {
+  return _mm256_min_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d pmax(__m256d a, __m256d b) {
+  return _mm256_max_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d plt(__m256d a, __m256d b) {
+  return _mm256_cmp_pd(a, b, _CMP_LT_OQ);
+}
+OVM_TARGET_AVX2 inline __m256d ple(__m256d a, __m256d b) {
+  return _mm256_cmp_pd(a, b, _CMP_LE_OQ);
+}
+OVM_TARGET_AVX2 inline __m256d pnle(__m256d a, __m256d b) {
+  return _mm256_cmp_pd(a, b, _CMP_NLE_UQ);
+}  // also where a or b is NaN
+OVM_TARGET_AVX2 inline __m256d pand(__m256d a, __m256d b) {
+  return _mm256_and_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d por(__m256d a, __m256d b) {
+  return _mm256_or_pd(a, b);
+}
+OVM_TARGET_AVX2 inline __m256d pandnot(__m256d a, __m256d b) {
+  return _mm256_andnot_pd(a, b);
+}  // ~a & b
+OVM_TARGET_AVX2 inline __m256d psel(__m256d m, __m256d a, __m256d b) {
+  return _mm256_blendv_pd(b, a, m);
+}
+OVM_TARGET_AVX2 inline int pbits(__m256d m) {
+  return _mm256_movemask_pd(m);
+}
+OVM_TARGET_AVX2 inline __m256d pabs(__m256d a) {
+  return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a);
+}
+OVM_TARGET_AVX2 inline __m256i pi_bits(__m256d a) {
+  return _mm256_castpd_si256(a);
+}
+OVM_TARGET_AVX2 inline __m256d pi_add(__m256d a, std::int64_t c) {
+  return _mm256_castsi256_pd(_mm256_add_epi64(pi_bits(a), _mm256_set1_epi64x(c)));
+}
+OVM_TARGET_AVX2 inline __m256d pi_add(__m256d a, __m256d b) {
+  return _mm256_castsi256_pd(_mm256_add_epi64(pi_bits(a), pi_bits(b)));
+}
+OVM_TARGET_AVX2 inline __m256d pi_sub(__m256d a, __m256d b) {
+  return _mm256_castsi256_pd(_mm256_sub_epi64(pi_bits(a), pi_bits(b)));
+}
+OVM_TARGET_AVX2 inline __m256d pi_and(__m256d a, std::int64_t c) {
+  return _mm256_castsi256_pd(_mm256_and_si256(pi_bits(a), _mm256_set1_epi64x(c)));
+}
+OVM_TARGET_AVX2 inline __m256d pi_or(__m256d a, std::int64_t c) {
+  return _mm256_castsi256_pd(_mm256_or_si256(pi_bits(a), _mm256_set1_epi64x(c)));
+}
+template <int N>
+OVM_TARGET_AVX2 __m256d pi_srl(__m256d a) {
+  return _mm256_castsi256_pd(_mm256_srli_epi64(pi_bits(a), N));
+}
+template <int N>
+OVM_TARGET_AVX2 __m256d pi_sll(__m256d a) {
+  return _mm256_castsi256_pd(_mm256_slli_epi64(pi_bits(a), N));
+}
+OVM_TARGET_AVX2 inline __m256d pgather(const double* table, __m256d index) {
+  return _mm256_i64gather_pd(table, pi_bits(index), 8);
+}
+
+#if defined(OVM_SIMD_AVX2)
+using Pair = __m256d;  // the build's default pair
 #else
-inline constexpr int kPairLanes = 2;
+using Pair = __m128d;
+#endif
+#else
 struct Pair {
   double v[2];
 };
-inline Pair pset(double a) {
+inline Pair pset_as(double a, Pair*) {
   return {{a, a}};
 }
-inline Pair pload(const double* p) {
+inline Pair pload_as(const double* p, Pair*) {
   return {{p[0], p[1]}};
 }
-inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
+inline Pair pload_bits_as(const std::uint64_t* p, Pair*) {  // words as the bits of the lanes
   return {{std::bit_cast<double>(p[0]), std::bit_cast<double>(p[1])}};
 }
 inline void pstore(double* p, Pair a) {
@@ -364,5 +387,55 @@ inline Pair pgather(const double* table, Pair index) {
   return {{pgather(table, index.v[0]), pgather(table, index.v[1])}};
 }
 #endif
+
+// The pair of type P from a double, doubles or words.
+template <class P>
+P lanes(double a) {
+  return pset_as(a, static_cast<P*>(nullptr));
+}
+template <class P>
+P lanes_load(const double* p) {
+  return pload_as(p, static_cast<P*>(nullptr));
+}
+template <class P>
+P lanes_load_bits(const std::uint64_t* p) {
+  return pload_bits_as(p, static_cast<P*>(nullptr));
+}
+
+// The pair type of W lanes, and the lanes of a pair type.
+template <int W>
+struct PairOfWidth;
+template <>
+struct PairOfWidth<1> {
+  using type = double;
+};
+#if defined(OVM_SIMD_SSE2)
+template <>
+struct PairOfWidth<2> {
+  using type = __m128d;
+};
+template <>
+struct PairOfWidth<4> {
+  using type = __m256d;
+};
+#else
+template <>
+struct PairOfWidth<2> {
+  using type = Pair;
+};
+#endif
+template <class P>
+inline constexpr int kWidth = static_cast<int>(sizeof(P) / sizeof(double));
+inline constexpr int kPairLanes = static_cast<int>(sizeof(Pair) / sizeof(double));  // default
+
+inline Pair pset(double a) {
+  return pset_as(a, static_cast<Pair*>(nullptr));
+}
+inline Pair pload(const double* p) {
+  return pload_as(p, static_cast<Pair*>(nullptr));
+}
+inline Pair pload_bits(const std::uint64_t* p) {  // words as the bits of the lanes
+  return pload_bits_as(p, static_cast<Pair*>(nullptr));
+}
 
 }  // namespace ovm::simd

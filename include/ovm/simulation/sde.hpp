@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "ovm/arithmetic/simd_dispatch.hpp"
 #include "ovm/model/params.hpp"
 
 namespace ovm::sde {
@@ -63,7 +64,15 @@ struct Config {
   // results are bitwise the same as without (a speed switch, tested).
   bool screen_H = true;
   Levels levels;
+  // The kernel's instruction set (simd_dispatch.hpp): every variant gives the same bits on every
+  // path; automatic takes OVM_KERNEL from the environment if set, else the widest the CPU has.
+  simd::Isa isa = simd::Isa::automatic;
 };
+
+// The variant simulate runs for `isa` (generic where the CPU lacks the one asked for); throws
+// BadInput for an OVM_KERNEL other than automatic, generic or avx2.
+simd::Isa resolve_kernel(simd::Isa isa);
+simd::Isa parse_isa(const std::string& name);  // automatic, generic, avx2; throws BadInput
 
 // Step indices n >= 1: the event was first seen in the step (t_{n-1}, t_n], t_n = n dt;
 // -1: not within the horizon. X is differentiable in time, so its thresholds are checked at

@@ -1,0 +1,42 @@
+#include "ovm/arithmetic/simd_dispatch.hpp"
+
+#include "ovm/arithmetic/simd_math.hpp"
+#include "ovm/arithmetic/simd_pair.hpp"
+
+namespace ovm::simd {
+
+std::string isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::automatic:
+      return "automatic";
+    case Isa::generic:
+      return "generic";
+    case Isa::avx2:
+      return "avx2";
+  }
+  return "automatic";
+}
+
+bool isa_supported(Isa isa) {
+  if (isa != Isa::avx2) return true;
+#if defined(OVM_SIMD_SSE2)
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+Isa resolve_isa(Isa isa) {
+  if (isa == Isa::automatic) return isa_supported(Isa::avx2) ? Isa::avx2 : Isa::generic;
+  return isa_supported(isa) ? isa : Isa::generic;
+}
+
+#if defined(OVM_SIMD_SSE2)
+// Compiled for AVX2 with every template on the pair inlined (see CMakeLists.txt on -Wpsabi).
+[[gnu::noinline, gnu::flatten]] OVM_TARGET_AVX2 __m256d detail::exp_wide(__m256d x) {
+  return exp_wide_body(x);
+}
+#endif
+
+}  // namespace ovm::simd
