@@ -32,42 +32,76 @@ __attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __
   return _mm256_mullo_epi32(a, m);
 }
 
+// Philox4x32-10 on eight counters (b, b + 1, ..., b + 7, c1, c2, c3) in (x0, x1, x2, x3), with
+// the round keys k0[r], k1[r] broadcast; rounds fully unrolled.
+__attribute__((target("avx2"), always_inline)) inline void philox8_rounds(__m256i& x0, __m256i& x1,
+                                                                          __m256i& x2, __m256i& x3,
+                                                                          const __m256i* k0,
+                                                                          const __m256i* k1) {
+  const __m256i m0 = _mm256_set1_epi32(static_cast<int>(0xD2511F53u));
+  const __m256i m1 = _mm256_set1_epi32(static_cast<int>(0xCD9E8D57u));
+#pragma GCC unroll 10
+  for (int r = 0; r < 10; ++r) {
+    __m256i hi0, hi1;
+    const __m256i lo0 = mulhilo8(x0, m0, hi0);
+    const __m256i lo1 = mulhilo8(x2, m1, hi1);
+    x0 = _mm256_xor_si256(_mm256_xor_si256(hi1, x1), k0[r]);
+    x1 = lo1;
+    x2 = _mm256_xor_si256(_mm256_xor_si256(hi0, x3), k1[r]);
+    x3 = lo0;
+  }
+}
+
+// Words (0, 1) and (2, 3) of each of the eight blocks as two 64-bit words, block after block
+// (the unpacks work within 128-bit halves: blocks 0, 1, 4, 5 and 2, 3, 6, 7).
+__attribute__((target("avx2"), always_inline)) inline void store8(__m256i x0, __m256i x1,
+                                                                  __m256i x2, __m256i x3,
+                                                                  std::uint64_t* out) {
+  const __m256i e01 = _mm256_unpacklo_epi32(x0, x1), o01 = _mm256_unpacklo_epi32(x2, x3);
+  const __m256i e23 = _mm256_unpackhi_epi32(x0, x1), o23 = _mm256_unpackhi_epi32(x2, x3);
+  const __m256i blk[4] = {_mm256_unpacklo_epi64(e01, o01), _mm256_unpackhi_epi64(e01, o01),
+                          _mm256_unpacklo_epi64(e23, o23), _mm256_unpackhi_epi64(e23, o23)};
+  for (int k = 0; k < 4; ++k) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * k), _mm256_castsi256_si128(blk[k]));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (k + 4)),
+                     _mm256_extracti128_si256(blk[k], 1));
+  }
+}
+
+// Blocks b0 .. b0 + count - 1 (a multiple of 8 of them; returns how many), sixteen at a time
+// where it can: two independent groups of eight keep the multipliers busy.
 __attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2,
                                             std::uint32_t c3, std::uint32_t key0,
                                             std::uint32_t key1, int count, std::uint64_t* out) {
-  const __m256i m0 = _mm256_set1_epi32(static_cast<int>(0xD2511F53u));
-  const __m256i m1 = _mm256_set1_epi32(static_cast<int>(0xCD9E8D57u));
+  __m256i k0[10], k1[10];
+  std::uint32_t a0 = key0, a1 = key1;
+  for (int r = 0; r < 10; ++r) {
+    k0[r] = _mm256_set1_epi32(static_cast<int>(a0));
+    k1[r] = _mm256_set1_epi32(static_cast<int>(a1));
+    a0 += 0x9E3779B9u, a1 += 0xBB67AE85u;
+  }
+  const __m256i lane = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m256i y1 = _mm256_set1_epi32(static_cast<int>(c1));
+  const __m256i y2 = _mm256_set1_epi32(static_cast<int>(c2));
+  const __m256i y3 = _mm256_set1_epi32(static_cast<int>(c3));
   int i = 0;
+  for (; i + 16 <= count; i += 16) {
+    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
+    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)), lane), x1 = y1, x2 = y2,
+            x3 = y3;
+    __m256i z0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b + 8)), lane), z1 = y1,
+            z2 = y2, z3 = y3;
+    philox8_rounds(x0, x1, x2, x3, k0, k1);
+    philox8_rounds(z0, z1, z2, z3, k0, k1);
+    store8(x0, x1, x2, x3, out + 2 * i);
+    store8(z0, z1, z2, z3, out + 2 * (i + 8));
+  }
   for (; i + 8 <= count; i += 8) {
     const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
-    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)),
-                                  _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0));
-    __m256i x1 = _mm256_set1_epi32(static_cast<int>(c1));
-    __m256i x2 = _mm256_set1_epi32(static_cast<int>(c2));
-    __m256i x3 = _mm256_set1_epi32(static_cast<int>(c3));
-    std::uint32_t k0 = key0, k1 = key1;
-    for (int r = 0; r < 10; ++r) {
-      if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
-      __m256i hi0, hi1;
-      const __m256i lo0 = mulhilo8(x0, m0, hi0);
-      const __m256i lo1 = mulhilo8(x2, m1, hi1);
-      x0 = _mm256_xor_si256(_mm256_xor_si256(hi1, x1), _mm256_set1_epi32(static_cast<int>(k0)));
-      x1 = lo1;
-      x2 = _mm256_xor_si256(_mm256_xor_si256(hi0, x3), _mm256_set1_epi32(static_cast<int>(k1)));
-      x3 = lo0;
-    }
-    // Words (0, 1) and (2, 3) of each block as two 64-bit words, block after block (the
-    // unpacks work within 128-bit halves: blocks 0, 1, 4, 5 and 2, 3, 6, 7).
-    const __m256i e01 = _mm256_unpacklo_epi32(x0, x1), o01 = _mm256_unpacklo_epi32(x2, x3);
-    const __m256i e23 = _mm256_unpackhi_epi32(x0, x1), o23 = _mm256_unpackhi_epi32(x2, x3);
-    const __m256i blk[4] = {_mm256_unpacklo_epi64(e01, o01), _mm256_unpackhi_epi64(e01, o01),
-                            _mm256_unpacklo_epi64(e23, o23), _mm256_unpackhi_epi64(e23, o23)};
-    for (int k = 0; k < 4; ++k) {
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (i + k)),
-                       _mm256_castsi256_si128(blk[k]));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (i + k + 4)),
-                       _mm256_extracti128_si256(blk[k], 1));
-    }
+    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)), lane), x1 = y1, x2 = y2,
+            x3 = y3;
+    philox8_rounds(x0, x1, x2, x3, k0, k1);
+    store8(x0, x1, x2, x3, out + 2 * i);
   }
   return i;
 }
