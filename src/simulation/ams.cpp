@@ -228,7 +228,9 @@ Replica run_replica(const Config& c, std::uint64_t replica) {
       const std::vector<Record>& rec = ps[survivors[k]].records;
       const auto cut = std::upper_bound(rec.begin(), rec.end(), level,
                                         [](double l, const Record& r) { return l < r.score; });
-      ps[i].records.assign(rec.begin(), cut + 1);
+      // The copy keeps the cut record only: the levels only rise, so a later cut of the copy
+      // is at this record or after it, and the records below it are never looked at again.
+      ps[i].records.assign(cut, cut + 1);
       out.path_steps += sim.run(ps[i], segment_id(replica, branch++));
     }
     ++out.iterations;
