@@ -1,7 +1,7 @@
 // Path-steps per second of the SDE module: the default (X, U) scheme with tau^H tracking and
 // the Brownian-bridge correction (the configuration check-stochastic runs), on one and two
 // threads, with the kernel variant chosen at run time (third argument 0: automatic, the
-// default; 1: generic; 2: avx2; the label names the variant that ran), beside a plain
+// default; 1: generic; 2: avx2; 3: avx512; the label names the variant that ran), beside a plain
 // Euler-Maruyama loop with std::mt19937_64 and std::normal_distribution on the same model in
 // the same run.
 //
@@ -37,7 +37,7 @@ void BM_DefaultScheme(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   const std::uint64_t paths = static_cast<std::uint64_t>(state.range(1));
   constexpr ovm::simd::Isa kIsa[] = {ovm::simd::Isa::automatic, ovm::simd::Isa::generic,
-                                     ovm::simd::Isa::avx2};
+                                     ovm::simd::Isa::avx2, ovm::simd::Isa::avx512};
   ovm::sde::Config c;
   c.isa = kIsa[state.range(2)];
   state.SetLabel(ovm::simd::isa_name(ovm::sde::resolve_kernel(c.isa)));
@@ -64,6 +64,8 @@ BENCHMARK(BM_DefaultScheme)
     ->Args({2, 512, 0})
     ->Args({1, 256, 1})
     ->Args({2, 512, 1})
+    ->Args({1, 256, 2})
+    ->Args({2, 512, 2})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 

@@ -13,28 +13,39 @@ std::string isa_name(Isa isa) {
       return "generic";
     case Isa::avx2:
       return "avx2";
+    case Isa::avx512:
+      return "avx512";
   }
   return "automatic";
 }
 
 bool isa_supported(Isa isa) {
-  if (isa != Isa::avx2) return true;
+  if (isa == Isa::automatic || isa == Isa::generic) return true;
 #if defined(OVM_SIMD_SSE2)
   __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
+  if (isa == Isa::avx2) return __builtin_cpu_supports("avx2");
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
 #else
   return false;
 #endif
 }
 
 Isa resolve_isa(Isa isa) {
-  if (isa == Isa::automatic) return isa_supported(Isa::avx2) ? Isa::avx2 : Isa::generic;
+  if (isa == Isa::automatic) {
+    for (Isa widest : {Isa::avx512, Isa::avx2}) {
+      if (isa_supported(widest)) return widest;
+    }
+    return Isa::generic;
+  }
   return isa_supported(isa) ? isa : Isa::generic;
 }
 
 #if defined(OVM_SIMD_SSE2)
 // Compiled for AVX2 with every template on the pair inlined (see CMakeLists.txt on -Wpsabi).
 [[gnu::noinline, gnu::flatten]] OVM_TARGET_AVX2 __m256d detail::exp_wide(__m256d x) {
+  return exp_wide_body(x);
+}
+[[gnu::noinline, gnu::flatten]] OVM_TARGET_AVX512 __m512d detail::exp_wide(__m512d x) {
   return exp_wide_body(x);
 }
 #endif

@@ -150,6 +150,13 @@ class PotentialBound {
     const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
     return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), ub_, cell, all, 8);
   }
+  OVM_TARGET_AVX512 __m512d upper(__m512d x) const {
+    const __m512d t = _mm512_mul_pd(x, _mm512_set1_pd(inv_h_));
+    const __m512d last = _mm512_set1_pd(kCells);
+    const __mmask8 in = _mm512_cmp_pd_mask(_mm512_setzero_pd(), t, _CMP_LE_OQ) &
+                        _mm512_cmp_pd_mask(t, last, _CMP_LT_OQ);
+    return _mm512_i32gather_pd(_mm512_cvttpd_epi32(_mm512_mask_blend_pd(in, last, t)), ub_, 8);
+  }
 #endif
 
  private:
@@ -170,6 +177,13 @@ class PotentialBound {
 [[gnu::noinline, gnu::flatten]] OVM_TARGET_AVX2 VecOf<4> H_of(const Params<double>& p,
                                                               const VecOf<4>& x,
                                                               const VecOf<4>& y) {
+  return H(p, x, y);
+}
+#endif
+#if defined(OVM_SIMD_SSE2)
+[[gnu::noinline, gnu::flatten]] OVM_TARGET_AVX512 VecOf<8> H_of(const Params<double>& p,
+                                                                const VecOf<8>& x,
+                                                                const VecOf<8>& y) {
   return H(p, x, y);
 }
 #endif
@@ -396,15 +410,27 @@ using PacketKernel = void (*)(const Config&, const PotentialBound&, std::uint64_
   run_packet<4>(c, pbound, first_path, out, trace);
 }
 #endif
+#if defined(OVM_SIMD_SSE2)
+[[gnu::flatten]] OVM_TARGET_AVX512 void run_packet_avx512(const Config& c,
+                                                          const PotentialBound& pbound,
+                                                          std::uint64_t first_path, PathResult* out,
+                                                          Trajectory* trace) {
+  run_packet<8>(c, pbound, first_path, out, trace);
+}
+#endif
 
 // The variant for c.isa (simd_dispatch.hpp); automatic may be overridden by the environment
-// variable OVM_KERNEL (generic or avx2), for comparisons of whole runs.
+// variable OVM_KERNEL, for comparisons of whole runs. (In a -mavx2 build the generic variant
+// is the AVX2 one.)
 PacketKernel packet_kernel(const Config& c) {
-#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
-  if (resolve_kernel(c.isa) == simd::Isa::avx2) return run_packet_avx2;
-#else
-  (void)c;
+  const simd::Isa isa = resolve_kernel(c.isa);
+#if defined(OVM_SIMD_SSE2)
+  if (isa == simd::Isa::avx512) return run_packet_avx512;
 #endif
+#if defined(OVM_SIMD_SSE2) && !defined(OVM_SIMD_AVX2)
+  if (isa == simd::Isa::avx2) return run_packet_avx2;
+#endif
+  (void)isa;
   return run_packet_generic;
 }
 
@@ -423,7 +449,8 @@ simd::Isa parse_isa(const std::string& name) {
   if (name == "automatic") return simd::Isa::automatic;
   if (name == "generic") return simd::Isa::generic;
   if (name == "avx2") return simd::Isa::avx2;
-  throw BadInput("kernel " + name + ": expected automatic, generic or avx2");
+  if (name == "avx512") return simd::Isa::avx512;
+  throw BadInput("kernel " + name + ": expected automatic, generic, avx2 or avx512");
 }
 
 void set_path_share(PathShare* share) {

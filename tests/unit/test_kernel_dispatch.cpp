@@ -1,6 +1,6 @@
-// The path kernel's variants (simd_dispatch.hpp): the AVX2 kernel, chosen at run time, gives
-// every path the bits of the generic kernel (stopping times, minima, end states, whole grid
-// trajectories), over several parameter sets, schemes and options, with paths that stop; and
+// The path kernel's variants (simd_dispatch.hpp): the AVX2 and AVX-512 kernels, chosen at run
+// time, give every path the bits of the generic kernel (stopping times, minima, end states, whole
+// grid trajectories), over several parameter sets, schemes and options, with paths that stop; and
 // the choice of the variant (explicit, automatic, OVM_KERNEL) behaves as documented.
 #include <gtest/gtest.h>
 
@@ -91,15 +91,15 @@ std::vector<Case> cases() {
   return v;
 }
 
-TEST(KernelDispatch, Avx2GivesTheGenericBitsOnEveryPath) {
-  if (!ovm::simd::isa_supported(Isa::avx2)) GTEST_SKIP() << "this CPU has no AVX2";
+// Every path, with `wide` against generic.
+void expect_generic_bits(Isa wide) {
   int stopped_H = 0, collided = 0, exited = 0, near = 0;
   for (const Case& k : cases()) {
     Config g = k.c, a = k.c;
     g.isa = Isa::generic;
-    a.isa = Isa::avx2;
+    a.isa = wide;
     ASSERT_EQ(ovm::sde::resolve_kernel(g.isa), Isa::generic);
-    ASSERT_EQ(ovm::sde::resolve_kernel(a.isa), Isa::avx2);
+    ASSERT_EQ(ovm::sde::resolve_kernel(a.isa), wide);
     const auto rg = ovm::sde::simulate(g, k.paths, 2);
     const auto ra = ovm::sde::simulate(a, k.paths, 2);
     ASSERT_EQ(rg.size(), ra.size());
@@ -129,6 +129,16 @@ TEST(KernelDispatch, Avx2GivesTheGenericBitsOnEveryPath) {
   EXPECT_GT(near, 10);
 }
 
+TEST(KernelDispatch, Avx2GivesTheGenericBitsOnEveryPath) {
+  if (!ovm::simd::isa_supported(Isa::avx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  expect_generic_bits(Isa::avx2);
+}
+
+TEST(KernelDispatch, Avx512GivesTheGenericBitsOnEveryPath) {
+  if (!ovm::simd::isa_supported(Isa::avx512)) GTEST_SKIP() << "this CPU has no AVX-512";
+  expect_generic_bits(Isa::avx512);
+}
+
 // The negative control: the comparison sees a one-bit difference (another seed changes paths).
 TEST(KernelDispatch, TheComparisonSeesDifferentPaths) {
   Config a = cases()[0].c, b = a;
@@ -141,11 +151,14 @@ TEST(KernelDispatch, TheComparisonSeesDifferentPaths) {
 
 TEST(KernelDispatch, ChoiceOfTheVariant) {
   const bool avx2 = ovm::simd::isa_supported(Isa::avx2);
+  const bool avx512 = ovm::simd::isa_supported(Isa::avx512);
   EXPECT_TRUE(ovm::simd::isa_supported(Isa::generic));
   EXPECT_EQ(ovm::simd::resolve_isa(Isa::generic), Isa::generic);
   // Automatic takes the widest the CPU has; a variant the CPU lacks falls back to generic.
-  EXPECT_EQ(ovm::simd::resolve_isa(Isa::automatic), avx2 ? Isa::avx2 : Isa::generic);
+  EXPECT_EQ(ovm::simd::resolve_isa(Isa::automatic),
+            avx512 ? Isa::avx512 : (avx2 ? Isa::avx2 : Isa::generic));
   EXPECT_EQ(ovm::simd::resolve_isa(Isa::avx2), avx2 ? Isa::avx2 : Isa::generic);
+  EXPECT_EQ(ovm::simd::resolve_isa(Isa::avx512), avx512 ? Isa::avx512 : Isa::generic);
   // OVM_KERNEL overrides automatic only.
   ASSERT_EQ(::setenv("OVM_KERNEL", "generic", 1), 0);
   EXPECT_EQ(ovm::sde::resolve_kernel(Isa::automatic), Isa::generic);
@@ -154,7 +167,7 @@ TEST(KernelDispatch, ChoiceOfTheVariant) {
   EXPECT_THROW(ovm::sde::resolve_kernel(Isa::automatic), ovm::BadInput);
   ASSERT_EQ(::unsetenv("OVM_KERNEL"), 0);
   EXPECT_EQ(ovm::sde::resolve_kernel(Isa::automatic), ovm::simd::resolve_isa(Isa::automatic));
-  for (Isa i : {Isa::automatic, Isa::generic, Isa::avx2}) {
+  for (Isa i : {Isa::automatic, Isa::generic, Isa::avx2, Isa::avx512}) {
     EXPECT_EQ(ovm::sde::parse_isa(ovm::simd::isa_name(i)), i);
   }
   EXPECT_THROW(ovm::sde::parse_isa("AVX2"), ovm::BadInput);

@@ -97,7 +97,8 @@ template <class L>
   return exp_wide_body(x);
 }
 #if defined(OVM_SIMD_SSE2)
-[[gnu::noinline]] OVM_TARGET_AVX2 __m256d exp_wide(__m256d x);  // in simd_dispatch.cpp
+[[gnu::noinline]] OVM_TARGET_AVX2 __m256d exp_wide(__m256d x);    // in simd_dispatch.cpp
+[[gnu::noinline]] OVM_TARGET_AVX512 __m512d exp_wide(__m512d x);  // in simd_dispatch.cpp
 #endif
 }  // namespace detail
 

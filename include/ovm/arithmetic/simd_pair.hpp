@@ -1,6 +1,7 @@
 // The hardware vector ("pair") of the path simulation and its lane-wise operations: on x86-64
-// SSE2 (2 lanes, __m128d) and AVX2 (4 lanes, __m256d, compiled for AVX2 in every build and run
-// only where the CPU has it, simd_dispatch.hpp), elsewhere (or with OVM_SIMD_PORTABLE) a
+// SSE2 (2 lanes, __m128d), AVX2 (4 lanes, __m256d) and AVX-512 (8 lanes, __m512d), the last two
+// compiled for their instruction sets in every build and run only where the CPU has them
+// (simd_dispatch.hpp); elsewhere (or with OVM_SIMD_PORTABLE) a
 // portable struct of 2 doubles. Pair is the build's default: AVX2 in a build for AVX2 machines
 // (-mavx2), else SSE2. Every operation is lane by lane and IEEE (correctly rounded +, -, *, /,
 // sqrt, never fused; exact comparisons, selections and bit operations), so a lane's result is
@@ -14,14 +15,21 @@
 #include <cstdint>
 
 #if defined(__x86_64__) && defined(__SSE2__) && !defined(OVM_SIMD_PORTABLE)
+// GCC 12 reports its own AVX-512 intrinsics' undefined source operands as uninitialized
+// (GCC bug 105593) where they are inlined; the pragma covers the header's lines only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 #define OVM_SIMD_SSE2 1  // SSE2 pairs, and AVX2 ones for the code that checked the CPU
 #if defined(__AVX2__)
 #define OVM_SIMD_AVX2 1  // a build for AVX2 machines (e.g. -mavx2): 4 lanes a default pair
 #endif
-// A function on AVX2 pairs: compiled for AVX2 whatever the build's flags, and called only
-// from functions compiled for it (simd_dispatch.hpp).
+// A function on AVX2 (AVX-512) pairs: compiled for AVX2 (AVX-512 F and DQ) whatever the
+// build's flags, and called only from functions compiled for it (simd_dispatch.hpp).
 #define OVM_TARGET_AVX2 __attribute__((target("avx2")))
+#define OVM_TARGET_AVX512 __attribute__((target("avx512f,avx512dq")))
 #endif
 
 namespace ovm::simd {
@@ -312,6 +320,103 @@ OVM_TARGET_AVX2 inline __m256d pgather(const double* table, __m256d index) {
   return _mm256_i64gather_pd(table, pi_bits(index), 8);
 }
 
+// AVX-512 (F and DQ), 8 lanes; masks are pairs with all bits set or clear, as above.
+OVM_TARGET_AVX512 inline __m512d pset_as(double a, __m512d*) {
+  return _mm512_set1_pd(a);
+}
+OVM_TARGET_AVX512 inline __m512d pload_as(const double* p, __m512d*) {
+  return _mm512_loadu_pd(p);
+}
+OVM_TARGET_AVX512 inline __m512d pload_bits_as(const std::uint64_t* p, __m512d*) {
+  return _mm512_castsi512_pd(_mm512_loadu_si512(p));
+}
+OVM_TARGET_AVX512 inline void pstore(double* p, __m512d a) {
+  _mm512_storeu_pd(p, a);
+}
+OVM_TARGET_AVX512 inline __m512d padd(__m512d a, __m512d b) {
+  return _mm512_add_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d psub(__m512d a, __m512d b) {
+  return _mm512_sub_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d pmul(__m512d a, __m512d b) {
+  return _mm512_mul_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d pdiv(__m512d a, __m512d b) {
+  return _mm512_div_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d psqrt(__m512d a) {
+  return _mm512_sqrt_pd(a);
+}
+OVM_TARGET_AVX512 inline __m512d pmin(__m512d a, __m512d b) {
+  return _mm512_min_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d pmax(__m512d a, __m512d b) {
+  return _mm512_max_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d mask_pair(__mmask8 m) {
+  return _mm512_castsi512_pd(_mm512_movm_epi64(m));
+}
+OVM_TARGET_AVX512 inline __mmask8 pair_mask(__m512d m) {
+  return _mm512_movepi64_mask(_mm512_castpd_si512(m));
+}
+OVM_TARGET_AVX512 inline __m512d plt(__m512d a, __m512d b) {
+  return mask_pair(_mm512_cmp_pd_mask(a, b, _CMP_LT_OQ));
+}
+OVM_TARGET_AVX512 inline __m512d ple(__m512d a, __m512d b) {
+  return mask_pair(_mm512_cmp_pd_mask(a, b, _CMP_LE_OQ));
+}
+OVM_TARGET_AVX512 inline __m512d pnle(__m512d a, __m512d b) {
+  return mask_pair(_mm512_cmp_pd_mask(a, b, _CMP_NLE_UQ));
+}  // also where a or b is NaN
+OVM_TARGET_AVX512 inline __m512d pand(__m512d a, __m512d b) {
+  return _mm512_and_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d por(__m512d a, __m512d b) {
+  return _mm512_or_pd(a, b);
+}
+OVM_TARGET_AVX512 inline __m512d pandnot(__m512d a, __m512d b) {
+  return _mm512_andnot_pd(a, b);
+}  // ~a & b
+OVM_TARGET_AVX512 inline __m512d psel(__m512d m, __m512d a, __m512d b) {
+  return _mm512_mask_blend_pd(pair_mask(m), b, a);
+}
+OVM_TARGET_AVX512 inline int pbits(__m512d m) {
+  return pair_mask(m);
+}
+OVM_TARGET_AVX512 inline __m512d pabs(__m512d a) {
+  return _mm512_andnot_pd(_mm512_set1_pd(-0.0), a);
+}
+OVM_TARGET_AVX512 inline __m512i pi_bits(__m512d a) {
+  return _mm512_castpd_si512(a);
+}
+OVM_TARGET_AVX512 inline __m512d pi_add(__m512d a, std::int64_t c) {
+  return _mm512_castsi512_pd(_mm512_add_epi64(pi_bits(a), _mm512_set1_epi64(c)));
+}
+OVM_TARGET_AVX512 inline __m512d pi_add(__m512d a, __m512d b) {
+  return _mm512_castsi512_pd(_mm512_add_epi64(pi_bits(a), pi_bits(b)));
+}
+OVM_TARGET_AVX512 inline __m512d pi_sub(__m512d a, __m512d b) {
+  return _mm512_castsi512_pd(_mm512_sub_epi64(pi_bits(a), pi_bits(b)));
+}
+OVM_TARGET_AVX512 inline __m512d pi_and(__m512d a, std::int64_t c) {
+  return _mm512_castsi512_pd(_mm512_and_si512(pi_bits(a), _mm512_set1_epi64(c)));
+}
+OVM_TARGET_AVX512 inline __m512d pi_or(__m512d a, std::int64_t c) {
+  return _mm512_castsi512_pd(_mm512_or_si512(pi_bits(a), _mm512_set1_epi64(c)));
+}
+template <int N>
+OVM_TARGET_AVX512 __m512d pi_srl(__m512d a) {
+  return _mm512_castsi512_pd(_mm512_srli_epi64(pi_bits(a), N));
+}
+template <int N>
+OVM_TARGET_AVX512 __m512d pi_sll(__m512d a) {
+  return _mm512_castsi512_pd(_mm512_slli_epi64(pi_bits(a), N));
+}
+OVM_TARGET_AVX512 inline __m512d pgather(const double* table, __m512d index) {
+  return _mm512_i64gather_pd(pi_bits(index), table, 8);
+}
+
 #if defined(OVM_SIMD_AVX2)
 using Pair = __m256d;  // the build's default pair
 #else
@@ -417,6 +522,10 @@ struct PairOfWidth<2> {
 template <>
 struct PairOfWidth<4> {
   using type = __m256d;
+};
+template <>
+struct PairOfWidth<8> {
+  using type = __m512d;
 };
 #else
 template <>

@@ -70,9 +70,9 @@ struct Config {
 };
 
 // The variant simulate runs for `isa` (generic where the CPU lacks the one asked for); throws
-// BadInput for an OVM_KERNEL other than automatic, generic or avx2.
+// BadInput for an OVM_KERNEL other than automatic, generic, avx2 or avx512.
 simd::Isa resolve_kernel(simd::Isa isa);
-simd::Isa parse_isa(const std::string& name);  // automatic, generic, avx2; throws BadInput
+simd::Isa parse_isa(const std::string& name);  // automatic, generic, avx2, avx512; or BadInput
 
 // Step indices n >= 1: the event was first seen in the step (t_{n-1}, t_n], t_n = n dt;
 // -1: not within the horizon. X is differentiable in time, so its thresholds are checked at
