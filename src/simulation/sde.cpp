@@ -86,11 +86,14 @@ class NormalSource {
     alignas(32) double z[kBuffer];
     for (int l = 0; l < kLanes; ++l) {
       const PhiloxStream& s = streams_[l];
-      s.blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBuffer / 2, words);
+      s.blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBuffer / 2, words, kIsa);
       zig_.sample_all(words, kBuffer, z, s, static_cast<std::uint64_t>(base));
       for (int j = 0; j < kBuffer; ++j) buf_[j][l] = z[j];
     }
   }
+  // Philox on the instruction set of the kernel's pairs (the same words on every one).
+  static constexpr simd::Isa kIsa =
+      W == 8 ? simd::Isa::avx512 : (W == 4 ? simd::Isa::avx2 : simd::Isa::generic);
   const Ziggurat& zig_;
   std::vector<PhiloxStream> streams_;
   std::int64_t base_ = -kBuffer;
@@ -109,19 +112,23 @@ void record(unsigned hits, unsigned& open, std::int64_t n, std::int64_t (&at)[kL
 
 // Upper bounds of the potential on cells of [0, hi): P is convex (P'' = (alpha/d) V'(x/d) > 0),
 // so on [x_k, x_{k+1}] it lies below its chord, hence below max(P(x_k), P(x_{k+1})); the values
-// are the model template's, with a margin far above the rounding errors. The kernel evaluates H
-// exactly whenever these bounds cannot exclude a crossing, so its decisions are those of exact
-// tracking (see run_packet).
+// are the model template's on packets (as the kernel's exact H), with a margin far above the
+// rounding errors. The kernel evaluates H exactly whenever these bounds cannot exclude a
+// crossing, so its decisions are those of exact tracking (see run_packet).
 class PotentialBound {
  public:
   explicit PotentialBound(const Params<double>& p)
       : hi_(2.0 * std::max(p.x0, x_inf(p)) + 4.0 * p.d), inv_h_(kCells / hi_) {
-    double prev = potential(p, 0.0);
+    static_assert(kCells % kLanes == 0);
+    std::vector<double> at(kCells + kLanes);  // P(x_k), x_k = hi k / kCells, k = 0, ..., kCells
+    for (int k0 = 0; k0 <= kCells; k0 += kLanes) {
+      alignas(64) double xs[kLanes];
+      for (int l = 0; l < kLanes; ++l) xs[l] = hi_ * (k0 + l) / kCells;
+      potential(p, simd::Vec::load(xs)).store(at.data() + k0);
+    }
     for (int k = 0; k < kCells; ++k) {
-      const double next = potential(p, hi_ * (k + 1) / kCells);
-      const double m = std::max(prev, next);
+      const double m = std::max(at[k], at[k + 1]);
       ub_[k] = m + 1e-9 * (1.0 + std::fabs(m));
-      prev = next;
     }
     ub_[kCells] = kInf;
   }

@@ -8,6 +8,8 @@
 #include <array>
 #include <cstdint>
 
+#include "ovm/arithmetic/simd_dispatch.hpp"
+
 namespace ovm {
 
 // What a stream is for; part of the counter, so the streams never overlap.
@@ -34,8 +36,10 @@ class PhiloxStream {
 
   // Blocks first .. first + count - 1, the same as block(), as 64-bit words: block first + i
   // gives out[2i] = w1 w0 and out[2i + 1] = w3 w2 (high word first); several blocks at a time
-  // with SSE2 or AVX2 where available.
-  void blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out) const;
+  // with SSE2, AVX2 or AVX-512 (isa: simd_dispatch.hpp; automatic: the widest the CPU has;
+  // generic: SSE2), the same words whichever.
+  void blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out,
+              simd::Isa isa = simd::Isa::automatic) const;
 
   // Two uniforms in the open interval (0, 1), 52 random bits each, from one block.
   std::array<double, 2> uniforms(StreamTag tag, std::uint64_t block_index) const {
