@@ -22,9 +22,10 @@ std::string isa_name(Isa isa) {
 bool isa_supported(Isa isa) {
   if (isa == Isa::automatic || isa == Isa::generic) return true;
 #if defined(OVM_SIMD_SSE2)
-  __builtin_cpu_init();
-  if (isa == Isa::avx2) return __builtin_cpu_supports("avx2");
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+  static const bool avx2 = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
+  static const bool avx512 = (__builtin_cpu_init(), __builtin_cpu_supports("avx512f") &&
+                                                        __builtin_cpu_supports("avx512dq"));
+  return isa == Isa::avx2 ? avx2 : avx512;
 #else
   return false;
 #endif

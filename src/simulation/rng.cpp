@@ -214,7 +214,7 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::ui
     const std::uint32_t c3 = static_cast<std::uint32_t>(path_ >> 32);
     const std::uint32_t b0 = static_cast<std::uint32_t>(first);
     if (isa == simd::Isa::avx512) i = philox16(b0, c1, c2, c3, key_[0], key_[1], count, out);
-    if (isa == simd::Isa::avx512 || isa == simd::Isa::avx2) {
+    if ((isa == simd::Isa::avx512 || isa == simd::Isa::avx2) && i + 8 <= count) {
       i += philox8(b0 + static_cast<std::uint32_t>(i), c1, c2, c3, key_[0], key_[1], count - i,
                    out + 2 * i);
     }
