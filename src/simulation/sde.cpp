@@ -447,7 +447,14 @@ PathShare* g_share = nullptr;
 
 simd::Isa resolve_kernel(simd::Isa isa) {
   if (isa == simd::Isa::automatic) {
-    if (const char* env = std::getenv("OVM_KERNEL"); env && *env) isa = parse_isa(env);
+    if (const char* env = std::getenv("OVM_KERNEL"); env && *env) {
+      try {
+        isa = parse_isa(env);
+      } catch (const BadInput&) {
+        throw BadInput(std::string("environment variable OVM_KERNEL=") + env +
+                       ": expected automatic, generic, avx2 or avx512");
+      }
+    }
   }
   return simd::resolve_isa(isa);
 }

@@ -164,7 +164,12 @@ TEST(KernelDispatch, ChoiceOfTheVariant) {
   EXPECT_EQ(ovm::sde::resolve_kernel(Isa::automatic), Isa::generic);
   EXPECT_EQ(ovm::sde::resolve_kernel(Isa::avx2), avx2 ? Isa::avx2 : Isa::generic);
   ASSERT_EQ(::setenv("OVM_KERNEL", "sse9", 1), 0);
-  EXPECT_THROW(ovm::sde::resolve_kernel(Isa::automatic), ovm::BadInput);
+  try {
+    ovm::sde::resolve_kernel(Isa::automatic);
+    ADD_FAILURE() << "OVM_KERNEL=sse9 was accepted";
+  } catch (const ovm::BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("OVM_KERNEL=sse9"), std::string::npos) << e.what();
+  }
   ASSERT_EQ(::unsetenv("OVM_KERNEL"), 0);
   EXPECT_EQ(ovm::sde::resolve_kernel(Isa::automatic), ovm::simd::resolve_isa(Isa::automatic));
   for (Isa i : {Isa::automatic, Isa::generic, Isa::avx2, Isa::avx512}) {
