@@ -737,6 +737,17 @@ class Integrator {
     return v;
   }
 
+  // sum_{k=1}^n c_k s^k by Horner, componentwise: the Taylor map less its constant term.
+  static Box<N> increment(const std::vector<Box<N>>& c, const Interval& s, int n) {
+    Box<N> v;
+    for (int i = 0; i < N; ++i) {
+      Interval acc = c[n][i];
+      for (int k = n - 1; k >= 1; --k) acc = acc * s + c[k][i];
+      v[i] = acc * s;
+    }
+    return v;
+  }
+
   // The rigorous inverse of a double matrix Q close to orthogonal: with C = Q^T and
   // E = I - C Q, ||Q^-1 - C||_inf <= ||E|| ||C|| / (1 - ||E||) when ||E||_inf < 1.
   static bool inverse_enclosure(const Matrix& Q, IMat& inv) {
@@ -764,8 +775,9 @@ class Integrator {
     Matrix C = Matrix::Identity(), B = Matrix::Identity();
     IVector<N> r0, r;
     IVector<N> hull() const {
-      return xh.template cast<Interval>() + C.template cast<Interval>() * r0 +
-             B.template cast<Interval>() * r;
+      // The small parts first: one rounding at the magnitude of the state.
+      return xh.template cast<Interval>() +
+             (C.template cast<Interval>() * r0 + B.template cast<Interval>() * r);
     }
   };
 
@@ -844,13 +856,14 @@ class Integrator {
         h = 2.0 * h * std::clamp(f, 0.1, 0.9);  // the loop halves it again
         continue;
       }
-      // The Taylor map at x_hat, the Jacobian over the hull.
-      const Box<N> T = horner(pc, hh, n);
-      IVector<N> v;
-      for (int i = 0; i < N; ++i) v[i] = T[i] + cy[i] * hp;
+      // The Taylor map at x_hat as x_hat + d, the increment d = sum_{k>=1} c_k h^k + R kept
+      // apart from x_hat: then no rounding happens at the magnitude of the state, only at
+      // that of the increment. The Jacobian over the hull.
+      const Box<N> inc = increment(pc, hh, n);
       IMat J = dc[n];
       for (int k = n - 1; k >= 0; --k) J = J * hh + dc[k];
-      // The new set: with v = T + R = x_hat' + z, JC = J C and JB = J B,
+      // The new set: with x_hat + d = x_hat' + z (x_hat' = x_hat + mid d in double, and
+      // z = (x_hat - x_hat') + d, the difference exact in most cases), JC = J C, JB = J B:
       // phi(x) in x_hat' + C' r0 + (JC - C') r0 + z + JB r, C' = mid(JC); then
       // B' = Q of mid(JB) and r' = (B'^-1 JB) r + B'^-1 (z + (JC - C') r0).
       const IMat JC = J * set.C.template cast<Interval>();
@@ -858,9 +871,11 @@ class Integrator {
       Eigen::Matrix<double, N, 1> xn;
       IVector<N> z;
       for (int i = 0; i < N; ++i) {
-        xn[i] = v[i].mid();
-        z[i] = v[i] - xn[i];
+        const Interval d = inc[i] + cy[i] * hp;
+        xn[i] = xh[i] + d.mid();
+        z[i] = (Interval(xh[i]) - Interval(xn[i])) + d;
       }
+      const IVector<N> dz = z + JC * set.r0 + JB * set.r;  // phi(x) - x_hat'
       const Matrix Cn = mid<N, N>(JC);
       z = z + (JC - Cn.template cast<Interval>()) * set.r0;
       Matrix Am = mid<N, N>(JB);
@@ -878,8 +893,8 @@ class Integrator {
         Qinv = IMat::Identity();
       }
       const IVector<N> rn = (Qinv * JB) * set.r + Qinv * z;
-      // End enclosure: the new set's hull, intersected with the direct v + JC r0 + JB r.
-      const IVector<N> direct = v + JC * set.r0 + JB * set.r;
+      // End enclosure: the new set's hull, intersected with the direct x_hat' + dz.
+      const IVector<N> direct = xn.template cast<Interval>() + dz;
       Set next{xn, Cn, Q, set.r0, rn};
       const IVector<N> setv = next.hull();
       Step<N> s;
