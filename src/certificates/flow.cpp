@@ -1,5 +1,6 @@
 #include "ovm/certificates/flow.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -26,14 +27,14 @@ Params<ode::Var> tape_params(const ode::Var& like, const Params<Interval>& p) {
 
 // Over a box of initial data the Taylor coefficients of high order are overestimated (their
 // enclosures over the box grow with the order), which feeds Lohner's wrapping: boxes get a low
-// order and a tighter local error against the width.
+// order, and a local error against the width of FlowOptions::box_width_tol.
 ode::Integrator<2> make_integrator(const Params<Interval>& p, FlowCoordinates coords,
                                    const FlowOptions& options) {
   ode::Options opt = options.ode;
   const bool box = p.x0.width() > 1e-10 * p.x0.mag() || p.y0.width() > 1e-10 * p.y0.mag();
   if (box && opt.order == 0) {
     opt.order = options.box_order;
-    opt.width_tol = std::fmin(opt.width_tol, 1e-8);
+    opt.width_tol = std::fmin(opt.width_tol, options.box_width_tol);
   }
   opt.positive = {0};
   opt.max_steps = options.max_steps;
@@ -233,9 +234,37 @@ ode::Box<2> to_coordinates(const Params<Interval>& p, FlowCoordinates coords,
   return z;
 }
 
+// The sublevel sets S_w that end the pieces, on a geometric grid of levels w = level 2^(-k/16)
+// so that the pieces of one parameter box share them: x_range_at (a bisection of 80
+// evaluations of P) is computed once per grid level, not once per piece. S_w for the grid level
+// at or above W(end box) contains the end box and is forward invariant like every S_w.
+class SublevelGrid {
+ public:
+  explicit SublevelGrid(const CaptureSet& S) : S_(S) {}
+  // The smallest grid level >= w (the lowest one for w below it); w <= level.
+  double level_above(double w) const {
+    int k = w > 0 ? static_cast<int>(std::floor(-16.0 * std::log2(w / S_.level))) : kLowest;
+    k = std::clamp(k, 0, kLowest);
+    while (k > 0 && !(at(k) >= w)) --k;
+    return at(k);
+  }
+  // x_range_at(p, w) for a grid level w; p differs from the capture set's only in (x0, y0).
+  const Interval& x_range(const Params<Interval>& p, double w) {
+    auto it = ranges_.find(w);
+    if (it == ranges_.end()) it = ranges_.emplace(w, S_.x_range_at(p, w)).first;
+    return it->second;
+  }
+
+ private:
+  static constexpr int kLowest = 640;  // level 2^-40
+  double at(int k) const { return k == 0 ? S_.level : S_.level * std::exp2(-k / 16.0); }
+  const CaptureSet& S_;
+  std::map<double, Interval> ranges_;
+};
+
 FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoordinates coords,
                         const ode::Box<2>& start, const FlowOptions& o, Clock::time_point deadline,
-                        bool& out_of_time) {
+                        SublevelGrid& grid, bool& out_of_time) {
   FlowPiece piece;
   piece.p = p;
   piece.capture = S;
@@ -277,11 +306,11 @@ FlowPiece enclose_piece(const Params<Interval>& p, const CaptureSet& S, FlowCoor
         if (captured) {
           // The smallest sublevel set holding the end box; done when it lies right of the gaps
           // seen (or after a long time).
-          const double w = lyapunov_W(p, S.kappa, z[0], z[1]).hi();
+          const double w = grid.level_above(lyapunov_W(p, S.kappa, z[0], z[1]).hi());
           if (S.contains(p, z[0], z[1], w) &&
               (lyapunov_W_min_over_y(p, S.kappa, Interval(seen)).lo() > w ||
                st.t.hi() > piece.capture_time + 1000.0)) {
-            const Interval xr = S.x_range_at(p, w);
+            const Interval xr = grid.x_range(p, w);
             if (xr.lo() > seen || st.t.hi() > piece.capture_time + 1000.0) {
               piece.final_time = st.t.hi() + slack;
               piece.final_level = w;
@@ -383,6 +412,7 @@ bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOpti
                   std::vector<FlowPiece>& out, std::string& why, int& leaves,
                   Clock::time_point deadline) {
   const FlowCoordinates coords = o.coordinates;
+  SublevelGrid grid(S);
   std::vector<ode::Box<2>> work{{p.x0, p.y0}};
   while (!work.empty()) {
     const ode::Box<2> z = work.back();
@@ -393,7 +423,7 @@ bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOpti
     const ode::Box<2> start =
         coords == FlowCoordinates::xU ? ode::Box<2>{q.x0, U_of(q, q.x0, q.y0)} : z;
     bool out_of_time = false;
-    FlowPiece piece = enclose_piece(q, S, coords, start, o, deadline, out_of_time);
+    FlowPiece piece = enclose_piece(q, S, coords, start, o, deadline, grid, out_of_time);
     if (piece.captured) {
       out.push_back(std::move(piece));
       continue;

@@ -34,7 +34,11 @@ struct FlowOptions {
   long max_steps = 400000;   // per piece
   double max_seconds = 600;  // give up (inconclusive) when the enclosure takes longer
   int box_order = 6;         // the Taylor order for boxes of initial data (ode.order 0)
-  ode::Options ode;          // the integrator's order and tolerance
+  // The local error per step against the set's width for boxes (ode.width_tol, if smaller).
+  // Measured on box-followers (order 6): 1e-8 takes 47653 steps in 305 pieces (81639 with
+  // the failed pieces), 1e-6 26543 steps in 397 pieces (45228), 1.6 times faster.
+  double box_width_tol = 1e-6;
+  ode::Options ode;  // the integrator's order and tolerance
 };
 
 // S = {(x, y) : xa <= x <= xb, W(x, y) <= level}, W = H + kappa (x - x_inf) y (flow_model.hpp).
