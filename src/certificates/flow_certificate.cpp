@@ -165,6 +165,7 @@ struct DecreasingScan {
 
 DecreasingScan scan_decreasing(const FlowCtx& x) {
   const Params<Interval>& p = x.p;
+  const PotentialConstants<Interval> k = potential_constants(p);
   DecreasingScan r;
   for (const FlowPiece& pc : x.checked()) {
     double running = x.hz.hi();
@@ -179,7 +180,7 @@ DecreasingScan scan_decreasing(const FlowCtx& x) {
         r.sup_dh = std::fmax(r.sup_dh, identity.hi());
         if (z[1].contains(0.0) && b[1].contains(0.0)) ++r.not_isolated;
         const ode::Box<2> end = pc.xy(st.end);
-        const Interval h = H(p, end[0], end[1]);
+        const Interval h = H(p, end[0], end[1], k);
         if (h.lo() > running) ++r.bad_order;
         running = std::fmin(running, h.hi());
       } catch (const DomainError&) {
@@ -238,12 +239,13 @@ Claim claim_collision(FlowCtx& x, const ClaimUses&) {
       "every step's a-priori enclosure has x > 0 (enforced by the integrator), |y| <= ybar.lo "
       "and P(x) <= (h0 + 1).lo (which gives x <= xbar, P being increasing right of x_inf)";
   long outside = 0;
+  const PotentialConstants<Interval> k = potential_constants(p);
   for (const FlowPiece& pc : x.checked()) {
     for (const auto& st : pc.steps) {
       try {
         const ode::Box<2> z = pc.xy(st.enclosure);
         const bool in = z[0].lo() > 0 && z[1].mag() <= x.yb.lo() &&
-                        potential(p, z[0]).hi() <= (x.hz + 1.0).lo();
+                        potential(p, z[0], k).hi() <= (x.hz + 1.0).lo();
         if (!in) ++outside;
       } catch (const DomainError&) {
         ++outside;

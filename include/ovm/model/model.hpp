@@ -42,11 +42,25 @@ P x_inf(const Params<P>& p) {
 // The potential P(x) = alpha int_{x_inf}^x (V(s/d) - v0) ds, by the paper's explicit formula
 // (after E:main_deterministic) rewritten with 1 - tanh^2(z) = 1/cosh^2(z):
 //   P(x) = alpha d [log cosh(2 - x/d) - log cosh(2 - x_inf/d)] + alpha (tanh 2 - v0)(x - x_inf).
+// The terms of P that do not depend on x, x_inf and log cosh(2 - x_inf/d), computed once for
+// loops that evaluate P at many x (each costs elementary functions).
+template <class P>
+struct PotentialConstants {
+  P xi, log_cosh_xi;
+};
+template <class P>
+PotentialConstants<P> potential_constants(const Params<P>& p) {
+  const P xi = x_inf(p);
+  return {xi, log_cosh(2.0 - xi / p.d)};
+}
+template <class P, class S>
+S potential(const Params<P>& p, const S& x, const PotentialConstants<P>& k) {
+  return p.alpha * p.d * (log_cosh(2.0 - x / p.d) - k.log_cosh_xi) +
+         p.alpha * (p.tanh2 - p.v0) * (x - k.xi);
+}
 template <class P, class S>
 S potential(const Params<P>& p, const S& x) {
-  const P xi = x_inf(p);
-  return p.alpha * p.d * (log_cosh(2.0 - x / p.d) - log_cosh(2.0 - xi / p.d)) +
-         p.alpha * (p.tanh2 - p.v0) * (x - xi);
+  return potential(p, x, potential_constants(p));
 }
 
 // P'(x) = alpha (V(x/d) - v0).
@@ -69,8 +83,12 @@ inline Interval potential_tight(const Params<Interval>& p, const Interval& x) {
 
 // H(x, y) = y^2/2 + P(x) (before E:main_deterministic).
 template <class P, class S>
+S H(const Params<P>& p, const S& x, const S& y, const PotentialConstants<P>& k) {
+  return sqr(y) / 2.0 + potential(p, x, k);
+}
+template <class P, class S>
 S H(const Params<P>& p, const S& x, const S& y) {
-  return sqr(y) / 2.0 + potential(p, x);
+  return H(p, x, y, potential_constants(p));
 }
 
 // E:B_dynamic: the drift on the state space x > 0.
