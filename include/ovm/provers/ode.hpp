@@ -11,7 +11,10 @@
 // * Lohner's method against the wrapping effect, in the doubleton form x_hat + C r0 + B r:
 //   r0 is the initial box (minus its centre) and C the propagated linear part; the local
 //   errors live in B r with B orthogonal (QR of the propagated matrix, columns sorted by the
-//   length they carry). B^-1 is enclosed rigorously.
+//   length they carry). B^-1 is enclosed rigorously. The Taylor increment sum_{k>=1} c_k h^k
+//   (c_k at the point x_hat) plus the remainder is kept apart from x_hat, so that no step
+//   rounds at the magnitude of the state (issue 8: 3.6e-16 on the barrier ODE, 2.2e-15 on the
+//   flow from (1, -1) at t = 20, against 1.25e-15 and 6.7e-15 with the Taylor map summed whole).
 // * Box initial values; adaptive step from the Taylor coefficients; order from the tolerance
 //   unless set; components that must stay positive (the car-following model's x > 0): a step
 //   whose enclosure reaches 0 there is rejected and retried smaller.
