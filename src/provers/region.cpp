@@ -87,18 +87,12 @@ double left_upper(const Params<Interval>& p, const Interval& X) {
   return std::fmin(gx.hi(), (G(Interval(c)) + slope * (X - c)).hi());
 }
 
-Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_boxes,
-                          DigammaCover* cover) {
-  const Params<Interval>& p = r.p;
-  Region2dMaximum m;
-  const Interval phi_0 = phi_dagger(p, r.b.K0, Interval(0.0));
-  const Interval values = left_values(r);
-  const Interval section = left_section(r);
-  // d digamma/dx > 0 on 64 slices of [-ybar, 0], bisected where the test fails (depth first,
-  // in order, so the decisions are the preorder of the slices' bisection trees).
+// d digamma/dx > 0 on 64 slices of [-ybar, 0], bisected where the test fails (depth first,
+// in order, so the decisions, appended to slopes, are the preorder of the slices' bisection
+// trees). Returns a slice where the test fails at the limit of bisection, if any.
+std::optional<Interval> left_not_increasing(const Danger& r, std::string& slopes) {
   std::vector<Interval> todo;
   for (int i = kLeftSlices; i-- > 0;) todo.push_back(left_slice(r, i));
-  std::string slopes;
   for (int tests = 0; !todo.empty(); ++tests) {
     const Interval Y = todo.back();
     todo.pop_back();
@@ -113,14 +107,18 @@ Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_b
       todo.emplace_back(Y.lo(), mid);
       continue;
     }
-    // Not proved increasing in x on Y: no bound from this part.
-    m.value = Interval(-kInf, kInf);
-    m.worst_x_lo = section.lo();
-    m.worst_x_hi = section.hi();
-    m.worst_y_lo = Y.lo();
-    m.worst_y_hi = Y.hi();
-    return m;
+    return Y;
   }
+  return std::nullopt;
+}
+
+// The sup of G over the values [phi_dagger(0), x_dagger] by a 1-D branch and bound (its
+// decisions into value_tree), where digamma is increasing in x on every section.
+Region2dMaximum left_value_part(const Danger& r, const Interval& values, double lb, double abs_tol,
+                                long max_boxes, std::string& value_tree) {
+  const Params<Interval>& p = r.p;
+  Region2dMaximum m;
+  const Interval phi_0 = phi_dagger(p, r.b.K0, Interval(0.0));
   // Attained: phi in [phi_dagger(0), x_dagger] for every parameter, and in the section.
   const double inner_lo = std::fmax(phi_0.hi(), r.x_min.hi()), inner_hi = r.b.x_dagger.lo();
   auto upper = [&](const Interval& X) { return left_upper(p, X); };
@@ -130,13 +128,8 @@ Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_b
   const double rel_tol = std::isfinite(lb) && lb != 0 ? abs_tol / std::fabs(lb) : 1e-10;
   // Over a parameter box lo and hi cannot meet: stop splitting at 2^-12 of the value range.
   const double min_width = is_point(p) ? 0.0 : values.width() * 0x1p-12;
-  std::string value_tree;
   const MaximumResult s =
       branch_and_bound(upper, lower, values, rel_tol, max_boxes, min_width, lb, &value_tree);
-  if (cover) {
-    cover->left_slopes = std::move(slopes);
-    cover->left_values = std::move(value_tree);
-  }
   m.value = s.value;
   m.boxes = s.boxes;
   m.converged = s.converged;
@@ -153,12 +146,51 @@ Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_b
   return m;
 }
 
+Region2dMaximum left_part(const Danger& r, double lb, double abs_tol, long max_boxes,
+                          DigammaCover* cover) {
+  const Interval values = left_values(r);
+  const Interval section = left_section(r);
+  std::string slopes;
+  if (const std::optional<Interval> Y = left_not_increasing(r, slopes)) {
+    // Not proved increasing in x on Y: no bound from this part.
+    Region2dMaximum m;
+    m.value = Interval(-kInf, kInf);
+    m.worst_x_lo = section.lo();
+    m.worst_x_hi = section.hi();
+    m.worst_y_lo = Y->lo();
+    m.worst_y_hi = Y->hi();
+    return m;
+  }
+  std::string value_tree;
+  Region2dMaximum m = left_value_part(r, values, lb, abs_tol, max_boxes, value_tree);
+  if (cover) {
+    cover->left_slopes = std::move(slopes);
+    cover->left_values = std::move(value_tree);
+  }
+  return m;
+}
+
 // The transition's bound on one box X0 x T of (x, t) (maximize_2d's bound()).
 std::optional<Interval> transition_y(const BarrierConstants<Interval>& b, const Interval& T) {
   const Interval Y = b.varpi * T;
   if (Y.lo() > b.ybar.hi()) return std::nullopt;
   return Interval(Y.lo(), std::fmin(Y.hi(), b.ybar.hi()));
 }
+// The floor of a box: digamma at a point of it at t = tm (for every parameter of the box),
+// and a point of the region for every parameter: x in [x_min, phi(varpi tm)], y <= ybar.
+void transition_floor(const Danger& r, double want, double tm, const Interval& Ym,
+                      const Derivs& phm, BoxBound& out) {
+  const Params<Interval>& p = r.p;
+  out.floor = digamma_from(p, Interval(want), Ym, phm.d1).hi();
+  const double in_lo = r.x_min.hi(), in_hi = phm.value.lo();
+  if (Ym.hi() <= r.b.ybar.lo() && in_lo <= in_hi) {
+    const double x = std::fmin(std::fmax(want, in_lo), in_hi);
+    out.attained = digamma_from(p, Interval(x), Ym, phm.d1).lo();
+    out.at_x = x;
+    out.at_s = tm;
+  }
+}
+
 BoxBound transition_bound(const Danger& r, const Interval& X0, const Interval& T) {
   const Params<Interval>& p = r.p;
   const BarrierConstants<Interval>& b = r.b;
@@ -200,18 +232,7 @@ BoxBound transition_bound(const Danger& r, const Interval& X0, const Interval& T
     form = digamma_from(p, Xe, *Ym, phm.d1) + st * (T - tm);
   }
   out.ub = std::fmin(natural.hi(), form.hi());
-  if (!Ym) return out;
-  // The floor: digamma at a point of the box (for every parameter of the box).
-  const double want = out.split_x ? X.mid() : Xe.lo();
-  out.floor = digamma_from(p, Interval(want), *Ym, phm.d1).hi();
-  // A point of the region for every parameter: x in [x_min, phi(varpi tm)], y <= ybar.
-  const double in_lo = r.x_min.hi(), in_hi = phm.value.lo();
-  if (Ym->hi() <= b.ybar.lo() && in_lo <= in_hi) {
-    const double x = std::fmin(std::fmax(want, in_lo), in_hi);
-    out.attained = digamma_from(p, Interval(x), *Ym, phm.d1).lo();
-    out.at_x = x;
-    out.at_s = tm;
-  }
+  if (Ym) transition_floor(r, out.split_x ? X.mid() : Xe.lo(), tm, *Ym, phm, out);
   return out;
 }
 
@@ -264,17 +285,12 @@ BarrierConstants<Interval> shaped_barrier_constants(const Params<Interval>& p,
   return b;
 }
 
-Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape& shape,
-                                    long max_boxes, int threads, DigammaCover* cover) {
-  if (!(shape.c.lo() > 0)) throw DomainError("the cut factor c must be > 0");
-  const BarrierConstants<Interval> shaped = shaped_barrier_constants(p, shape);
-  const Danger r{p, shaped, shape.c * shaped.phi_lower};
-  const BarrierConstants<Interval>& b = r.b;
-  // Absolute tolerance relative to the scale of digamma near its sup (-varpi_dagger).
-  const double abs_tol = 1e-9 * (b.varpi.lo() > 0 ? b.varpi.lo() : std::fmax(b.ybar.hi(), 1e-300));
+namespace {
 
-  // y >= varpi: phi' = 0, so digamma = -y <= -varpi, attained at y = varpi when varpi <= ybar
-  // (x = x_min is in the section since phi(varpi) = phi_dagger(varpi) >= phi_lower).
+// y >= varpi: phi' = 0, so digamma = -y <= -varpi, attained at y = varpi when varpi <= ybar
+// (x = x_min is in the section since phi(varpi) = phi_dagger(varpi) >= phi_lower).
+Region2dMaximum flat_part(const Danger& r) {
+  const BarrierConstants<Interval>& b = r.b;
   Region2dMaximum flat;
   flat.value = Interval(-kInf, -b.varpi.lo());
   if (b.varpi.hi() <= b.ybar.lo() && r.x_min.hi() <= b.phi_varpi.lo()) {
@@ -288,26 +304,12 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape
   flat.worst_x_hi = b.phi_varpi.hi();
   flat.worst_y_lo = b.varpi.lo();
   flat.worst_y_hi = b.ybar.hi();
-  const double lb = flat.attained;
+  return flat;
+}
 
-  // The left part and the slices of the transition, independent tasks merged in order.
-  const double t_max = transition_t_max(b);
-  std::vector<Region2dMaximum> parts(1 + kTransitionSlices);
-  if (cover) cover->transition.assign(kTransitionSlices, "");
-  // The budget of a slice: over a parameter box, whose pieces are resolved only to the width
-  // that the parameters leave, a share of max_boxes; at a point, four times that.
-  const long slice_boxes = std::max(200L, (is_point(p) ? 4 : 1) * max_boxes / kTransitionSlices);
-  parallel_for(1 + kTransitionSlices, threads, [&](int i) {
-    if (i == 0) {
-      parts[0] = left_part(r, lb, abs_tol, max_boxes, cover);
-      return;
-    }
-    parts[i] =
-        transition_part(r, transition_slice(t_max, i), lb, abs_tol, slice_boxes,
-                        cover ? &cover->transition[static_cast<std::size_t>(i - 1)] : nullptr);
-  });
-  parts.push_back(flat);
-
+// The parts merged in order: the best attained point, the hull of the values, the worst box.
+Region2dMaximum merge_parts(const std::vector<Region2dMaximum>& parts,
+                            const Region2dMaximum& flat) {
   Region2dMaximum out = flat;
   out.boxes = 0;
   out.converged = true;
@@ -332,6 +334,123 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape
   return out;
 }
 
+}  // namespace
+
+Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape& shape,
+                                    long max_boxes, int threads, DigammaCover* cover) {
+  if (!(shape.c.lo() > 0)) throw DomainError("the cut factor c must be > 0");
+  const BarrierConstants<Interval> shaped = shaped_barrier_constants(p, shape);
+  const Danger r{p, shaped, shape.c * shaped.phi_lower};
+  const BarrierConstants<Interval>& b = r.b;
+  // Absolute tolerance relative to the scale of digamma near its sup (-varpi_dagger).
+  const double abs_tol = 1e-9 * (b.varpi.lo() > 0 ? b.varpi.lo() : std::fmax(b.ybar.hi(), 1e-300));
+  const Region2dMaximum flat = flat_part(r);
+  const double lb = flat.attained;
+
+  // The left part and the slices of the transition, independent tasks merged in order.
+  const double t_max = transition_t_max(b);
+  std::vector<Region2dMaximum> parts(1 + kTransitionSlices);
+  if (cover) cover->transition.assign(kTransitionSlices, "");
+  // The budget of a slice: over a parameter box, whose pieces are resolved only to the width
+  // that the parameters leave, a share of max_boxes; at a point, four times that.
+  const long slice_boxes = std::max(200L, (is_point(p) ? 4 : 1) * max_boxes / kTransitionSlices);
+  parallel_for(1 + kTransitionSlices, threads, [&](int i) {
+    if (i == 0) {
+      parts[0] = left_part(r, lb, abs_tol, max_boxes, cover);
+      return;
+    }
+    parts[i] =
+        transition_part(r, transition_slice(t_max, i), lb, abs_tol, slice_boxes,
+                        cover ? &cover->transition[static_cast<std::size_t>(i - 1)] : nullptr);
+  });
+  parts.push_back(flat);
+  return merge_parts(parts, flat);
+}
+
+namespace {
+
+// y <= 0: increasing in x on every leaf of the slices' trees.
+std::string check_left_slopes(const Danger& r, const std::string& letters) {
+  SplitTreeReader slopes(letters);
+  for (int i = 0; i < kLeftSlices; ++i) {
+    std::vector<Interval> todo = {left_slice(r, i)};
+    while (!todo.empty()) {
+      const Interval Y = todo.back();
+      todo.pop_back();
+      const char c = slopes.next();
+      if (c == 'l') {
+        if (!left_increasing(r, Y)) {
+          return "y <= 0: digamma is not proved increasing in x on y in " + fmt_interval(Y);
+        }
+        continue;
+      }
+      if (c != 's') throw std::invalid_argument("a letter other than l, s in the slopes");
+      todo.emplace_back(Y.mid(), Y.hi());
+      todo.emplace_back(Y.lo(), Y.mid());
+    }
+  }
+  slopes.finish();
+  return "";
+}
+
+// y <= 0: G <= bound on every leaf of the values' tree.
+std::string check_left_values(const Danger& r, const std::string& letters, double bound,
+                              const std::string& at) {
+  SplitTreeReader values(letters);
+  std::vector<Interval> todo = {left_values(r)};
+  while (!todo.empty()) {
+    const Interval X = todo.back();
+    todo.pop_back();
+    const char c = values.next();
+    if (c == 'l') {
+      if (!(left_upper(r.p, X) <= bound)) {
+        return "y <= 0: digamma at x = phi(y) is not bounded on phi in " + fmt_interval(X) + at;
+      }
+      continue;
+    }
+    if (c != 's') throw std::invalid_argument("a letter other than l, s in the values");
+    todo.emplace_back(X.mid(), X.hi());
+    todo.emplace_back(X.lo(), X.mid());
+  }
+  values.finish();
+  return "";
+}
+
+// The transition's slice t_slice: every leaf misses the region or is bounded.
+std::string check_transition_slice(const Danger& r, const std::string& letters,
+                                   const Interval& t_slice, double bound, const std::string& at) {
+  SplitTreeReader tree(letters);
+  std::vector<std::pair<Interval, Interval>> boxes = {{transition_x_range(r), t_slice}};
+  while (!boxes.empty()) {
+    const auto [X0, T] = boxes.back();
+    boxes.pop_back();
+    const BoxBound bb = transition_bound(r, X0, T);
+    const char c = tree.next();
+    if (c == 'l') {
+      if (!bb.empty && !(bb.ub <= bound)) {
+        return "the transition: digamma is not bounded on x in " + fmt_interval(bb.x) + ", t in " +
+               fmt_interval(T) + at;
+      }
+      continue;
+    }
+    if (bb.empty) throw std::invalid_argument("the cover splits a box outside the region");
+    const Interval X = bb.x;
+    if (c == 'x') {
+      boxes.push_back({Interval(X.mid(), X.hi()), T});
+      boxes.push_back({Interval(X.lo(), X.mid()), T});
+    } else if (c == 't') {
+      boxes.push_back({X, Interval(T.mid(), T.hi())});
+      boxes.push_back({X, Interval(T.lo(), T.mid())});
+    } else {
+      throw std::invalid_argument("a letter other than l, x, t in the transition");
+    }
+  }
+  tree.finish();
+  return "";
+}
+
+}  // namespace
+
 std::string check_digamma_cover(const Params<Interval>& p, const DigammaCover& cover,
                                 double bound) {
   try {
@@ -340,79 +459,19 @@ std::string check_digamma_cover(const Params<Interval>& p, const DigammaCover& c
     const std::string at = " (" + fmt_short(bound) + ")";
     // y >= varpi: digamma = -y <= -varpi.
     if (!(-b.varpi.lo() <= bound)) return "y >= varpi_dagger: -varpi_dagger exceeds the bound" + at;
-    // y <= 0: increasing in x on every leaf of the slices' trees, then G <= bound on every leaf
-    // of the values' tree.
-    SplitTreeReader slopes(cover.left_slopes);
-    for (int i = 0; i < kLeftSlices; ++i) {
-      std::vector<Interval> todo = {left_slice(r, i)};
-      while (!todo.empty()) {
-        const Interval Y = todo.back();
-        todo.pop_back();
-        const char c = slopes.next();
-        if (c == 'l') {
-          if (!left_increasing(r, Y)) {
-            return "y <= 0: digamma is not proved increasing in x on y in " + fmt_interval(Y);
-          }
-          continue;
-        }
-        if (c != 's') throw std::invalid_argument("a letter other than l, s in the slopes");
-        todo.emplace_back(Y.mid(), Y.hi());
-        todo.emplace_back(Y.lo(), Y.mid());
-      }
+    if (std::string why = check_left_slopes(r, cover.left_slopes); !why.empty()) return why;
+    if (std::string why = check_left_values(r, cover.left_values, bound, at); !why.empty()) {
+      return why;
     }
-    slopes.finish();
-    SplitTreeReader values(cover.left_values);
-    std::vector<Interval> todo = {left_values(r)};
-    while (!todo.empty()) {
-      const Interval X = todo.back();
-      todo.pop_back();
-      const char c = values.next();
-      if (c == 'l') {
-        if (!(left_upper(p, X) <= bound)) {
-          return "y <= 0: digamma at x = phi(y) is not bounded on phi in " + fmt_interval(X) + at;
-        }
-        continue;
-      }
-      if (c != 's') throw std::invalid_argument("a letter other than l, s in the values");
-      todo.emplace_back(X.mid(), X.hi());
-      todo.emplace_back(X.lo(), X.mid());
-    }
-    values.finish();
-    // The transition: every leaf misses the region or is bounded.
     if (cover.transition.size() != static_cast<std::size_t>(kTransitionSlices)) {
       throw std::invalid_argument("the cover has " + std::to_string(cover.transition.size()) +
                                   " transition slices, not " + std::to_string(kTransitionSlices));
     }
     const double t_max = transition_t_max(b);
     for (int i = 1; i <= kTransitionSlices; ++i) {
-      SplitTreeReader tree(cover.transition[static_cast<std::size_t>(i - 1)]);
-      std::vector<std::pair<Interval, Interval>> boxes = {
-          {transition_x_range(r), transition_slice(t_max, i)}};
-      while (!boxes.empty()) {
-        const auto [X0, T] = boxes.back();
-        boxes.pop_back();
-        const BoxBound bb = transition_bound(r, X0, T);
-        const char c = tree.next();
-        if (c == 'l') {
-          if (!bb.empty && !(bb.ub <= bound)) {
-            return "the transition: digamma is not bounded on x in " + fmt_interval(bb.x) +
-                   ", t in " + fmt_interval(T) + at;
-          }
-          continue;
-        }
-        if (bb.empty) throw std::invalid_argument("the cover splits a box outside the region");
-        const Interval X = bb.x;
-        if (c == 'x') {
-          boxes.push_back({Interval(X.mid(), X.hi()), T});
-          boxes.push_back({Interval(X.lo(), X.mid()), T});
-        } else if (c == 't') {
-          boxes.push_back({X, Interval(T.mid(), T.hi())});
-          boxes.push_back({X, Interval(T.lo(), T.mid())});
-        } else {
-          throw std::invalid_argument("a letter other than l, x, t in the transition");
-        }
-      }
-      tree.finish();
+      const std::string& letters = cover.transition[static_cast<std::size_t>(i - 1)];
+      std::string why = check_transition_slice(r, letters, transition_slice(t_max, i), bound, at);
+      if (!why.empty()) return why;
     }
     return "";
   } catch (const DomainError& e) {
@@ -472,6 +531,56 @@ RegionCover certify_digamma_max_cover(const Params<Interval>& p, const DangerSha
   return r;
 }
 
+namespace {
+
+Claim digamma_claim(const RegionCover& cover) {
+  const Region2dMaximum& m = cover.worst;
+  Claim cl;
+  cl.id = "E:digammaclaim";
+  cl.statement =
+      "digamma(x, y) <= 0 on {phi_lower/2 <= x <= phi(y), |y| <= ybar}; sup "
+      "digamma in " +
+      fmt_interval(cover.value);
+  cl.method =
+      "y <= 0: digamma increasing in x (interval test on a cover of [-ybar, 0]), so its sup "
+      "over a "
+      "section is -f(phi) P'(phi) at x = phi(y), maximized over the values [phi_dagger(0), "
+      "x_dagger] by a 1-D branch and bound; y >= varpi_dagger: digamma = -y; the transition: "
+      "branch and bound in (x, t = y/varpi_dagger) on " +
+      std::to_string(kTransitionSlices) +
+      " slices of t (x-sections clipped to the enclosure of phi, bounds at an edge where "
+      "digamma is monotone in x or t, else the mean-value form in t); " +
+      std::to_string(cover.boxes) + " boxes in " + std::to_string(cover.parameter_boxes) +
+      " parameter box(es)";
+  cl.verdict = cover.complete ? verdict_le(cover.value, Interval(0.0)) : Verdict::refuted;
+  cl.margin = -cover.value;
+  cl.details = {
+      {"argmax", {cover.best.argmax_x, cover.best.argmax_y}},
+      {"worst_box", {{"x", {m.worst_x_lo, m.worst_x_hi}}, {"y", {m.worst_y_lo, m.worst_y_hi}}}},
+      {"parameter_boxes", cover.parameter_boxes},
+      {"converged", m.converged}};
+  if (!cover.why.empty()) cl.details["why"] = cover.why;
+  if (cl.verdict == Verdict::refuted) {
+    cl.witness = {{"x", cover.best.argmax_x}, {"y", cover.best.argmax_y}};
+  }
+  return cl;
+}
+
+std::string digamma_finding(const RegionCover& cover, bool proved) {
+  return "E:digammaclaim: on y <= 0, E:phibarder gives digamma = [alpha (V(x/d) - v0) + beta y "
+         "(1/x^2 "
+         "- "
+         "1/phi^2)] / (alpha + beta/phi^2), which is < 0 on the danger region; on [0, "
+         "varpi_dagger] the bracket of digamma is <= 0 by E:varpidef, and beyond digamma = -y. "
+         "The certified sup of digamma is " +
+         fmt_interval(cover.value) + " (near (x, y) = (" + fmt_double(cover.best.argmax_x) + ", " +
+         fmt_double(cover.best.argmax_y) + "))" +
+         (proved ? ": digamma is strictly negative on the danger region, not only <= 0."
+                 : ": the sign could not be decided everywhere (see the worst box).");
+}
+
+}  // namespace
+
 Certificate certify_region(const Scenario& s, int max_parameter_boxes, int threads) {
   const Params<Interval> p = s.enclosure();
   Certificate c;
@@ -481,51 +590,12 @@ Certificate certify_region(const Scenario& s, int max_parameter_boxes, int threa
   cover.value = Interval::whole();  // unless the claim encloses it
   c.claims.push_back(guarded_claim("E:digammaclaim", [&] {
     cover = certify_digamma_max_cover(p, max_parameter_boxes, threads);
-    const Region2dMaximum& m = cover.worst;
-    Claim cl;
-    cl.id = "E:digammaclaim";
-    cl.statement =
-        "digamma(x, y) <= 0 on {phi_lower/2 <= x <= phi(y), |y| <= ybar}; sup "
-        "digamma in " +
-        fmt_interval(cover.value);
-    cl.method =
-        "y <= 0: digamma increasing in x (interval test on a cover of [-ybar, 0]), so its sup "
-        "over a "
-        "section is -f(phi) P'(phi) at x = phi(y), maximized over the values [phi_dagger(0), "
-        "x_dagger] by a 1-D branch and bound; y >= varpi_dagger: digamma = -y; the transition: "
-        "branch and bound in (x, t = y/varpi_dagger) on " +
-        std::to_string(kTransitionSlices) +
-        " slices of t (x-sections clipped to the enclosure of phi, bounds at an edge where "
-        "digamma is monotone in x or t, else the mean-value form in t); " +
-        std::to_string(cover.boxes) + " boxes in " + std::to_string(cover.parameter_boxes) +
-        " parameter box(es)";
-    cl.verdict = cover.complete ? verdict_le(cover.value, Interval(0.0)) : Verdict::refuted;
-    cl.margin = -cover.value;
-    cl.details = {
-        {"argmax", {cover.best.argmax_x, cover.best.argmax_y}},
-        {"worst_box", {{"x", {m.worst_x_lo, m.worst_x_hi}}, {"y", {m.worst_y_lo, m.worst_y_hi}}}},
-        {"parameter_boxes", cover.parameter_boxes},
-        {"converged", m.converged}};
-    if (!cover.why.empty()) cl.details["why"] = cover.why;
-    if (cl.verdict == Verdict::refuted) {
-      cl.witness = {{"x", cover.best.argmax_x}, {"y", cover.best.argmax_y}};
-    }
-    return cl;
+    return digamma_claim(cover);
   }));
   apply_declared_uses(c);  // part_claims.cpp: its uses are the barrier part's claims
   c.constants.push_back(
       {"digamma_max", cover.value, "sup digamma over the danger region (E:digammaclaim)"});
-  const bool proved = c.claims[0].verdict == Verdict::proved;
-  c.findings.push_back(
-      "E:digammaclaim: on y <= 0, E:phibarder gives digamma = [alpha (V(x/d) - v0) + beta y (1/x^2 "
-      "- "
-      "1/phi^2)] / (alpha + beta/phi^2), which is < 0 on the danger region; on [0, "
-      "varpi_dagger] the bracket of digamma is <= 0 by E:varpidef, and beyond digamma = -y. "
-      "The certified sup of digamma is " +
-      fmt_interval(cover.value) + " (near (x, y) = (" + fmt_double(cover.best.argmax_x) + ", " +
-      fmt_double(cover.best.argmax_y) + "))" +
-      (proved ? ": digamma is strictly negative on the danger region, not only <= 0."
-              : ": the sign could not be decided everywhere (see the worst box)."));
+  c.findings.push_back(digamma_finding(cover, c.claims[0].verdict == Verdict::proved));
   return c;
 }
 
