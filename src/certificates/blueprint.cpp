@@ -126,135 +126,151 @@ std::vector<std::string> blueprint_cycle(const std::vector<BlueprintLabel>& labe
   return dependency_cycle(labels);
 }
 
-nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
-                              const std::vector<Claim>& claims) {
-  std::map<std::string, std::vector<const Claim*>> by_id;
-  for (const Claim& c : claims) by_id[c.id].push_back(&c);
-  std::map<std::string, const BlueprintLabel*> label_of;
-  for (const BlueprintLabel& l : labels) label_of[l.id] = &l;
+namespace {
 
-  // The label of a claim id: the label that names it (as a claim or a check), else the label
-  // of that id; the code's declared uses (claim_graph.hpp) become edges between labels.
-  std::map<std::string, std::string> label_of_claim;
-  for (const BlueprintLabel& l : labels) {
-    for (const std::string& id : l.claims) label_of_claim.emplace(id, l.id);
-    for (const std::string& id : l.checks) label_of_claim.emplace(id, l.id);
+// What the claims a label names say: one row per claim, and whether any is present, refuted,
+// undecided (inconclusive or missing) or only checked on simulated paths.
+struct ClaimsSeen {
+  nlohmann::json named = nlohmann::json::array();
+  bool any_present = false, refuted = false, open = false, empirical = false;
+  std::vector<std::string> undecided;
+};
+
+// The status of each label, derived from its claims' verdicts and the labels it uses
+// (derived first: the uses are acyclic, checked on parse).
+class LabelDeriver {
+ public:
+  LabelDeriver(const std::vector<BlueprintLabel>& labels, const std::vector<Claim>& claims) {
+    for (const Claim& c : claims) by_id_[c.id].push_back(&c);
+    for (const BlueprintLabel& l : labels) label_of_[l.id] = &l;
+    for (const BlueprintLabel& l : labels) {
+      for (const std::string& id : l.claims) label_of_claim_.emplace(id, l.id);
+      for (const std::string& id : l.checks) label_of_claim_.emplace(id, l.id);
+    }
   }
-  auto label_for = [&](const std::string& id) {
-    const auto it = label_of_claim.find(id);
-    return it != label_of_claim.end() ? it->second : label_of.count(id) ? id : std::string();
-  };
-  std::map<std::string, nlohmann::json> done;
-  std::function<const nlohmann::json&(const BlueprintLabel&)> derive =
-      [&](const BlueprintLabel& l) -> const nlohmann::json& {
-    if (const auto it = done.find(l.id); it != done.end()) return it->second;
-    for (const std::string& u : l.uses) derive(*label_of.at(u));  // acyclic: checked on parse
 
-    nlohmann::json named = nlohmann::json::array();
-    bool any_present = false, refuted = false, open = false, empirical = false;
-    std::vector<std::string> undecided;
-    std::vector<std::pair<std::string, bool>> wanted;  // (claim id, required)
+  const nlohmann::json& derive(const BlueprintLabel& l) {
+    if (const auto it = done_.find(l.id); it != done_.end()) return it->second;
+    for (const std::string& u : l.uses) derive(*label_of_.at(u));  // acyclic: checked on parse
+    std::vector<std::pair<std::string, bool>> wanted;              // (claim id, required)
     for (const std::string& id : l.claims) wanted.emplace_back(id, true);
     for (const std::string& id : l.checks) wanted.emplace_back(id, false);
+    const ClaimsSeen seen = claims_seen(wanted);
+    auto [status, reason] = own_status(l, seen);
+    if (status == "proved" || status == "argument" || status == "definition") {
+      make_conditional(l, status, reason);
+    }
+    nlohmann::json e = {
+        {"id", l.id},           {"kind", l.kind},      {"statement", l.statement},
+        {"status", status},     {"reason", reason},    {"declared", l.coverage},
+        {"claims", seen.named}, {"uses", l.uses},      {"code_uses", code_uses(l, wanted)},
+        {"note", l.note},       {"planned", l.planned}};
+    return done_.emplace(l.id, std::move(e)).first->second;
+  }
+
+ private:
+  // The label of a claim id: the label that names it (as a claim or a check), else the label
+  // of that id.
+  std::string label_for(const std::string& id) const {
+    const auto it = label_of_claim_.find(id);
+    return it != label_of_claim_.end() ? it->second : label_of_.count(id) ? id : std::string();
+  }
+
+  ClaimsSeen claims_seen(const std::vector<std::pair<std::string, bool>>& wanted) const {
+    ClaimsSeen s;
     for (const auto& [id, required] : wanted) {
-      const auto it = by_id.find(id);
-      if (it == by_id.end() && !required) {
-        named.push_back({{"id", id}, {"verdict", "not run"}, {"proof", nullptr}});
+      const auto it = by_id_.find(id);
+      if (it == by_id_.end()) {
+        s.named.push_back(
+            {{"id", id}, {"verdict", required ? "missing" : "not run"}, {"proof", nullptr}});
+        if (required) {
+          s.undecided.push_back(id + " (missing)");
+          s.open = true;
+        }
         continue;
       }
-      if (it == by_id.end()) {
-        named.push_back({{"id", id}, {"verdict", "missing"}, {"proof", nullptr}});
-        undecided.push_back(id + " (missing)");
-        open = true;
-        continue;
-      }
-      any_present = true;
+      s.any_present = true;
       for (const Claim* c : it->second) {
         const std::string proof = c->details.is_object() && c->details.contains("proof")
                                       ? c->details["proof"].get<std::string>()
                                       : std::string();
-        named.push_back({{"id", id}, {"verdict", to_string(c->verdict)}, {"proof", proof}});
-        if (c->verdict == Verdict::refuted) refuted = true;
+        s.named.push_back({{"id", id}, {"verdict", to_string(c->verdict)}, {"proof", proof}});
+        if (c->verdict == Verdict::refuted) s.refuted = true;
         if (c->verdict == Verdict::inconclusive) {
-          open = true;
-          undecided.push_back(id + " (inconclusive)");
+          s.open = true;
+          s.undecided.push_back(id + " (inconclusive)");
         }
-        if (c->verdict == Verdict::consistent) empirical = true;
+        if (c->verdict == Verdict::consistent) s.empirical = true;
       }
     }
-    nlohmann::json code_uses = nlohmann::json::array();
+    return s;
+  }
+
+  // The code's declared uses (claim_graph.hpp) of the label's claims, as labels.
+  nlohmann::json code_uses(const BlueprintLabel& l,
+                           const std::vector<std::pair<std::string, bool>>& wanted) const {
+    nlohmann::json out = nlohmann::json::array();
     for (const auto& [id, required] : wanted) {
-      const auto it = by_id.find(id);
-      if (it == by_id.end()) continue;
+      const auto it = by_id_.find(id);
+      if (it == by_id_.end()) continue;
       for (const Claim* c : it->second) {
         for (const std::string& u : c->uses) {
           const std::string ul = label_for(u);
           const nlohmann::json e = ul.empty() ? nlohmann::json(u) : nlohmann::json(ul);
-          if (ul != l.id && std::find(code_uses.begin(), code_uses.end(), e) == code_uses.end()) {
-            code_uses.push_back(e);
-          }
+          if (ul != l.id && std::find(out.begin(), out.end(), e) == out.end()) out.push_back(e);
         }
       }
     }
-    std::string status, reason;
-    if (any_present) {
-      if (refuted) {
-        status = "refuted";
-        reason = "a claim is refuted";
-      } else if (open) {
-        status = "inconclusive";
-        reason = "undecided: " + join(undecided, ", ");
-      } else if (l.coverage == "argument") {
+    return out;
+  }
+
+  // The status from the label's own claims (or, with none in the report, its declaration).
+  static std::pair<std::string, std::string> own_status(const BlueprintLabel& l,
+                                                        const ClaimsSeen& s) {
+    if (s.any_present) {
+      if (s.refuted) return {"refuted", "a claim is refuted"};
+      if (s.open) return {"inconclusive", "undecided: " + join(s.undecided, ", ")};
+      if (l.coverage == "argument") {
         // True by the argument; a computation never raises a label above what it is declared
         // (a residual bound or a simulation only checks the argument).
-        status = "argument";
-        reason = l.argument + (empirical ? " Also checked on simulated paths."
-                                         : " Also checked by interval computation.");
-      } else if (empirical) {
-        status = "empirical";
-        reason = "checked on simulated paths";
-      } else {
-        status = "proved";
-        reason = "every claim proved by interval computation";
+        return {"argument", l.argument + (s.empirical ? " Also checked on simulated paths."
+                                                      : " Also checked by interval computation.")};
       }
-    } else if (l.coverage == "proved" || l.coverage == "empirical") {
-      status = "not covered";
-      reason = "none of its claims (" + join(l.claims, ", ") + ") is in this report";
-    } else {
-      status = l.coverage;
-      reason = l.coverage == "argument"  ? l.argument
-               : l.coverage == "planned" ? "to be covered by the " + l.planned + " part"
-                                         : "";
+      if (s.empirical) return {"empirical", "checked on simulated paths"};
+      return {"proved", "every claim proved by interval computation"};
     }
-    if (status == "proved" || status == "argument" || status == "definition") {
-      std::vector<std::string> unsettled;
-      for (const std::string& u : l.uses) {
-        const std::string us = done.at(u)["status"].get<std::string>();
-        if (!settled(us)) unsettled.push_back(u + " (" + us + ")");
-      }
-      if (!unsettled.empty()) {
-        reason = (status == "proved"       ? "its claims are proved, but it uses "
-                  : status == "definition" ? "a definition, but it uses "
-                                           : "argued (" + l.argument + "), but it uses ") +
-                 join(unsettled, ", ");
-        status = "conditional";
-      }
+    if (l.coverage == "proved" || l.coverage == "empirical") {
+      return {"not covered", "none of its claims (" + join(l.claims, ", ") + ") is in this report"};
     }
-    nlohmann::json e = {{"id", l.id},       {"kind", l.kind},      {"statement", l.statement},
-                        {"status", status}, {"reason", reason},    {"declared", l.coverage},
-                        {"claims", named},  {"uses", l.uses},      {"code_uses", code_uses},
-                        {"note", l.note},   {"planned", l.planned}};
-    return done.emplace(l.id, std::move(e)).first->second;
-  };
-
-  nlohmann::json rows = nlohmann::json::array();
-  std::map<std::string, int> counts;
-  for (const std::string& s : status_order()) counts[s] = 0;
-  for (const BlueprintLabel& l : labels) {
-    const nlohmann::json& e = derive(l);
-    counts[e["status"].get<std::string>()] += 1;
-    rows.push_back(e);
+    return {l.coverage, l.coverage == "argument"  ? l.argument
+                        : l.coverage == "planned" ? "to be covered by the " + l.planned + " part"
+                                                  : ""};
   }
+
+  // Proved, argued or a definition, but using a label that is not settled: conditional.
+  void make_conditional(const BlueprintLabel& l, std::string& status, std::string& reason) const {
+    std::vector<std::string> unsettled;
+    for (const std::string& u : l.uses) {
+      const std::string us = done_.at(u)["status"].get<std::string>();
+      if (!settled(us)) unsettled.push_back(u + " (" + us + ")");
+    }
+    if (unsettled.empty()) return;
+    reason = (status == "proved"       ? "its claims are proved, but it uses "
+              : status == "definition" ? "a definition, but it uses "
+                                       : "argued (" + l.argument + "), but it uses ") +
+             join(unsettled, ", ");
+    status = "conditional";
+  }
+
+  std::map<std::string, std::vector<const Claim*>> by_id_;
+  std::map<std::string, const BlueprintLabel*> label_of_;
+  std::map<std::string, std::string> label_of_claim_;
+  std::map<std::string, nlohmann::json> done_;
+};
+
+// The claims that no label names (as a claim or a check).
+nlohmann::json unkeyed_claims(const std::vector<BlueprintLabel>& labels,
+                              const std::vector<Claim>& claims) {
   std::set<std::string> keyed;
   for (const BlueprintLabel& l : labels) {
     keyed.insert(l.claims.begin(), l.claims.end());
@@ -270,9 +286,26 @@ nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
          {"proof", c.details.is_object() && c.details.contains("proof") ? c.details["proof"]
                                                                         : nlohmann::json()}});
   }
+  return unkeyed;
+}
+
+}  // namespace
+
+nlohmann::json blueprint_json(const std::vector<BlueprintLabel>& labels,
+                              const std::vector<Claim>& claims) {
+  LabelDeriver deriver(labels, claims);
+  nlohmann::json rows = nlohmann::json::array();
+  std::map<std::string, int> counts;
+  for (const std::string& s : status_order()) counts[s] = 0;
+  for (const BlueprintLabel& l : labels) {
+    const nlohmann::json& e = deriver.derive(l);
+    counts[e["status"].get<std::string>()] += 1;
+    rows.push_back(e);
+  }
   nlohmann::json count_json = nlohmann::json::object();
   for (const std::string& s : status_order()) count_json[s] = counts[s];
-  return {{"labels", rows}, {"counts", count_json}, {"unkeyed_claims", unkeyed}};
+  return {
+      {"labels", rows}, {"counts", count_json}, {"unkeyed_claims", unkeyed_claims(labels, claims)}};
 }
 
 nlohmann::json blueprint_errata(const std::vector<BlueprintLabel>& labels,
@@ -317,6 +350,38 @@ std::string blueprint_summary_markdown(const nlohmann::json& bp) {
   return md.str();
 }
 
+namespace {
+
+// One row of the matrix: the label, its claims with their parts, its uses (the code's
+// declared ones marked) and how it is covered.
+void matrix_row(std::ostringstream& md, const nlohmann::json& e) {
+  std::vector<std::string> claims;
+  for (const nlohmann::json& c : e["claims"]) {
+    const std::string proof = c["proof"].is_string() ? c["proof"].get<std::string>() : "";
+    claims.push_back("`" + c["id"].get<std::string>() + "` " + c["verdict"].get<std::string>() +
+                     (proof.empty() ? "" : " ([" + proof + "](" + proof + ".md))"));
+  }
+  std::vector<std::string> uses;
+  for (const nlohmann::json& u : e["uses"]) uses.push_back("`" + u.get<std::string>() + "`");
+  for (const nlohmann::json& u : e.value("code_uses", nlohmann::json::array())) {
+    if (std::find(e["uses"].begin(), e["uses"].end(), u) != e["uses"].end()) continue;
+    uses.push_back("`" + u.get<std::string>() + "` (code)");
+  }
+  std::string how = e["reason"].get<std::string>();
+  if (!e["planned"].get<std::string>().empty() && e["status"] != "proved") {
+    how += (how.empty() ? "" : "; ") + std::string("planned: ") + e["planned"].get<std::string>();
+  }
+  if (!e["note"].get<std::string>().empty()) {
+    how += (how.empty() ? "" : " ") + std::string("Note: ") + e["note"].get<std::string>();
+  }
+  md << "| `" << e["id"].get<std::string>() << "` | " << e["kind"].get<std::string>() << " | "
+     << md_cell(e["statement"].get<std::string>()) << " | **" << e["status"].get<std::string>()
+     << "** | " << md_cell(join(claims, "; ")) << " | " << join(uses, ", ") << " | " << md_cell(how)
+     << " |\n";
+}
+
+}  // namespace
+
 std::string blueprint_markdown(const nlohmann::json& bp, const std::string& figure) {
   std::ostringstream md;
   md << "# ovmcert blueprint\n\nEvery `\\label` of the paper: its kind, what it says (in our "
@@ -333,31 +398,7 @@ std::string blueprint_markdown(const nlohmann::json& bp, const std::string& figu
   }
   md << "\n## Matrix\n\n| label | kind | statement | status | claims | uses | how |\n"
         "|---|---|---|---|---|---|---|\n";
-  for (const nlohmann::json& e : bp["labels"]) {
-    std::vector<std::string> claims;
-    for (const nlohmann::json& c : e["claims"]) {
-      const std::string proof = c["proof"].is_string() ? c["proof"].get<std::string>() : "";
-      claims.push_back("`" + c["id"].get<std::string>() + "` " + c["verdict"].get<std::string>() +
-                       (proof.empty() ? "" : " ([" + proof + "](" + proof + ".md))"));
-    }
-    std::vector<std::string> uses;
-    for (const nlohmann::json& u : e["uses"]) uses.push_back("`" + u.get<std::string>() + "`");
-    for (const nlohmann::json& u : e.value("code_uses", nlohmann::json::array())) {
-      if (std::find(e["uses"].begin(), e["uses"].end(), u) != e["uses"].end()) continue;
-      uses.push_back("`" + u.get<std::string>() + "` (code)");
-    }
-    std::string how = e["reason"].get<std::string>();
-    if (!e["planned"].get<std::string>().empty() && e["status"] != "proved") {
-      how += (how.empty() ? "" : "; ") + std::string("planned: ") + e["planned"].get<std::string>();
-    }
-    if (!e["note"].get<std::string>().empty()) {
-      how += (how.empty() ? "" : " ") + std::string("Note: ") + e["note"].get<std::string>();
-    }
-    md << "| `" << e["id"].get<std::string>() << "` | " << e["kind"].get<std::string>() << " | "
-       << md_cell(e["statement"].get<std::string>()) << " | **" << e["status"].get<std::string>()
-       << "** | " << md_cell(join(claims, "; ")) << " | " << join(uses, ", ") << " | "
-       << md_cell(how) << " |\n";
-  }
+  for (const nlohmann::json& e : bp["labels"]) matrix_row(md, e);
   if (!bp["unkeyed_claims"].empty()) {
     md << "\n## Claims not keyed to a label\n\n| claim | verdict | part | statement |\n"
           "|---|---|---|---|\n";
