@@ -57,17 +57,26 @@ Interval sup_second_over_values(const Params<Interval>& p, double lo, double hi,
   return Interval(std::fmin(std::fmax(lb, 0.0), m.value.hi()), m.value.hi());
 }
 
-}  // namespace
+// x cut into `split` equal pieces (one when x is a point).
+std::vector<Interval> pieces_of(const Interval& x, int split) {
+  std::vector<Interval> out;
+  const int n = x.is_point() ? 1 : split;
+  double lo = x.lo();
+  for (int i = 1; i <= n; ++i) {
+    const double hi = i == n ? x.hi() : x.lo() + (x.hi() - x.lo()) * i / n;
+    out.emplace_back(lo, std::fmax(lo, hi));
+    lo = hi;
+  }
+  return out;
+}
 
-BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierConstants<Interval>& b,
-                                    int split, const ode::Options& options) {
-  BarrierEnclosure e;
+// E:stochasticbarrier in s = y + ybar: phi' = f(phi) (E:barrierODE), phi(0) = x_dagger,
+// with the model's f evaluated on the parameters (alpha, beta) carried as states.
+ode::Integrator<3> barrier_integrator(const Params<Interval>& p, const ode::Options& options) {
   ode::Options opt = options;
   opt.positive = {0, 1, 2};
   opt.names = {"phi_dagger", "alpha", "beta"};
-  // E:stochasticbarrier in s = y + ybar: phi' = f(phi) (E:barrierODE), phi(0) = x_dagger,
-  // with the model's f evaluated on the parameters (alpha, beta) carried as states.
-  const ode::Integrator<3> integ(
+  return ode::Integrator<3>(
       [&](const auto& u) {
         Params<ode::Var> q{u[1],
                            u[2],
@@ -79,52 +88,58 @@ BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierCons
         return std::array{f(q, u[0]), 0.0 * u[1], 0.0 * u[2]};
       },
       opt);
+}
+
+// One piece (x_dagger, alpha, beta) = start: its steps up to s = (2 ybar).lo, each compared
+// with the closed form, then on to (2 ybar).hi; returns the enclosure of phi_dagger(ybar).
+Interval enclose_piece(const Params<Interval>& p, const BarrierConstants<Interval>& b,
+                       const ode::Integrator<3>& integ, const ode::Box<3>& start,
+                       BarrierEnclosure& e) {
   const Interval two_ybar = 2.0 * b.ybar;
-  e.closed_at_ybar = phi_dagger(p, b.K1, two_ybar);
-  auto pieces = [&](const Interval& x) {
-    std::vector<Interval> out;
-    const int n = x.is_point() ? 1 : split;
-    double lo = x.lo();
-    for (int i = 1; i <= n; ++i) {
-      const double hi = i == n ? x.hi() : x.lo() + (x.hi() - x.lo()) * i / n;
-      out.emplace_back(lo, std::fmax(lo, hi));
-      lo = hi;
-    }
-    return out;
-  };
+  const int piece = e.pieces++;
+  const ode::Result<3> r = integ.integrate(start, 0.0, two_ybar.lo());
+  for (const auto& st : r.steps) {
+    // phi_dagger(y) = closed form in w = K0 - y = K1 - s.
+    BarrierStep bs{piece,
+                   st.t,
+                   st.enclosure[0],
+                   st.end[0],
+                   phi_dagger(p, b.K1, st.t),
+                   phi_dagger(p, b.K1, Interval(st.t.hi()))};
+    e.overlap =
+        e.overlap && bs.enclosure.overlaps(bs.closed_over) && bs.end.overlaps(bs.closed_end);
+    e.max_width_ode = std::fmax(e.max_width_ode, bs.end.width());
+    e.max_width_closed = std::fmax(e.max_width_closed, bs.closed_end.width());
+    e.steps.push_back(bs);
+  }
+  Interval at = r.end[0];
+  bool ok = r.ok;
+  std::string why = r.diagnostic;
+  if (ok && two_ybar.hi() > two_ybar.lo()) {
+    const ode::Result<3> rest = integ.integrate(r.end, two_ybar.lo(), two_ybar.hi());
+    for (const auto& st : rest.steps) at = Interval::hull(at, st.enclosure[0]);
+    ok = rest.ok;
+    why = rest.diagnostic;
+  }
+  if (!ok && e.ok) {
+    e.ok = false;
+    e.diagnostic = "piece " + std::to_string(piece) + ": " + why;
+  }
+  return at;
+}
+
+}  // namespace
+
+BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierConstants<Interval>& b,
+                                    int split, const ode::Options& options) {
+  BarrierEnclosure e;
+  const ode::Integrator<3> integ = barrier_integrator(p, options);
+  e.closed_at_ybar = phi_dagger(p, b.K1, 2.0 * b.ybar);
   bool first = true;
-  for (const Interval& x0 : pieces(b.x_dagger)) {
-    for (const Interval& a : pieces(p.alpha)) {
-      for (const Interval& be : pieces(p.beta)) {
-        const int piece = e.pieces++;
-        const ode::Result<3> r = integ.integrate({x0, a, be}, 0.0, two_ybar.lo());
-        for (const auto& st : r.steps) {
-          // phi_dagger(y) = closed form in w = K0 - y = K1 - s.
-          BarrierStep bs{piece,
-                         st.t,
-                         st.enclosure[0],
-                         st.end[0],
-                         phi_dagger(p, b.K1, st.t),
-                         phi_dagger(p, b.K1, Interval(st.t.hi()))};
-          e.overlap =
-              e.overlap && bs.enclosure.overlaps(bs.closed_over) && bs.end.overlaps(bs.closed_end);
-          e.max_width_ode = std::fmax(e.max_width_ode, bs.end.width());
-          e.max_width_closed = std::fmax(e.max_width_closed, bs.closed_end.width());
-          e.steps.push_back(bs);
-        }
-        Interval at = r.end[0];
-        bool ok = r.ok;
-        std::string why = r.diagnostic;
-        if (ok && two_ybar.hi() > two_ybar.lo()) {
-          const ode::Result<3> rest = integ.integrate(r.end, two_ybar.lo(), two_ybar.hi());
-          for (const auto& st : rest.steps) at = Interval::hull(at, st.enclosure[0]);
-          ok = rest.ok;
-          why = rest.diagnostic;
-        }
-        if (!ok && e.ok) {
-          e.ok = false;
-          e.diagnostic = "piece " + std::to_string(piece) + ": " + why;
-        }
+  for (const Interval& x0 : pieces_of(b.x_dagger, split)) {
+    for (const Interval& a : pieces_of(p.alpha, split)) {
+      for (const Interval& be : pieces_of(p.beta, split)) {
+        const Interval at = enclose_piece(p, b, integ, {x0, a, be}, e);
         e.at_ybar = first ? at : Interval::hull(e.at_ybar, at);
         first = false;
       }
@@ -602,35 +617,47 @@ Certificate certify_barrier(const Scenario& s, const ode::Options& options) {
   return c;
 }
 
+namespace {
+
+// barrier-curves.dat: phi_dagger, phi and the lower bounds at the midpoint parameters.
+void write_barrier_curves(const Params<double>& p, const BarrierConstants<double>& b,
+                          const std::filesystem::path& dir) {
+  std::ostringstream d;
+  d.precision(17);
+  d << "# y phi_dagger phi phi_lower lower_barrier (midpoint parameters, double)\n";
+  const int n = 2000;
+  for (int i = 0; i <= n; ++i) {
+    const double y = -b.ybar + 2 * b.ybar * i / n;
+    d << y << " " << phi_dagger(p, b.K0, y) << " " << phi(p, b, y) << " " << b.phi_lower << " "
+      << 1.0 / (1.0 / b.x_dagger + (y + b.ybar) / p.beta) << "\n";
+  }
+  write_file_atomic(dir / "barrier-curves.dat", d.str());
+}
+
+// barrier-widths.dat: the widths of the integrator's and the closed form's enclosures.
+void write_barrier_widths(const Certificate& c, const BarrierConstants<double>& b,
+                          const std::filesystem::path& dir) {
+  std::ostringstream d;
+  d.precision(17);
+  d << "# y width_integrator width_closed_form (at the step ends)\n";
+  for (const auto& st : c.extra.value("integrator_steps", nlohmann::json::array())) {
+    const double s_end = st["s"][1].get<double>();
+    const double wi = st["end"][1].get<double>() - st["end"][0].get<double>();
+    const double wc =
+        st["closed_form_end"][1].get<double>() - st["closed_form_end"][0].get<double>();
+    d << s_end - b.ybar << " " << std::fmax(wi, 1e-18) << " " << std::fmax(wc, 1e-18) << "\n";
+  }
+  write_file_atomic(dir / "barrier-widths.dat", d.str());
+}
+
+}  // namespace
+
 void write_barrier(const Certificate& c, const std::filesystem::path& dir) {
   Certificate out = c;
   const Params<double> p = midpoint(out.scenario.enclosure());
   const BarrierConstants<double> b = barrier_constants(p);
-  {
-    std::ostringstream d;
-    d.precision(17);
-    d << "# y phi_dagger phi phi_lower lower_barrier (midpoint parameters, double)\n";
-    const int n = 2000;
-    for (int i = 0; i <= n; ++i) {
-      const double y = -b.ybar + 2 * b.ybar * i / n;
-      d << y << " " << phi_dagger(p, b.K0, y) << " " << phi(p, b, y) << " " << b.phi_lower << " "
-        << 1.0 / (1.0 / b.x_dagger + (y + b.ybar) / p.beta) << "\n";
-    }
-    write_file_atomic(dir / "barrier-curves.dat", d.str());
-  }
-  {
-    std::ostringstream d;
-    d.precision(17);
-    d << "# y width_integrator width_closed_form (at the step ends)\n";
-    for (const auto& st : c.extra.value("integrator_steps", nlohmann::json::array())) {
-      const double s_end = st["s"][1].get<double>();
-      const double wi = st["end"][1].get<double>() - st["end"][0].get<double>();
-      const double wc =
-          st["closed_form_end"][1].get<double>() - st["closed_form_end"][0].get<double>();
-      d << s_end - b.ybar << " " << std::fmax(wi, 1e-18) << " " << std::fmax(wc, 1e-18) << "\n";
-    }
-    write_file_atomic(dir / "barrier-widths.dat", d.str());
-  }
+  write_barrier_curves(p, b, dir);
+  write_barrier_widths(c, b, dir);
   const std::string script =
       "set terminal pngcairo size 900,900 noenhanced\n"
       "set output 'barrier.png'\n"
