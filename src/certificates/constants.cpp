@@ -107,32 +107,17 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
   return c;
 }
 
-Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
-                             const std::vector<double>& points) {
-  Claim c;
-  c.id = "P:explicitformula";
-  c.method =
-      "validated Taylor quadrature (order 12, pieces no wider than d/4, jets of the model's P') of "
-      "alpha int "
-      "(V(s/d) - v0) ds from x_inf, against the explicit log-cosh formula, at each point";
+// int_m^{x_k} P' at the sorted points x_k. Pieces no wider than d/4 (tanh's Taylor series
+// about a point converges within pi d/2), so the Taylor quadrature stays tight however far
+// xbar lies; the integral is accumulated from m outward through the sorted points, each
+// stretch integrated once.
+std::vector<Interval> integrals_from(const Params<Interval>& p, double m,
+                                     const std::vector<double>& sorted) {
   auto dP = [&](const auto& x) { return potential_prime(p, x); };
-  const double m = xi.mid();
-  // int_{x_inf}^{m} P' = (m - x_inf) P'(xi) for some xi between them.
-  const Interval head = (Interval(m) - xi) * dP(Interval::hull(xi, Interval(m)));
-  // scale: max(1, max |P|) over the points; spread: the widest enclosure of the formula (over a
-  // parameter box the formula's own range, which no comparison can beat)
-  double worst = 0, scale = 1, spread = 0;
-  nlohmann::json rows = nlohmann::json::array();
-  c.verdict = Verdict::proved;
-  // Pieces no wider than d/4 (tanh's Taylor series about a point converges within pi d/2), so
-  // the Taylor quadrature stays tight however far xbar lies; the integral is accumulated from
-  // m outward through the sorted points, each stretch integrated once.
   auto stretch = [&](double a, double b) {
     const double n = std::ceil((Interval(b) - Interval(a)).hi() / (p.d.lo() * 0.25));
     return integrate(dP, a, b, static_cast<int>(std::clamp(n, 16.0, 5000.0)));
   };
-  std::vector<double> sorted = points;
-  std::sort(sorted.begin(), sorted.end());
   std::vector<Interval> body(sorted.size(), Interval(0.0));
   const auto first_up = std::lower_bound(sorted.begin(), sorted.end(), m) - sorted.begin();
   for (auto i = first_up, prev = i; i < static_cast<long>(sorted.size()); prev = i++) {
@@ -143,20 +128,58 @@ Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
     body[i] = (i == first_up - 1 ? Interval(0.0) : body[i + 1]) -
               stretch(sorted[i], i == first_up - 1 ? m : sorted[i + 1]);
   }
+  return body;
+}
+
+// The quadrature against the formula at each point: the rows, the last point where they
+// miss each other (a refutation), and the widest difference, the scale max(1, max |P|) and
+// the spread (the widest enclosure of the formula: over a parameter box the formula's own
+// range, which no comparison can beat).
+struct FormulaComparison {
+  nlohmann::json rows = nlohmann::json::array();
+  nlohmann::json witness;
+  bool refuted = false;
+  double worst = 0, scale = 1, spread = 0;
+};
+FormulaComparison compare_formula(const Params<Interval>& p, const Interval& head,
+                                  const std::vector<double>& sorted,
+                                  const std::vector<Interval>& body) {
+  FormulaComparison out;
   for (std::size_t k = 0; k < sorted.size(); ++k) {
     const double x = sorted[k];
     const Interval quad = head + body[k];
     const Interval formula = potential(p, Interval(x));
-    rows.push_back(
+    out.rows.push_back(
         {{"x", x}, {"quadrature", interval_pair(quad)}, {"formula", interval_pair(formula)}});
     if (!quad.overlaps(formula)) {
-      c.verdict = Verdict::refuted;
-      c.witness = rows.back();
+      out.refuted = true;
+      out.witness = out.rows.back();
     }
-    worst = std::fmax(worst, Interval::hull(quad, formula).width());
-    scale = std::fmax(scale, formula.mag());
-    spread = std::fmax(spread, formula.width());
+    out.worst = std::fmax(out.worst, Interval::hull(quad, formula).width());
+    out.scale = std::fmax(out.scale, formula.mag());
+    out.spread = std::fmax(out.spread, formula.width());
   }
+  return out;
+}
+
+Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
+                             const std::vector<double>& points) {
+  Claim c;
+  c.id = "P:explicitformula";
+  c.method =
+      "validated Taylor quadrature (order 12, pieces no wider than d/4, jets of the model's P') of "
+      "alpha int "
+      "(V(s/d) - v0) ds from x_inf, against the explicit log-cosh formula, at each point";
+  const double m = xi.mid();
+  // int_{x_inf}^{m} P' = (m - x_inf) P'(xi) for some xi between them.
+  const Interval head = (Interval(m) - xi) * potential_prime(p, Interval::hull(xi, Interval(m)));
+  std::vector<double> sorted = points;
+  std::sort(sorted.begin(), sorted.end());
+  const FormulaComparison cmp = compare_formula(p, head, sorted, integrals_from(p, m, sorted));
+  const nlohmann::json& rows = cmp.rows;
+  const double worst = cmp.worst, scale = cmp.scale, spread = cmp.spread;
+  c.verdict = cmp.refuted ? Verdict::refuted : Verdict::proved;
+  if (cmp.refuted) c.witness = cmp.witness;
   // A bound far above the rounding level (at a point) or the formula's own spread (on a box)
   // says nothing about the formula: it is no confirmation (issue: 9e19 at y0 = -50).
   constexpr double kRelativeTolerance = 1e-9;
