@@ -1,6 +1,7 @@
 #include "ovm/certificates/flow_band.hpp"
 
 #include <cmath>
+#include <string>
 
 #include "ovm/arithmetic/jet.hpp"
 #include "ovm/model/flow_model.hpp"
@@ -67,6 +68,80 @@ bool band_worthwhile(const Params<Interval>& p, const ode::Box<2>& entry, const 
   }
 }
 
+namespace {
+
+// The first band's relative half-width: the entry box's y / n(x) in 1 + [-eps, eps] with a
+// margin of 1.5; 0 (with the reason in why) when farther than o.eps_entry.
+double entry_eps(const ode::Box<2>& entry, const Interval& n0, const BandOptions& o,
+                 std::string& why) {
+  const Interval q = entry[1] / n0;
+  const double eps = 1.5 * std::fmax(1.0 - q.lo(), q.hi() - 1.0) + 1e-300;
+  // eps < 1 keeps y > 0 in the band.
+  if (!(eps <= o.eps_entry && eps < 1)) {
+    why = "the entry box is farther than " + fmt_short(o.eps_entry) +
+          " (relative) from the nullcline";
+    return 0;
+  }
+  return eps;
+}
+
+// Where the band has got to: the solution enters the current slab [a, .] in `from`, where
+// the band's relative half-width is eps.
+struct BandFront {
+  Interval from;
+  double a;
+  double eps;
+};
+
+// The next slab [a, c] of the band, c = max(a, from.hi) growth, while the flow is stiff up
+// to x_stop: false (with the reason in band.why) where the band ends.
+bool add_slab(const Params<Interval>& p, const ode::Box<2>& entry, const Interval& n0,
+              const BandOptions& o, double x_stop, double b_stop, BandFront& at,
+              TrappingBand& band) {
+  const double a = at.a, eps = at.eps;
+  const double c = std::fmax(a, at.from.hi()) * o.growth;
+  if (!(c > at.from.hi()) || c > x_stop || stiffness(p, Interval(c)).lo() < b_stop) {
+    band.why = "the flow is no longer stiff at x = " + fmt_short(a);
+    return false;
+  }
+  const Interval X(a, c);
+  double floor = 0;
+  double e = slab_eps(p, X, eps, o.eps_max, 0.0, floor);
+  // A box entering the first slab: where the band narrows too fast for the box's far end,
+  // a band that does not narrow on that slab.
+  if (band.slabs.empty() && e != 0 && !entry_inside(X, entry, n0, eps, e)) {
+    e = slab_eps(p, X, eps, o.eps_max, eps, floor);
+  }
+  if (e == 0) {
+    band.why = "no band of relative width <= " + fmt_short(o.eps_max) + " is proved on [" +
+               fmt_short(a) + ", " + fmt_short(c) + "]";
+    return false;
+  }
+  BandSlab s;
+  s.x = X;
+  s.eps = e;
+  s.over = band_box(p, X, std::fmax(e, eps));
+  if (band.slabs.empty()) {
+    band.eps_entry = eps;
+    if (!entry_inside(X, entry, n0, eps, e)) {
+      band.why = "the entry box is not inside the band";
+      return false;
+    }
+  }
+  if (!(s.over[1].lo() > 0)) {
+    band.why = "the band reaches y <= 0";
+    return false;
+  }
+  s.exit = band_box(p, Interval(c), e);
+  s.duration = (Interval(c) - at.from) / s.over[1];
+  band.duration = band.duration + s.duration;
+  band.slabs.push_back(s);
+  at = {Interval(c), c, e};
+  return true;
+}
+
+}  // namespace
+
 TrappingBand trapping_band(const Params<Interval>& p, const ode::Box<2>& entry,
                            const BandOptions& o) {
   TrappingBand band;
@@ -85,57 +160,11 @@ TrappingBand trapping_band(const Params<Interval>& p, const ode::Box<2>& entry,
       band.why = "the nullcline is not above y = 0 at the entry";
       return band;
     }
-    const Interval q = entry[1] / n0;
-    double eps = 1.5 * std::fmax(1.0 - q.lo(), q.hi() - 1.0) + 1e-300;
-    // eps < 1 keeps y > 0 in the band.
-    if (!(eps <= o.eps_entry && eps < 1)) {
-      band.why = "the entry box is farther than " + fmt_short(o.eps_entry) +
-                 " (relative) from the nullcline";
-      return band;
-    }
-    Interval from = entry[0];  // where the solution enters the current slab
-    double a = entry[0].lo();
-    while (static_cast<int>(band.slabs.size()) < o.max_slabs) {
-      const double c = std::fmax(a, from.hi()) * o.growth;
-      if (!(c > from.hi()) || c > x_stop || stiffness(p, Interval(c)).lo() < b_stop) {
-        band.why = "the flow is no longer stiff at x = " + fmt_short(a);
-        break;
-      }
-      const Interval X(a, c);
-      double floor = 0;
-      double e = slab_eps(p, X, eps, o.eps_max, 0.0, floor);
-      // A box entering the first slab: where the band narrows too fast for the box's far end,
-      // a band that does not narrow on that slab.
-      if (band.slabs.empty() && e != 0 && !entry_inside(X, entry, n0, eps, e)) {
-        e = slab_eps(p, X, eps, o.eps_max, eps, floor);
-      }
-      if (e == 0) {
-        band.why = "no band of relative width <= " + fmt_short(o.eps_max) + " is proved on [" +
-                   fmt_short(a) + ", " + fmt_short(c) + "]";
-        break;
-      }
-      BandSlab s;
-      s.x = X;
-      s.eps = e;
-      s.over = band_box(p, X, std::fmax(e, eps));
-      if (band.slabs.empty()) {
-        band.eps_entry = eps;
-        if (!entry_inside(X, entry, n0, eps, e)) {
-          band.why = "the entry box is not inside the band";
-          break;
-        }
-      }
-      if (!(s.over[1].lo() > 0)) {
-        band.why = "the band reaches y <= 0";
-        break;
-      }
-      s.exit = band_box(p, Interval(c), e);
-      s.duration = (Interval(c) - from) / s.over[1];
-      band.duration = band.duration + s.duration;
-      band.slabs.push_back(s);
-      from = Interval(c);
-      a = c;
-      eps = e;
+    const double eps = entry_eps(entry, n0, o, band.why);
+    if (eps == 0) return band;
+    BandFront at{entry[0], entry[0].lo(), eps};
+    while (static_cast<int>(band.slabs.size()) < o.max_slabs &&
+           add_slab(p, entry, n0, o, x_stop, b_stop, at, band)) {
     }
   } catch (const DomainError& err) {
     band.why = std::string("trapping band: ") + err.what();
