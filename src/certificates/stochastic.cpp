@@ -474,62 +474,74 @@ double total_path_steps(const StochCtx& x) {
   return total;
 }
 
+// The paths' first hitting counts before step N: of H, of D first (before H), of D at all,
+// of r and of a collision.
+struct CellCounts {
+  std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
+};
+CellCounts count_before(const std::vector<sde::PathResult>& res, std::int64_t N) {
+  CellCounts k;
+  for (const sde::PathResult& r : res) {
+    k.nH += sde::before(r.n_H, N);
+    k.nDany += sde::before(r.n_D, N);
+    k.nR += sde::before(r.n_r, N);
+    k.nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
+    k.nC += sde::before(r.n_collision, N);
+  }
+  return k;
+}
+
+// The sharper bounds beside the paper's (hb, db), on the same counts.
+void add_sharper_rows(StochCtx& x, double eps, double L, const CellCounts& k,
+                      const std::optional<double>& hb, double db) {
+  const StochasticOptions& o = x.o;
+  const SmallNoiseConstants& snk = x.snk;
+  const std::string& start = x.start;
+  const double level = x.level;
+  const double hx = exceedance_bound(snk, eps, L);
+  Row hr = make_row(kHexp, "check", start, o.scheme, eps, L, o.dt, o.paths, k.nH, level, hx,
+                    hx >= 1 ? "(vacuous: >= 1)" : "");
+  hr.more["paper_bound"] = hb ? json(*hb) : json();
+  x.rows.push_back(hr);
+  const double dx = near_collision_bound(snk, x.r_D, eps, L, true);
+  Row dr = make_row(kDstruct, "check", start, o.scheme, eps, L, o.dt, o.paths, k.nD, level, dx,
+                    dx >= 1 ? "(vacuous: >= 1)" : "");
+  dr.more["paper_bound"] = db;
+  x.rows.push_back(dr);
+  const double nx =
+      std::min(near_collision_bound(snk, x.r_D, eps, L, false), std::min(1.0, dx + hx));
+  Row nr = make_row(kNear, "check", start, o.scheme, eps, L, o.dt, o.paths, k.nDany, level, nx,
+                    nx >= 1 ? "(vacuous: >= 1)" : "");
+  nr.more["paper_bound"] = hb ? json(*hb + db) : json();
+  x.rows.push_back(nr);
+  if (o.r > 0) {
+    const double rb = near_collision_bound(snk, Interval(o.r), eps, L, false);
+    Row near = make_row("X<r", "check", start, o.scheme, eps, L, o.dt, o.paths, k.nR, level, rb,
+                        rb >= 1 ? "(vacuous: >= 1)" : "(the structural bound (b))");
+    near.more["r"] = o.r;
+    x.rows.push_back(near);
+  }
+}
+
 // The rows of one eps of the scenario-start simulation, for every L.
 void add_cell_rows(StochCtx& x, double eps, const std::vector<sde::PathResult>& res) {
   const StochasticOptions& o = x.o;
-  const SmallNoiseConstants& snk = x.snk;
-  const Interval& r_D = x.r_D;
   const std::string& start = x.start;
   const double level = x.level;
-  std::vector<Row>& rows = x.rows;
-  auto hbound = [&](double e, double L) { return x.hbound(e, L); };
-  auto dbound = [&](double e, double L) { return x.dbound(e, L); };
-  const std::vector<double>& L_sorted = x.L_sorted;
-  for (double L : L_sorted) {
-    const std::int64_t N = sde::steps_for(L, o.dt);
-    std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
-    for (const sde::PathResult& r : res) {
-      nH += sde::before(r.n_H, N);
-      nDany += sde::before(r.n_D, N);
-      nR += sde::before(r.n_r, N);
-      nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
-      nC += sde::before(r.n_collision, N);
-    }
-    const std::optional<double> hb = hbound(eps, L);
-    rows.push_back(make_row("T:Hbounded", "check", start, o.scheme, eps, L, o.dt, o.paths, nH,
-                            level, hb,
-                            hb ? (*hb >= 1 ? "(vacuous: >= 1)" : "") : "(eps^2 L > 1: no bound)"));
-    const double db = dbound(eps, L);
-    rows.push_back(make_row("P:longcollision", "check", start, o.scheme, eps, L, o.dt, o.paths, nD,
-                            level, db, db >= 1 ? "(vacuous: >= 1)" : ""));
-    Row m = make_row("T:main", "check", start, o.scheme, eps, L, o.dt, o.paths, nC, level, 0.0,
+  for (double L : x.L_sorted) {
+    const CellCounts k = count_before(res, sde::steps_for(L, o.dt));
+    const std::optional<double> hb = x.hbound(eps, L);
+    x.rows.push_back(
+        make_row("T:Hbounded", "check", start, o.scheme, eps, L, o.dt, o.paths, k.nH, level, hb,
+                 hb ? (*hb >= 1 ? "(vacuous: >= 1)" : "") : "(eps^2 L > 1: no bound)"));
+    const double db = x.dbound(eps, L);
+    x.rows.push_back(make_row("P:longcollision", "check", start, o.scheme, eps, L, o.dt, o.paths,
+                              k.nD, level, db, db >= 1 ? "(vacuous: >= 1)" : ""));
+    Row m = make_row("T:main", "check", start, o.scheme, eps, L, o.dt, o.paths, k.nC, level, 0.0,
                      "(exact: the structural identity)");
     m.more["paper_bound"] = hb ? json(*hb + db) : json();
-    rows.push_back(m);
-    // The sharper bounds beside the paper's, on the same counts.
-    const double hx = exceedance_bound(snk, eps, L);
-    Row hr = make_row(kHexp, "check", start, o.scheme, eps, L, o.dt, o.paths, nH, level, hx,
-                      hx >= 1 ? "(vacuous: >= 1)" : "");
-    hr.more["paper_bound"] = hb ? json(*hb) : json();
-    rows.push_back(hr);
-    const double dx = near_collision_bound(snk, r_D, eps, L, true);
-    Row dr = make_row(kDstruct, "check", start, o.scheme, eps, L, o.dt, o.paths, nD, level, dx,
-                      dx >= 1 ? "(vacuous: >= 1)" : "");
-    dr.more["paper_bound"] = db;
-    rows.push_back(dr);
-    const double nx =
-        std::min(near_collision_bound(snk, r_D, eps, L, false), std::min(1.0, dx + hx));
-    Row nr = make_row(kNear, "check", start, o.scheme, eps, L, o.dt, o.paths, nDany, level, nx,
-                      nx >= 1 ? "(vacuous: >= 1)" : "");
-    nr.more["paper_bound"] = hb ? json(*hb + db) : json();
-    rows.push_back(nr);
-    if (o.r > 0) {
-      const double rb = near_collision_bound(snk, Interval(o.r), eps, L, false);
-      Row near = make_row("X<r", "check", start, o.scheme, eps, L, o.dt, o.paths, nR, level, rb,
-                          rb >= 1 ? "(vacuous: >= 1)" : "(the structural bound (b))");
-      near.more["r"] = o.r;
-      rows.push_back(near);
-    }
+    x.rows.push_back(m);
+    add_sharper_rows(x, eps, L, k, hb, db);
   }
 }
 
@@ -850,60 +862,67 @@ std::vector<ClaimRule<StochCtx>> stochastic_rules(bool below_r) {
   return rules;
 }
 
-std::vector<std::string> stochastic_findings(const StochCtx& x) {
-  const Scenario& s = x.s;
-  const StochasticOptions& o = x.o;
-  const Params<double>& p = x.p;
-  const FloorStats &all_floor = x.all_floor, &floor_naive = x.floor_naive;
-  const std::vector<double>& stress_dts = x.stress_dts;
+// The structural identity (MATH.md) and the pathwise floor of the default scheme.
+std::string floor_finding(const StochCtx& x) {
+  const FloorStats& all_floor = x.all_floor;
+  return "Structural identity (MATH.md): -beta Y/X^2 dt = d(beta/X), so U = Y + alpha X - beta/X "
+         "solves dU = -alpha (V(X/d) - v0) dt - eps dW, a bounded drift with additive noise, and "
+         "dX/dt = U - alpha X + beta/X. Hence the unregularised SDE never collides: P(tau^eps < "
+         "L) "
+         "= 0 for every eps and L, which makes T:main true but far from sharp. Every simulated "
+         "path "
+         "of the default scheme satisfied the pathwise floor min X >= min{x0, r(max -U)}: " +
+         std::to_string(all_floor.paths - all_floor.violations) + " of " +
+         std::to_string(all_floor.paths) + " paths.";
+}
+
+// The naive Euler-Maruyama scheme's false collisions from the stress start.
+std::string naive_finding(const StochCtx& x) {
+  const FloorStats& floor_naive = x.floor_naive;
+  return "The naive Euler-Maruyama scheme reports false collisions (impossible for the SDE) from "
+         "the "
+         "stress start x0 = 0.1, y0 = -10 at dt = " +
+         num(x.stress_dts[1]) + ", and breaks the pathwise floor on " +
+         std::to_string(floor_naive.violations) + " of " + std::to_string(floor_naive.paths) +
+         " paths; the default (X, U) scheme has X > 0 by "
+         "construction.";
+}
+
+// The K bounds of phi (P:longcollision) and their floating-point cross-check.
+std::string k_finding(const StochCtx& x) {
   const BarrierK& K = x.K;
-  const double K1 = x.K1, K2 = x.K2;
-  const std::string& k_source = x.k_source;
-  Certificate cert;
-  // ----------------------------------------------------------------------------- findings
-  cert.findings.push_back(
-      "Structural identity (MATH.md): -beta Y/X^2 dt = d(beta/X), so U = Y + alpha X - beta/X "
-      "solves dU = -alpha (V(X/d) - v0) dt - eps dW, a bounded drift with additive noise, and "
-      "dX/dt = U - alpha X + beta/X. Hence the unregularised SDE never collides: P(tau^eps < L) "
-      "= 0 for every eps and L, which makes T:main true but far from sharp. Every simulated path "
-      "of the default scheme satisfied the pathwise floor min X >= min{x0, r(max -U)}: " +
-      std::to_string(all_floor.paths - all_floor.violations) + " of " +
-      std::to_string(all_floor.paths) + " paths.");
-  cert.findings.push_back(
-      "The naive Euler-Maruyama scheme reports false collisions (impossible for the SDE) from the "
-      "stress start x0 = 0.1, y0 = -10 at dt = " +
-      num(stress_dts[1]) + ", and breaks the pathwise floor on " +
-      std::to_string(floor_naive.violations) + " of " + std::to_string(floor_naive.paths) +
-      " paths; the default (X, U) scheme has X > 0 by "
-      "construction.");
-  cert.findings.push_back(
+  return "The K bounds of phi used in the P:longcollision bound: " + x.k_source +
+         ": K_phi_1 <= " + fmt_upper(x.K1) + ", K_phi_2 <= " + fmt_upper(x.K2) +
+         ". A floating-point cross-check (the barrier model's phi in double, grid maxima refined "
+         "by golden-section search) gives K_phi_0 = " +
+         num(K.K0, 12) + ", K_phi_1 = " + num(K.K1, 12) + ", K_phi_2 = " + num(K.K2, 12) +
+         ". K_phi_2 is large because varpi_dagger = " + num(varpi_dagger(x.p), 4) +
+         " is small (rho''/varpi^2), which makes the P:longcollision bound vacuous except for "
+         "tiny eps^2 L.";
+}
+
+std::vector<std::string> stochastic_findings(const StochCtx& x) {
+  std::vector<std::string> findings = {floor_finding(x), naive_finding(x)};
+  findings.push_back(
       "P:longcollision, erratum: in E:myito_A the argument of smooth^(-2) must be D, not Delta "
       "(smooth^(-2) -> (x^+)^2 already squares), and the phi'' term carries eps^2/2, not eps^2; "
       "in E:myito_B the (phi')^2 term carries eps^2, not eps^2/2. The paper's final bound "
       "K^2 eps^2 L for that term is nevertheless right. The Markov step should read "
       "Delta >= phi_lower^2/4 (not >).");
-  cert.findings.push_back(
-      "The K bounds of phi used in the P:longcollision bound: " + k_source +
-      ": K_phi_1 <= " + fmt_upper(K1) + ", K_phi_2 <= " + fmt_upper(K2) +
-      ". A floating-point cross-check (the barrier model's phi in double, grid maxima refined "
-      "by golden-section search) gives K_phi_0 = " +
-      num(K.K0, 12) + ", K_phi_1 = " + num(K.K1, 12) + ", K_phi_2 = " + num(K.K2, 12) +
-      ". K_phi_2 is large because varpi_dagger = " + num(varpi_dagger(p), 4) +
-      " is small (rho''/varpi^2), which makes the P:longcollision bound vacuous except for "
-      "tiny eps^2 L.");
-  if (s.is_box()) {
-    cert.findings.push_back(
+  findings.push_back(k_finding(x));
+  if (x.s.is_box()) {
+    findings.push_back(
         "The scenario is a parameter box: the simulation uses its centre; the bounds use the "
         "box's rigorous ends of ybar and phi_lower and the barrier certificate's K over the box "
         "(the floating-point cross-check of K is at the centre).");
   }
-  if (o.scheme == Scheme::regularised) {
-    cert.findings.push_back("--scheme regularised simulates B^(delta) with delta = delta_bar/2 = " +
-                            num(delta_bar(p) / 2) +
-                            ", which agrees with the SDE only up to "
-                            "tau^{eps,delta}.");
+  if (x.o.scheme == Scheme::regularised) {
+    findings.push_back("--scheme regularised simulates B^(delta) with delta = delta_bar/2 = " +
+                       num(delta_bar(x.p) / 2) +
+                       ", which agrees with the SDE only up to "
+                       "tau^{eps,delta}.");
   }
-  return cert.findings;
+  return findings;
 }
 
 std::string md_rows(const StochCtx& x) {
