@@ -3,6 +3,7 @@
 #include <charconv>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "ovm/arithmetic/selftest.hpp"
@@ -83,23 +84,10 @@ int follow(const ProofProgram& program, const std::string& scenario_path) {
   }
 }
 
-}  // namespace
-
-int proof_main(int argc, char** argv, const ProofProgram& program) {
-  CLI::App app(program.description, program.name);
-  std::string scenario_path;
-  std::string out_dir;
-  bool quiet = false;
-  app.add_option("--scenario", scenario_path, "scenario JSON file (see scenarios/default.json)")
-      ->required();
-  app.add_option("--out", out_dir,
-                 "output folder, replaced as a whole when the run succeeds (a new or empty "
-                 "folder, or an earlier ovmcert output)")
-      ->required();
-  app.add_flag("--quiet,-q", quiet, "print nothing but errors (no summary, no progress)");
-  app.set_version_flag("--version", version_string());
-  app.footer(exit_status_help());
-  if (program.add_options) program.add_options(app);
+// Parses the command line: an exit status where the run ends here (help, version, a usage
+// error), else nothing.
+std::optional<int> parse_command_line(CLI::App& app, const ProofProgram& program, int argc,
+                                      char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -113,8 +101,13 @@ int proof_main(int argc, char** argv, const ProofProgram& program) {
               << " --help for usage)\n";
     return kExitBadInput;
   }
-  set_quiet(quiet || program.follower);
-  if (program.follower) return follow(program, scenario_path);
+  return std::nullopt;
+}
+
+// The writing process's run: the certificate into a staging folder renamed into place, every
+// failure reported with its exit status.
+int run_and_write(const ProofProgram& program, const std::string& scenario_path,
+                  const std::string& out_dir, bool quiet) {
   try {
     check_rounding();
     const Scenario scenario = load_scenario(scenario_path);
@@ -150,6 +143,29 @@ int proof_main(int argc, char** argv, const ProofProgram& program) {
               << out_dir << " is unchanged\n";
     return kExitInternal;
   }
+}
+
+}  // namespace
+
+int proof_main(int argc, char** argv, const ProofProgram& program) {
+  CLI::App app(program.description, program.name);
+  std::string scenario_path;
+  std::string out_dir;
+  bool quiet = false;
+  app.add_option("--scenario", scenario_path, "scenario JSON file (see scenarios/default.json)")
+      ->required();
+  app.add_option("--out", out_dir,
+                 "output folder, replaced as a whole when the run succeeds (a new or empty "
+                 "folder, or an earlier ovmcert output)")
+      ->required();
+  app.add_flag("--quiet,-q", quiet, "print nothing but errors (no summary, no progress)");
+  app.set_version_flag("--version", version_string());
+  app.footer(exit_status_help());
+  if (program.add_options) program.add_options(app);
+  if (const std::optional<int> done = parse_command_line(app, program, argc, argv)) return *done;
+  set_quiet(quiet || program.follower);
+  if (program.follower) return follow(program, scenario_path);
+  return run_and_write(program, scenario_path, out_dir, quiet);
 }
 
 }  // namespace ovm
