@@ -32,43 +32,28 @@ std::string describe(const nlohmann::json& v) {
   return abbreviate(v.dump());
 }
 
-ParamText read_param(const nlohmann::json& j, const Range& r, const std::string& src) {
+// One end of a parameter (e, in the value v of key r.name): a decimal string that encloses.
+std::string decimal_text(const nlohmann::json& e, const nlohmann::json& v, const Range& r,
+                         const std::string& src) {
   const std::string key = r.name;
-  if (!j.contains(key)) {
-    throw BadInput(src + ": missing key \"" + key + "\" (a decimal string in " + r.allowed + ")");
+  if (!e.is_string()) {
+    throw BadInput(src + ": key \"" + key +
+                   "\" must be a decimal string such as \"1.5\" or a "
+                   "two-element array of them, got " +
+                   describe(v));
   }
-  const nlohmann::json& v = j.at(key);
-  auto decimal = [&](const nlohmann::json& e) {
-    if (!e.is_string()) {
-      throw BadInput(src + ": key \"" + key +
-                     "\" must be a decimal string such as \"1.5\" or a "
-                     "two-element array of them, got " +
-                     describe(v));
-    }
-    const std::string s = e.get<std::string>();
-    try {
-      (void)Interval::from_decimal(s);
-    } catch (const std::invalid_argument& err) {
-      throw BadInput(src + ": key \"" + key + "\": " + err.what() + "; allowed range " + r.allowed);
-    }
-    return s;
-  };
-  ParamText p;
-  if (v.is_array()) {
-    if (v.size() != 2) {
-      throw BadInput(src + ": key \"" + key + "\": a box is a two-element array [lo, hi], got " +
-                     describe(v));
-    }
-    p.lo = decimal(v[0]);
-    p.hi = decimal(v[1]);
-    if (compare_decimal(p.lo, p.hi) > 0) {
-      throw BadInput(src + ": key \"" + key + "\": box has lo > hi (" + abbreviate(p.lo) + " > " +
-                     abbreviate(p.hi) + ")");
-    }
-    if (compare_decimal(p.lo, p.hi) == 0) p.hi = p.lo;
-  } else {
-    p.lo = p.hi = decimal(v);
+  const std::string s = e.get<std::string>();
+  try {
+    (void)Interval::from_decimal(s);
+  } catch (const std::invalid_argument& err) {
+    throw BadInput(src + ": key \"" + key + "\": " + err.what() + "; allowed range " + r.allowed);
   }
+  return s;
+}
+
+// The parameter's enclosure must lie in its allowed range r.allowed.
+void check_range(const ParamText& p, const Range& r, const std::string& src) {
+  const std::string key = r.name;
   const Interval e = p.enclosure();
   const std::string shown =
       p.is_box() ? "[" + abbreviate(p.lo) + ", " + abbreviate(p.hi) + "]" : abbreviate(p.lo);
@@ -87,6 +72,31 @@ ParamText read_param(const nlohmann::json& j, const Range& r, const std::string&
                      "cannot be enclosed away from 0");
     }
   }
+}
+
+ParamText read_param(const nlohmann::json& j, const Range& r, const std::string& src) {
+  const std::string key = r.name;
+  if (!j.contains(key)) {
+    throw BadInput(src + ": missing key \"" + key + "\" (a decimal string in " + r.allowed + ")");
+  }
+  const nlohmann::json& v = j.at(key);
+  ParamText p;
+  if (v.is_array()) {
+    if (v.size() != 2) {
+      throw BadInput(src + ": key \"" + key + "\": a box is a two-element array [lo, hi], got " +
+                     describe(v));
+    }
+    p.lo = decimal_text(v[0], v, r, src);
+    p.hi = decimal_text(v[1], v, r, src);
+    if (compare_decimal(p.lo, p.hi) > 0) {
+      throw BadInput(src + ": key \"" + key + "\": box has lo > hi (" + abbreviate(p.lo) + " > " +
+                     abbreviate(p.hi) + ")");
+    }
+    if (compare_decimal(p.lo, p.hi) == 0) p.hi = p.lo;
+  } else {
+    p.lo = p.hi = decimal_text(v, v, r, src);
+  }
+  check_range(p, r, src);
   return p;
 }
 
