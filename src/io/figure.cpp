@@ -36,16 +36,12 @@ std::filesystem::path find_on_path(const std::string& program) {
   return {};
 }
 
-FigureOutcome run_figure_program(const std::filesystem::path& dir, const std::string& program,
-                                 const std::vector<std::string>& args, const std::string& product) {
-  const std::filesystem::path exe = find_on_path(program);
-  std::string command = program;
-  for (const std::string& a : args) command += " " + a;
-  const std::string rerun = " Run `" + command + "` in this folder to draw " + product + ".";
-  if (exe.empty()) return {false, program + " was not found on PATH." + rerun};
+namespace {
 
-  std::error_code ec;
-  std::filesystem::remove(dir / product, ec);
+// Starts exe with args in dir, without a shell, its standard streams on /dev/null: 0 with
+// its process id in pid, else posix_spawn's error number.
+int spawn_in(const std::filesystem::path& dir, const std::filesystem::path& exe,
+             const std::vector<std::string>& args, pid_t& pid) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
@@ -57,9 +53,25 @@ FigureOutcome run_figure_program(const std::filesystem::path& dir, const std::st
   std::vector<char*> argv;
   for (std::string& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
-  pid_t pid = 0;
   const int spawned = posix_spawn(&pid, words[0].c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
+  return spawned;
+}
+
+}  // namespace
+
+FigureOutcome run_figure_program(const std::filesystem::path& dir, const std::string& program,
+                                 const std::vector<std::string>& args, const std::string& product) {
+  const std::filesystem::path exe = find_on_path(program);
+  std::string command = program;
+  for (const std::string& a : args) command += " " + a;
+  const std::string rerun = " Run `" + command + "` in this folder to draw " + product + ".";
+  if (exe.empty()) return {false, program + " was not found on PATH." + rerun};
+
+  std::error_code ec;
+  std::filesystem::remove(dir / product, ec);
+  pid_t pid = 0;
+  const int spawned = spawn_in(dir, exe, args, pid);
   if (spawned != 0) {
     return {false, program + " could not be started (" + std::string(std::strerror(spawned)) +
                        ")." + rerun};
