@@ -35,6 +35,40 @@ struct KrawczykResult {
   std::string why;  // when not proved
 };
 
+namespace detail {
+
+// Grows the uniqueness box r.box while Krawczyk's test still holds with the same C: every box
+// that passes holds exactly one zero, so the zero exclusion outside it (done by callers) need
+// not resolve g near the root, where g is smaller than its rounding error.
+template <class G>
+void grow_uniqueness_box(G& g, double m, double C, const Interval& gm, KrawczykResult& r) {
+  for (int i = 0; i < 40; ++i) {
+    const Interval W(m - 4.0 * (m - r.box.lo()), m + 4.0 * (r.box.hi() - m));
+    try {
+      const Interval KW = m - C * gm + (1.0 - C * value_and_slope(g, W).second) * (W - m);
+      if (!W.interior_contains(KW)) break;
+      r.box = W;
+    } catch (const DomainError&) {
+      break;
+    }
+  }
+}
+
+// Contracts r.root: K(K) is again a valid enclosure of the unique zero.
+template <class G>
+void contract_root(G& g, double C, KrawczykResult& r) {
+  for (int i = 0; i < 8; ++i) {
+    const double mk = r.root.mid();
+    const Interval gpk = value_and_slope(g, r.root).second;
+    const Interval Kk = mk - C * g(Interval(mk)) + (1.0 - C * gpk) * (r.root - mk);
+    const Interval next = intersect(r.root, Kk);
+    if (next.width() >= r.root.width()) break;
+    r.root = next;
+  }
+}
+
+}  // namespace detail
+
 // Krawczyk's test K(X) = m - C g(m) + (1 - C g'(X)) (X - m) subset int(X), which proves a
 // unique zero of g in X for every parameter in the parameter box that g is evaluated over.
 // The box is grown around `guess` by epsilon inflation until the test succeeds, then the
@@ -59,28 +93,8 @@ KrawczykResult krawczyk(G&& g, double guess, int max_attempts = 80) {
         r.proved = true;
         r.box = X;
         r.root = K;
-        // Grow the uniqueness box while the test still holds with the same C: every box that
-        // passes holds exactly one zero, so the zero exclusion outside it (done by callers)
-        // need not resolve g near the root, where g is smaller than its rounding error.
-        for (int i = 0; i < 40; ++i) {
-          const Interval W(m - 4.0 * (m - r.box.lo()), m + 4.0 * (r.box.hi() - m));
-          try {
-            const Interval KW = m - C * gm + (1.0 - C * value_and_slope(g, W).second) * (W - m);
-            if (!W.interior_contains(KW)) break;
-            r.box = W;
-          } catch (const DomainError&) {
-            break;
-          }
-        }
-        // Contract: K(K) is again a valid enclosure of the unique zero.
-        for (int i = 0; i < 8; ++i) {
-          const double mk = r.root.mid();
-          const Interval gpk = value_and_slope(g, r.root).second;
-          const Interval Kk = mk - C * g(Interval(mk)) + (1.0 - C * gpk) * (r.root - mk);
-          const Interval next = intersect(r.root, Kk);
-          if (next.width() >= r.root.width()) break;
-          r.root = next;
-        }
+        detail::grow_uniqueness_box(g, m, C, gm, r);
+        detail::contract_root(g, C, r);
         return r;
       }
       m = K.mid();
@@ -100,16 +114,57 @@ struct ExclusionResult {
   std::optional<Interval> undecided;  // a box that could not be decided
 };
 
+namespace detail {
+
+// Whether 0 is not in g(X): by the natural enclosure or, where g is strictly monotone on X,
+// its endpoint values (an infinite end gives none). A DomainError decides nothing.
+template <class G>
+bool zero_excluded_on(G& g, const Interval& X) {
+  auto endpoint = [&](double x) -> std::optional<Interval> {
+    if (!std::isfinite(x)) return std::nullopt;
+    return g(Interval(x));
+  };
+  try {
+    const auto [gx, slope] = value_and_slope(g, X);
+    if (gx.lo() > 0 || gx.hi() < 0) return true;
+    if (slope.lo() > 0 || slope.hi() < 0) {
+      // Monotone on X: the sign at the end where g is smallest (or largest) decides.
+      const bool up = slope.lo() > 0;
+      const auto at_lo = endpoint(X.lo());
+      const auto at_hi = endpoint(X.hi());
+      if (up) return (at_lo && at_lo->lo() > 0) || (at_hi && at_hi->hi() < 0);
+      return (at_lo && at_lo->hi() < 0) || (at_hi && at_hi->lo() > 0);
+    }
+  } catch (const DomainError&) {
+  }
+  return false;
+}
+
+// The point where X is split: the midpoint, or for an infinite end a point 2|a| + 1 beyond
+// the finite end a (or 0); nothing when X cannot be split.
+inline std::optional<double> exclusion_split(const Interval& X) {
+  if (!std::isfinite(X.lo()) || !std::isfinite(X.hi())) {
+    const double a = std::isfinite(X.lo()) ? X.lo() : (std::isfinite(X.hi()) ? X.hi() : 0.0);
+    const double split =
+        std::isfinite(X.hi()) ? std::fmin(a, 0.0) * 2 - 1 : std::fmax(a, 0.0) * 2 + 1;
+    if (!std::isfinite(split) || !X.contains(split) || split == X.lo() || split == X.hi()) {
+      return std::nullopt;
+    }
+    return split;
+  }
+  const double mid = X.mid();
+  if (mid <= X.lo() || mid >= X.hi()) return std::nullopt;
+  return mid;
+}
+
+}  // namespace detail
+
 // Proves 0 not in g(X) for the whole domain (ends may be infinite) by bisection, using the
 // natural enclosure and, where g is strictly monotone on a box, its endpoint values.
 template <class G>
 ExclusionResult excludes_zero(G&& g, const Interval& domain, long max_boxes = 20000) {
   ExclusionResult r;
   std::vector<Interval> stack{domain};
-  auto endpoint = [&](double x) -> std::optional<Interval> {
-    if (!std::isfinite(x)) return std::nullopt;
-    return g(Interval(x));
-  };
   while (!stack.empty()) {
     const Interval X = stack.back();
     stack.pop_back();
@@ -117,42 +172,14 @@ ExclusionResult excludes_zero(G&& g, const Interval& domain, long max_boxes = 20
       r.undecided = X;
       return r;
     }
-    bool decided = false;
-    try {
-      const auto [gx, slope] = value_and_slope(g, X);
-      if (gx.lo() > 0 || gx.hi() < 0) {
-        decided = true;
-      } else if (slope.lo() > 0 || slope.hi() < 0) {
-        // Monotone on X: the sign at the end where g is smallest (or largest) decides.
-        const bool up = slope.lo() > 0;
-        const auto at_lo = endpoint(X.lo());
-        const auto at_hi = endpoint(X.hi());
-        if (up) decided = (at_lo && at_lo->lo() > 0) || (at_hi && at_hi->hi() < 0);
-        if (!up) decided = (at_lo && at_lo->hi() < 0) || (at_hi && at_hi->lo() > 0);
-      }
-    } catch (const DomainError&) {
-      decided = false;
-    }
-    if (decided) continue;
-    if (!std::isfinite(X.lo()) || !std::isfinite(X.hi())) {
-      const double a = std::isfinite(X.lo()) ? X.lo() : (std::isfinite(X.hi()) ? X.hi() : 0.0);
-      const double split =
-          std::isfinite(X.hi()) ? std::fmin(a, 0.0) * 2 - 1 : std::fmax(a, 0.0) * 2 + 1;
-      if (!std::isfinite(split) || !X.contains(split) || split == X.lo() || split == X.hi()) {
-        r.undecided = X;
-        return r;
-      }
-      stack.emplace_back(X.lo(), split);
-      stack.emplace_back(split, X.hi());
-      continue;
-    }
-    const double mid = X.mid();
-    if (mid <= X.lo() || mid >= X.hi()) {
+    if (detail::zero_excluded_on(g, X)) continue;
+    const std::optional<double> split = detail::exclusion_split(X);
+    if (!split) {
       r.undecided = X;
       return r;
     }
-    stack.emplace_back(X.lo(), mid);
-    stack.emplace_back(mid, X.hi());
+    stack.emplace_back(X.lo(), *split);
+    stack.emplace_back(*split, X.hi());
   }
   r.proved = true;
   return r;
@@ -164,6 +191,31 @@ struct MaximumResult {
   long boxes = 0;
   bool converged = false;  // hi - lo within the requested tolerance
 };
+
+namespace detail {
+
+// branch_and_bound's bound of a box X: a value of g attained at its midpoint raises lb (and
+// moves argmax there), then upper(X); a DomainError in lower gives no value, in upper an
+// unbounded box.
+template <class Upper, class Lower>
+double bound_box(Upper& upper, Lower& lower, const Interval& X, double& lb, double& argmax) {
+  const double m = X.mid();
+  try {
+    const double v = lower(m);
+    if (v > lb) {
+      lb = v;
+      argmax = m;
+    }
+  } catch (const DomainError&) {
+  }
+  try {
+    return upper(X);
+  } catch (const DomainError&) {
+    return std::numeric_limits<double>::infinity();
+  }
+}
+
+}  // namespace detail
 
 // Branch and bound for sup g over a compact domain, with g known through upper(X), a proved
 // bound of g over the box X, and lower(m), a value of g attained at the point m (-inf when
@@ -184,22 +236,7 @@ MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& dom
   };
   SplitTree nodes;
   MaximumResult r;
-  auto bound = [&](const Interval& X) {
-    const double m = X.mid();
-    try {
-      const double v = lower(m);
-      if (v > lb) {
-        lb = v;
-        r.argmax = m;
-      }
-    } catch (const DomainError&) {
-    }
-    try {
-      return upper(X);
-    } catch (const DomainError&) {
-      return std::numeric_limits<double>::infinity();
-    }
-  };
+  auto bound = [&](const Interval& X) { return detail::bound_box(upper, lower, X, lb, r.argmax); };
   std::priority_queue<Box> queue;
   queue.push({domain, bound(domain), SplitTree::root()});
   while (true) {
