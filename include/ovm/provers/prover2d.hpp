@@ -35,6 +35,45 @@ struct BoxBound {
   double floor = -std::numeric_limits<double>::infinity();
 };
 
+namespace detail {
+
+// A box of maximize_2d's queue: (X, S) with X clipped by bound(), its bound and floor, whether
+// splitting x can help, and its node in the bisection tree.
+struct Box2d {
+  Interval x, s;
+  double ub, floor;
+  bool split_x;
+  int node;
+  bool operator<(const Box2d& o) const { return ub < o.ub; }
+};
+
+// Bounds the box X x S and queues it unless it misses the region; a value it attains may
+// become r's best.
+template <class Bound>
+void push_box(Bound& bound, const Interval& X, const Interval& S, int node,
+              std::priority_queue<Box2d>& queue, Region2dMaximum& r) {
+  const BoxBound b = bound(X, S);
+  if (b.empty) return;
+  if (b.attained > r.attained) {
+    r.attained = b.attained;
+    r.argmax_x = b.at_x;
+    r.argmax_y = b.at_s;
+  }
+  queue.push({b.x, S, b.ub, b.floor, b.split_x, node});
+}
+
+// The search stops at `top`, the box with the largest bound: sup g in [min(best, ub), ub].
+inline void stop_at(const Box2d& top, double best, bool converged, Region2dMaximum& r) {
+  r.converged = converged;
+  r.value = Interval(std::fmin(best, top.ub), top.ub);
+  r.worst_x_lo = top.x.lo();
+  r.worst_x_hi = top.x.hi();
+  r.worst_y_lo = top.s.lo();
+  r.worst_y_hi = top.s.hi();
+}
+
+}  // namespace detail
+
 // bound(X, S) -> BoxBound. Boxes are split along the side that is wider relative to x_scale
 // and s_scale (the extent of the whole region in each variable); lb is a value of g already
 // known to be attained (-inf when none). The search stops, converged, when the box with the
@@ -48,29 +87,15 @@ Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interv
                             double x_scale, double s_scale, double abs_tol, long max_boxes,
                             double lb = -std::numeric_limits<double>::infinity(),
                             std::string* tree = nullptr) {
-  struct Box {
-    Interval x, s;
-    double ub, floor;
-    bool split_x;
-    int node;
-    bool operator<(const Box& o) const { return ub < o.ub; }
-  };
   Region2dMaximum r;
-  std::priority_queue<Box> queue;
+  std::priority_queue<detail::Box2d> queue;
   SplitTree nodes;
   auto push = [&](const Interval& X, const Interval& S, int node) {
-    const BoxBound b = bound(X, S);
-    if (b.empty) return;
-    if (b.attained > r.attained) {
-      r.attained = b.attained;
-      r.argmax_x = b.at_x;
-      r.argmax_y = b.at_s;
-    }
-    queue.push({b.x, S, b.ub, b.floor, b.split_x, node});
+    detail::push_box(bound, X, S, node, queue, r);
   };
   push(x_range, s_range, SplitTree::root());
   while (!queue.empty()) {
-    const Box top = queue.top();
+    const detail::Box2d top = queue.top();
     ++r.boxes;
     const double best = std::fmax(lb, r.attained);
     const bool tight = top.ub - best <= abs_tol;
@@ -79,12 +104,7 @@ Region2dMaximum maximize_2d(Bound&& bound, const Interval& x_range, const Interv
     const bool splittable_s = ms > top.s.lo() && ms < top.s.hi();
     const bool resolved = top.ub - top.floor <= abs_tol;
     if (tight || resolved || r.boxes >= max_boxes || (!splittable_x && !splittable_s)) {
-      r.converged = tight || resolved;
-      r.value = Interval(std::fmin(best, top.ub), top.ub);
-      r.worst_x_lo = top.x.lo();
-      r.worst_x_hi = top.x.hi();
-      r.worst_y_lo = top.s.lo();
-      r.worst_y_hi = top.s.hi();
+      detail::stop_at(top, best, tight || resolved, r);
       if (tree) *tree = nodes.preorder();
       return r;
     }
