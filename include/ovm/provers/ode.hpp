@@ -324,6 +324,27 @@ class Tape {
   void coefficient(std::vector<T>& c, int stride, int k) const;
 
  private:
+  // sum_{i=lo}^{hi} a_i b_{k-i}
+  template <class T>
+  static T convolution(const T* a, const T* b, int lo, int hi, int k) {
+    T s(0.0);
+    for (int i = lo; i <= hi; ++i) s = s + a[i] * b[k - i];
+    return s;
+  }
+  // (1/k) sum_{i=1}^k i a_i q_{k-i}: the coefficient k of g with g' = a' q.
+  template <class T>
+  static T integral(const T* a, const T* q, int k) {
+    T s(0.0);
+    for (int i = 1; i <= k; ++i) s = s + (a[i] * q[k - i]) * UpInterval(static_cast<double>(i));
+    return s / UpInterval(static_cast<double>(k));
+  }
+  // Coefficient k of one node n with operand coefficients a, b into r[k], by kind of operation.
+  template <class T>
+  void arithmetic_coefficient(const Node& n, const T* a, const T* b, T* r, int k) const;
+  template <class T>
+  static void power_coefficient(Op op, const T* a, T* r, int k);
+  template <class T>
+  static void transcendental_coefficient(Op op, const T* a, const T* b, T* r, int k);
   template <int N, int... I>
   static std::array<Var, N> make_inputs(Tape* t, std::integer_sequence<int, I...>) {
     return {((void)I, Var(t, t->add_node(Op::input, I)))...};
@@ -456,20 +477,7 @@ inline Var atanh(const Var& a) {
 
 template <class T>
 void Tape::coefficient(std::vector<T>& c, int stride, int k) const {
-  const double kd = static_cast<double>(k);
   auto C = [&](int node) { return c.data() + static_cast<std::size_t>(node) * stride; };
-  // sum_{i=lo}^{hi} a_i b_{k-i}
-  auto conv = [&](const T* a, const T* b, int lo, int hi) {
-    T s(0.0);
-    for (int i = lo; i <= hi; ++i) s = s + a[i] * b[k - i];
-    return s;
-  };
-  // (1/k) sum_{i=1}^k i a_i q_{k-i}: the coefficient k of g with g' = a' q.
-  auto integ = [&](const T* a, const T* q) {
-    T s(0.0);
-    for (int i = 1; i <= k; ++i) s = s + (a[i] * q[k - i]) * UpInterval(static_cast<double>(i));
-    return s / UpInterval(kd);
-  };
   for (std::size_t idx = 0; idx < nodes_.size(); ++idx) {
     const Node& n = nodes_[idx];
     T* r = C(static_cast<int>(idx));
@@ -482,74 +490,106 @@ void Tape::coefficient(std::vector<T>& c, int stride, int k) const {
     const T* b = n.b >= 0 ? C(n.b) : nullptr;
     switch (n.op) {
       case Op::add:
-        r[k] = (k > 0 && is_const(n.a)) ? b[k] : (k > 0 && is_const(n.b)) ? a[k] : a[k] + b[k];
-        break;
       case Op::sub:
-        r[k] = (k > 0 && is_const(n.a)) ? -b[k] : (k > 0 && is_const(n.b)) ? a[k] : a[k] - b[k];
-        break;
       case Op::mul:
-        if (is_const(n.a)) {
-          r[k] = b[k] * UpInterval(nodes_[n.a].value);
-        } else if (is_const(n.b)) {
-          r[k] = a[k] * UpInterval(nodes_[n.b].value);
-        } else {
-          r[k] = conv(a, b, 0, k);
-        }
-        break;
       case Op::div:
-        if (is_const(n.b)) {
-          r[k] = a[k] / UpInterval(nodes_[n.b].value);
-        } else {
-          const T num = (k > 0 && is_const(n.a)) ? T(0.0) : a[k];
-          r[k] = (num - conv(b, r, 1, k)) / b[0];
-        }
-        break;
       case Op::neg:
-        r[k] = -a[k];
+        arithmetic_coefficient(n, a, b, r, k);
         break;
-      case Op::sqr: {
-        if (k == 0) {
-          r[0] = sqr(a[0]);
-          break;
-        }
-        T s(0.0);
-        for (int i = 0; 2 * i < k; ++i) s = s + a[i] * a[k - i];
-        s = s * UpInterval(2.0);
-        if (k % 2 == 0) s = s + sqr(a[k / 2]);
-        r[k] = s;
-        break;
-      }
+      case Op::sqr:
       case Op::sqrt:
-        r[k] = k == 0 ? sqrt(a[0]) : (a[k] - conv(r, r, 1, k - 1)) / (UpInterval(2.0) * r[0]);
-        break;
-      case Op::exp:
-        r[k] = k == 0 ? exp(a[0]) : integ(a, r);
-        break;
-      case Op::log:
-        if (k == 0) {
-          r[0] = log(a[0]);
-        } else {
-          T s(0.0);
-          for (int i = 1; i < k; ++i)
-            s = s + (r[i] * a[k - i]) * UpInterval(static_cast<double>(i));
-          r[k] = (a[k] - s / UpInterval(kd)) / a[0];
-        }
-        break;
-      case Op::tanh:
-        r[k] = k == 0 ? tanh(a[0]) : integ(a, b);
-        break;
-      case Op::tanh_aux:  // 1 - tanh^2, from the tanh node a (already at order k)
-        r[k] = k == 0 ? T(1.0) - sqr(a[0]) : -conv(a, a, 0, k);
-        break;
-      case Op::log_cosh:
-        r[k] = k == 0 ? log_cosh(a[0]) : integ(a, b);
-        break;
-      case Op::atanh:
-        r[k] = k == 0 ? atanh(a[0]) : integ(a, b);
+        power_coefficient(n.op, a, r, k);
         break;
       default:
+        transcendental_coefficient(n.op, a, b, r, k);
         break;
     }
+  }
+}
+
+// add, sub, mul, div, neg; a product or quotient by a constant needs no convolution.
+template <class T>
+void Tape::arithmetic_coefficient(const Node& n, const T* a, const T* b, T* r, int k) const {
+  switch (n.op) {
+    case Op::add:
+      r[k] = (k > 0 && is_const(n.a)) ? b[k] : (k > 0 && is_const(n.b)) ? a[k] : a[k] + b[k];
+      break;
+    case Op::sub:
+      r[k] = (k > 0 && is_const(n.a)) ? -b[k] : (k > 0 && is_const(n.b)) ? a[k] : a[k] - b[k];
+      break;
+    case Op::mul:
+      if (is_const(n.a)) {
+        r[k] = b[k] * UpInterval(nodes_[n.a].value);
+      } else if (is_const(n.b)) {
+        r[k] = a[k] * UpInterval(nodes_[n.b].value);
+      } else {
+        r[k] = convolution(a, b, 0, k, k);
+      }
+      break;
+    case Op::div:
+      if (is_const(n.b)) {
+        r[k] = a[k] / UpInterval(nodes_[n.b].value);
+      } else {
+        const T num = (k > 0 && is_const(n.a)) ? T(0.0) : a[k];
+        r[k] = (num - convolution(b, r, 1, k, k)) / b[0];
+      }
+      break;
+    case Op::neg:
+      r[k] = -a[k];
+      break;
+    default:
+      break;
+  }
+}
+
+// sqr (the symmetric half of the convolution, doubled) and sqrt (r^2 = a solved for r_k).
+template <class T>
+void Tape::power_coefficient(Op op, const T* a, T* r, int k) {
+  if (op == Op::sqrt) {
+    r[k] = k == 0 ? sqrt(a[0]) : (a[k] - convolution(r, r, 1, k - 1, k)) / (UpInterval(2.0) * r[0]);
+    return;
+  }
+  if (k == 0) {
+    r[0] = sqr(a[0]);
+    return;
+  }
+  T s(0.0);
+  for (int i = 0; 2 * i < k; ++i) s = s + a[i] * a[k - i];
+  s = s * UpInterval(2.0);
+  if (k % 2 == 0) s = s + sqr(a[k / 2]);
+  r[k] = s;
+}
+
+// exp, log, tanh (with its auxiliary 1 - tanh^2), log_cosh, atanh: g' = a' q integrated.
+template <class T>
+void Tape::transcendental_coefficient(Op op, const T* a, const T* b, T* r, int k) {
+  switch (op) {
+    case Op::exp:
+      r[k] = k == 0 ? exp(a[0]) : integral(a, r, k);
+      break;
+    case Op::log:
+      if (k == 0) {
+        r[0] = log(a[0]);
+      } else {
+        T s(0.0);
+        for (int i = 1; i < k; ++i) s = s + (r[i] * a[k - i]) * UpInterval(static_cast<double>(i));
+        r[k] = (a[k] - s / UpInterval(static_cast<double>(k))) / a[0];
+      }
+      break;
+    case Op::tanh:
+      r[k] = k == 0 ? tanh(a[0]) : integral(a, b, k);
+      break;
+    case Op::tanh_aux:  // 1 - tanh^2, from the tanh node a (already at order k)
+      r[k] = k == 0 ? T(1.0) - sqr(a[0]) : -convolution(a, a, 0, k, k);
+      break;
+    case Op::log_cosh:
+      r[k] = k == 0 ? log_cosh(a[0]) : integral(a, b, k);
+      break;
+    case Op::atanh:
+      r[k] = k == 0 ? atanh(a[0]) : integral(a, b, k);
+      break;
+    default:
+      break;
   }
 }
 
@@ -784,135 +824,47 @@ class Integrator {
     }
   };
 
-  bool step(int n, double t, double t1, double& h_next, double& ratio, Set& set, Result<N>& res,
-            std::string& why) const {
-    const Eigen::Matrix<double, N, 1>& xh = set.xh;
-    // The hull of the current set, and the point x_hat.
-    const IVector<N> hullv = set.hull();
-    std::array<Grad<N>, N> gx;
-    std::array<UpInterval, N> px;
-    for (int i = 0; i < N; ++i) {
-      gx[i] = Grad<N>(UpInterval(hullv[i]));
-      gx[i].d[i] = UpInterval(1.0);
-      px[i] = UpInterval(xh[i]);
-    }
-    std::vector<std::array<Grad<N>, N>> gc;
+  // The Taylor coefficients of the step: at x_hat and over the hull, with their Jacobians.
+  struct Coefficients {
     std::vector<Box<N>> pc, hc;  // c_k at x_hat and over the hull
     std::vector<IMat> dc;        // the Jacobians of c_k over the hull
-    try {
-      std::vector<std::array<UpInterval, N>> praw;
-      {
-        UpwardRounding up;
-        gc = replay(gx, n);
-        praw = replay(px, n);
-      }
-      pc = to_boxes(praw);
-      hc.resize(n + 1);
-      dc.resize(n + 1);
-      for (int k = 0; k <= n; ++k) {
-        for (int i = 0; i < N; ++i) {
-          hc[k][i] = gc[k][i].v.interval();
-          for (int j = 0; j < N; ++j) dc[k](i, j) = gc[k][i].d[j].interval();
-        }
-      }
-    } catch (const DomainError& e) {
-      why = std::string("Taylor coefficients at the current set: ") + e.what();
-      return false;
-    }
-    // Step size from the last two coefficients at x_hat.
-    double scale = 1.0;
-    for (int i = 0; i < N; ++i) scale = std::fmax(scale, std::fabs(xh[i]));
-    // Over a wide set the remainder cannot reach tol: ask only that it be small against the
-    // set's width.
-    double width = 0;
-    for (int i = 0; i < N; ++i) width = std::fmax(width, hullv[i].width());
-    const double target = std::fmax(opt_.tol * scale, opt_.width_tol * width);
-    double h = std::numeric_limits<double>::infinity();
-    for (int k = std::max(1, n - 1); k <= n; ++k) {
-      double m = 0;
-      for (int i = 0; i < N; ++i) m = std::fmax(m, pc[k][i].mag());
-      if (m > 0) h = std::fmin(h, std::pow(target / m, 1.0 / k));
-    }
-    const double h_points = h;
-    // The ratio of the accepted step to the point estimate, carried from step to step.
-    if (std::isfinite(h)) h *= ratio;
-    h = std::fmin(h, opt_.h_max);
-    if (!std::isfinite(h)) h = std::fmin(t1 - t, 2.0 * h_next);
+  };
+
+  // One step from t toward t1 of the set, appended to res; false (with why) when none can be made.
+  bool step(int n, double t, double t1, double& h_next, double& ratio, Set& set, Result<N>& res,
+            std::string& why) const {
+    // The hull of the current set, and the point x_hat.
+    const IVector<N> hullv = set.hull();
+    Coefficients co;
+    if (!coefficients(n, hullv, set.xh, co, why)) return false;
+    const double target = error_target(set.xh, hullv);
+    const double h_points = point_step(n, co.pc, target);
     std::string last_failure = "no step attempted";
     int shrink_tries = 0;
-    for (; h >= opt_.h_min || t + h >= t1; h *= 0.5) {
+    for (double h = first_trial(h_points, ratio, h_next, t1 - t); h >= opt_.h_min || t + h >= t1;
+         h *= 0.5) {
       const double tn = (t + h >= t1) ? t1 : t + h;
       if (tn <= t) break;
       const Interval hh = Interval(tn) - Interval(t);
-      const Interval H(0.0, hh.hi());
-      Box<N> Y;
+      Step<N> s;
       std::array<Interval, N> cy;
-      if (!apriori(n, hc, H, Y, cy, last_failure)) continue;
-      Interval hp(1.0);
-      for (int k = 0; k <= n; ++k) hp = hp * hh;
+      if (!apriori(n, co.hc, Interval(0.0, hh.hi()), s.enclosure, cy, last_failure)) continue;
+      const Interval hp = power_n1(hh, n);
       // The remainder c_{n+1}(Y) h^{n+1} is over the whole-step box Y, so it can be far
       // larger than the point coefficients predict: shrink the step until it meets the target.
-      double rem = 0;
-      for (int i = 0; i < N; ++i) rem = std::fmax(rem, (cy[i] * hp).mag());
+      const double rem = remainder_mag(cy, hp);
       if (rem > target && tn < t1 && shrink_tries++ < 30) {
         const double f = 0.9 * std::pow(target / rem, 1.0 / (n + 1));
         h = 2.0 * h * std::clamp(f, 0.1, 0.9);  // the loop halves it again
         continue;
       }
-      // The Taylor map at x_hat as x_hat + d, the increment d = sum_{k>=1} c_k h^k + R kept
-      // apart from x_hat: then no rounding happens at the magnitude of the state, only at
-      // that of the increment. The Jacobian over the hull.
-      const Box<N> inc = increment(pc, hh, n);
-      IMat J = dc[n];
-      for (int k = n - 1; k >= 0; --k) J = J * hh + dc[k];
-      // The new set: with x_hat + d = x_hat' + z (x_hat' = x_hat + mid d in double, and
-      // z = (x_hat - x_hat') + d, the difference exact in most cases), JC = J C, JB = J B:
-      // phi(x) in x_hat' + C' r0 + (JC - C') r0 + z + JB r, C' = mid(JC); then
-      // B' = Q of mid(JB) and r' = (B'^-1 JB) r + B'^-1 (z + (JC - C') r0).
-      const IMat JC = J * set.C.template cast<Interval>();
-      const IMat JB = J * set.B.template cast<Interval>();
-      Eigen::Matrix<double, N, 1> xn;
-      IVector<N> z;
-      for (int i = 0; i < N; ++i) {
-        const Interval d = inc[i] + cy[i] * hp;
-        xn[i] = xh[i] + d.mid();
-        z[i] = (Interval(xh[i]) - Interval(xn[i])) + d;
-      }
-      const IVector<N> dz = z + JC * set.r0 + JB * set.r;  // phi(x) - x_hat'
-      const Matrix Cn = mid<N, N>(JC);
-      z = z + (JC - Cn.template cast<Interval>()) * set.r0;
-      Matrix Am = mid<N, N>(JB);
-      std::array<int, N> perm;
-      std::iota(perm.begin(), perm.end(), 0);
-      std::array<double, N> len;
-      for (int j = 0; j < N; ++j) len[j] = Am.col(j).norm() * set.r[j].mag();
-      std::stable_sort(perm.begin(), perm.end(), [&](int a, int b) { return len[a] > len[b]; });
-      Matrix P;
-      for (int j = 0; j < N; ++j) P.col(j) = Am.col(perm[j]);
-      Matrix Q = Eigen::HouseholderQR<Matrix>(P).householderQ();
-      IMat Qinv;
-      if (!Q.allFinite() || !inverse_enclosure(Q, Qinv)) {
-        Q = Matrix::Identity();
-        Qinv = IMat::Identity();
-      }
-      const IVector<N> rn = (Qinv * JB) * set.r + Qinv * z;
-      // End enclosure: the new set's hull, intersected with the direct x_hat' + dz.
-      const IVector<N> direct = xn.template cast<Interval>() + dz;
-      Set next{xn, Cn, Q, set.r0, rn};
-      const IVector<N> setv = next.hull();
-      Step<N> s;
-      s.t = Interval(t, tn);
-      s.enclosure = Y;
-      s.order = n;
-      bool finite = true;
-      for (int i = 0; i < N; ++i) {
-        s.end[i] = intersect(direct[i], setv[i]);
-        finite = finite && std::isfinite(s.end[i].lo()) && std::isfinite(s.end[i].hi());
-      }
-      if (!finite) {
+      Set next;
+      if (!lohner(n, co, hh, cy, hp, set, next, s.end)) {
         last_failure = "the enclosure is no longer finite";
         continue;
       }
+      s.t = Interval(t, tn);
+      s.order = n;
       set = next;
       h_next = h;
       if (std::isfinite(h_points) && tn < t1) ratio = std::fmin(1.0, 1.1 * h / h_points);
@@ -924,14 +876,160 @@ class Integrator {
     return false;
   }
 
+  // The coefficients c_0..c_n at the point xh and (with their Jacobians) over the hull hullv.
+  bool coefficients(int n, const IVector<N>& hullv, const Eigen::Matrix<double, N, 1>& xh,
+                    Coefficients& co, std::string& why) const {
+    std::array<Grad<N>, N> gx;
+    std::array<UpInterval, N> px;
+    for (int i = 0; i < N; ++i) {
+      gx[i] = Grad<N>(UpInterval(hullv[i]));
+      gx[i].d[i] = UpInterval(1.0);
+      px[i] = UpInterval(xh[i]);
+    }
+    try {
+      std::vector<std::array<Grad<N>, N>> gc;
+      std::vector<std::array<UpInterval, N>> praw;
+      {
+        UpwardRounding up;
+        gc = replay(gx, n);
+        praw = replay(px, n);
+      }
+      co.pc = to_boxes(praw);
+      co.hc.resize(n + 1);
+      co.dc.resize(n + 1);
+      for (int k = 0; k <= n; ++k) {
+        for (int i = 0; i < N; ++i) {
+          co.hc[k][i] = gc[k][i].v.interval();
+          for (int j = 0; j < N; ++j) co.dc[k](i, j) = gc[k][i].d[j].interval();
+        }
+      }
+    } catch (const DomainError& e) {
+      why = std::string("Taylor coefficients at the current set: ") + e.what();
+      return false;
+    }
+    return true;
+  }
+
+  // The local error target: tol against the state's magnitude or, over a wide set (where the
+  // remainder cannot reach tol), width_tol against the set's width.
+  double error_target(const Eigen::Matrix<double, N, 1>& xh, const IVector<N>& hullv) const {
+    double scale = 1.0;
+    for (int i = 0; i < N; ++i) scale = std::fmax(scale, std::fabs(xh[i]));
+    double width = 0;
+    for (int i = 0; i < N; ++i) width = std::fmax(width, hullv[i].width());
+    return std::fmax(opt_.tol * scale, opt_.width_tol * width);
+  }
+
+  // The step size from the last two coefficients at x_hat; infinite when both vanish.
+  static double point_step(int n, const std::vector<Box<N>>& pc, double target) {
+    double h = std::numeric_limits<double>::infinity();
+    for (int k = std::max(1, n - 1); k <= n; ++k) {
+      double m = 0;
+      for (int i = 0; i < N; ++i) m = std::fmax(m, pc[k][i].mag());
+      if (m > 0) h = std::fmin(h, std::pow(target / m, 1.0 / k));
+    }
+    return h;
+  }
+
+  // The first step tried: the point estimate times the ratio of the accepted step to it,
+  // carried from step to step, at most h_max; without an estimate twice the last step.
+  double first_trial(double h_points, double ratio, double h_next, double rest) const {
+    double h = h_points;
+    if (std::isfinite(h)) h *= ratio;
+    h = std::fmin(h, opt_.h_max);
+    if (!std::isfinite(h)) h = std::fmin(rest, 2.0 * h_next);
+    return h;
+  }
+
+  // x^{n+1}, by n + 1 products.
+  static Interval power_n1(const Interval& x, int n) {
+    Interval p(1.0);
+    for (int k = 0; k <= n; ++k) p = p * x;
+    return p;
+  }
+
+  // max_i |c_{n+1,i}(Y) h^{n+1}|: the size of the remainder.
+  static double remainder_mag(const std::array<Interval, N>& cy, const Interval& hp) {
+    double rem = 0;
+    for (int i = 0; i < N; ++i) rem = std::fmax(rem, (cy[i] * hp).mag());
+    return rem;
+  }
+
+  // The Jacobian over the hull of the Taylor map: sum_k dc_k h^k by Horner.
+  static IMat jacobian(const std::vector<IMat>& dc, const Interval& hh, int n) {
+    IMat J = dc[n];
+    for (int k = n - 1; k >= 0; --k) J = J * hh + dc[k];
+    return J;
+  }
+
+  // The Lohner update of the set over the step hh into next, and the end enclosure; false
+  // when that is not finite. The Taylor map at x_hat as x_hat + d, the increment
+  // d = sum_{k>=1} c_k h^k + R kept apart from x_hat: then no rounding happens at the
+  // magnitude of the state, only at that of the increment. With x_hat + d = x_hat' + z
+  // (x_hat' = x_hat + mid d in double, and z = (x_hat - x_hat') + d, the difference exact in
+  // most cases), JC = J C, JB = J B: phi(x) in x_hat' + C' r0 + (JC - C') r0 + z + JB r,
+  // C' = mid(JC); then B' = Q of mid(JB) and r' = (B'^-1 JB) r + B'^-1 (z + (JC - C') r0).
+  bool lohner(int n, const Coefficients& co, const Interval& hh, const std::array<Interval, N>& cy,
+              const Interval& hp, const Set& set, Set& next, Box<N>& end) const {
+    const Box<N> inc = increment(co.pc, hh, n);
+    const IMat J = jacobian(co.dc, hh, n);
+    const IMat JC = J * set.C.template cast<Interval>();
+    const IMat JB = J * set.B.template cast<Interval>();
+    Eigen::Matrix<double, N, 1> xn;
+    IVector<N> z;
+    for (int i = 0; i < N; ++i) {
+      const Interval d = inc[i] + cy[i] * hp;
+      xn[i] = set.xh[i] + d.mid();
+      z[i] = (Interval(set.xh[i]) - Interval(xn[i])) + d;
+    }
+    const IVector<N> dz = z + JC * set.r0 + JB * set.r;  // phi(x) - x_hat'
+    const Matrix Cn = mid<N, N>(JC);
+    z = z + (JC - Cn.template cast<Interval>()) * set.r0;
+    Matrix Q;
+    IMat Qinv;
+    orthogonal_basis(mid<N, N>(JB), set.r, Q, Qinv);
+    const IVector<N> rn = (Qinv * JB) * set.r + Qinv * z;
+    next = Set{xn, Cn, Q, set.r0, rn};
+    const IVector<N> direct = xn.template cast<Interval>() + dz;
+    return end_enclosure(direct, next, end);
+  }
+
+  // B' = Q of the QR factorization of Am, its columns sorted by their length in the set
+  // (Am_j |r_j|, longest first), with the rigorous inverse; the identity when that fails.
+  static void orthogonal_basis(const Matrix& Am, const IVector<N>& r, Matrix& Q, IMat& Qinv) {
+    std::array<int, N> perm;
+    std::iota(perm.begin(), perm.end(), 0);
+    std::array<double, N> len;
+    for (int j = 0; j < N; ++j) len[j] = Am.col(j).norm() * r[j].mag();
+    std::stable_sort(perm.begin(), perm.end(), [&](int a, int b) { return len[a] > len[b]; });
+    Matrix P;
+    for (int j = 0; j < N; ++j) P.col(j) = Am.col(perm[j]);
+    Q = Eigen::HouseholderQR<Matrix>(P).householderQ();
+    if (!Q.allFinite() || !inverse_enclosure(Q, Qinv)) {
+      Q = Matrix::Identity();
+      Qinv = IMat::Identity();
+    }
+  }
+
+  // End enclosure: the new set's hull, intersected with the direct x_hat' + dz; false when
+  // it is not finite.
+  static bool end_enclosure(const IVector<N>& direct, const Set& next, Box<N>& end) {
+    const IVector<N> setv = next.hull();
+    bool finite = true;
+    for (int i = 0; i < N; ++i) {
+      end[i] = intersect(direct[i], setv[i]);
+      finite = finite && std::isfinite(end[i].lo()) && std::isfinite(end[i].hi());
+    }
+    return finite;
+  }
+
   // The high-order a-priori enclosure over [t, t + h]: Y with
   // Z + c_{n+1}(Y) H^{n+1} subset int(Y), Z = sum_{k<=n} c_k(hull) H^k, H = [0, h].
   // On success Y is that (tighter) left-hand side and cy = c_{n+1}(Y_tested).
   bool apriori(int n, const std::vector<Box<N>>& hc, const Interval& H, Box<N>& Y,
                std::array<Interval, N>& cy, std::string& failure) const {
     const Box<N> Z = horner(hc, H, n);
-    Interval Hp(1.0);
-    for (int k = 0; k <= n; ++k) Hp = Hp * H;
+    const Interval Hp = power_n1(H, n);
     Box<N> guess;
     for (int i = 0; i < N; ++i) {
       const double w = Z[i].width() * 0.1 + std::fabs(Z[i].mid()) * 1e-14 + 1e-300;
