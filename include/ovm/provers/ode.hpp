@@ -685,21 +685,10 @@ class Integrator {
     Result<N> res;
     res.t_reached = t0;
     res.end = x0;
-    for (int i : opt_.positive) {
-      if (i < 0 || i >= N) {
-        res.diagnostic = "Options::positive names component " + std::to_string(i) +
-                         " of a system with " + std::to_string(N) + " components";
-        return res;
-      }
-    }
+    res.diagnostic = check_positive();
+    if (!res.diagnostic.empty()) return res;
     const int n = opt_.effective_order();
-    // The set x_hat + C r0 + B r.
-    Set set;
-    for (int i = 0; i < N; ++i) {
-      set.xh[i] = x0[i].mid();
-      set.r0[i] = x0[i] - set.xh[i];
-      set.r[i] = Interval(0.0);
-    }
+    Set set = initial_set(x0);
     double t = t0;
     double h_next = opt_.h_max;
     double ratio = 1.0;
@@ -734,6 +723,16 @@ class Integrator {
   }
 
  private:
+  // Empty, or why Options::positive is not a list of components.
+  std::string check_positive() const {
+    for (int i : opt_.positive) {
+      if (i < 0 || i >= N) {
+        return "Options::positive names component " + std::to_string(i) + " of a system with " +
+               std::to_string(N) + " components";
+      }
+    }
+    return "";
+  }
   std::string where(double t, const Box<N>& x) const {
     std::ostringstream s;
     s.precision(17);
@@ -823,6 +822,17 @@ class Integrator {
              (C.template cast<Interval>() * r0 + B.template cast<Interval>() * r);
     }
   };
+
+  // The box x0 as the set x_hat + C r0 + B r: x_hat its midpoint, C = B = I, r = 0.
+  static Set initial_set(const Box<N>& x0) {
+    Set set;
+    for (int i = 0; i < N; ++i) {
+      set.xh[i] = x0[i].mid();
+      set.r0[i] = x0[i] - set.xh[i];
+      set.r[i] = Interval(0.0);
+    }
+    return set;
+  }
 
   // The Taylor coefficients of the step: at x_hat and over the hull, with their Jacobians.
   struct Coefficients {
