@@ -334,11 +334,59 @@ std::string recorded_verdict(const nlohmann::json& claims, const std::string& id
   return out;
 }
 
+// The atlas the file records, rebuilt from its checked cover: what certify-atlas would have
+// written from these nodes.
+Atlas recorded_atlas(const nlohmann::json& file, const Scenario& s, const Cover& v) {
+  const nlohmann::json& at = file.at("atlas");
+  Atlas a;
+  a.scenario = s;
+  a.root = box_from_json(at.at("root"));
+  const nlohmann::json& o = at.at("options");
+  a.options.max_depth = o.at("max_depth").get<int>();
+  a.options.max_pieces = o.at("max_pieces").get<long>();
+  a.options.region_boxes = o.at("region_boxes").get<long>();
+  a.options.reduce_d = o.at("reduce_d").get<bool>();
+  a.stopped = at.at("stopped").get<bool>();
+  for (const auto& smp : at.at("samples")) a.samples.push_back(smp);
+  for (const auto& [path, n] : v.recorded) {
+    Node node;
+    node.box = v.tree.boxes.at(path);
+    if (!n->at("result").is_null()) node.result = n->at("result");
+    const nlohmann::json& sp = n->at("split");
+    if (!sp.is_null()) {
+      for (int i = 0; i < 6; ++i) {
+        if (param_names()[i] == sp.at("param").get<std::string>()) node.split_param = i;
+      }
+      node.split_at = hex_at(sp.at("at"));
+    }
+    a.nodes[path] = node;
+  }
+  return a;
+}
+
+// The claims and constants without their times.
+nlohmann::json stated(const nlohmann::json& certificate) {
+  nlohmann::json j = {{"claims", certificate.at("claims")},
+                      {"constants", certificate.at("constants")}};
+  for (auto& c : j["claims"]) c.erase("seconds");
+  return comparable(j);
+}
+
+// Whether the file's whole-box claims (ids, verdicts, margins, statements) and constant
+// ranges are exactly those certify-atlas writes from the recorded pieces.
+bool statements_follow(const nlohmann::json& file, const Scenario& s, const Cover& v) {
+  try {
+    return stated(file) == stated(atlas_certificate(recorded_atlas(file, s, v)).to_json());
+  } catch (const std::exception&) {  // a record that is not what certify-atlas writes
+    return false;
+  }
+}
+
 // Per claim: proved only when every leaf proved it and every claim it uses is proved on the
 // box (atlas_claims.hpp); inconclusive when a piece failed its re-verification.
 // `summary_why` gets the first claim recorded otherwise.
-std::vector<Claim> summary_claims(const nlohmann::json& file, const Cover& v, bool pieces_ok,
-                                  std::string& summary_why) {
+std::vector<Claim> summary_claims(const nlohmann::json& file, const Scenario& s, const Cover& v,
+                                  bool pieces_ok, std::string& summary_why) {
   const std::vector<BoxClaimDecl> decls = atlas_claim_decls(file["atlas"].at("nodes"));
   std::vector<Claim> out;
   for (const BoxClaimDecl& d : decls) {
@@ -354,16 +402,8 @@ std::vector<Claim> summary_claims(const nlohmann::json& file, const Cover& v, bo
     out.push_back(cl);
   }
   apply_box_uses(out, decls);
-  bool ranges_follow = false;
-  try {
-    ranges_follow = comparable(file.at("constants")) ==
-                    comparable(whole_box_constants_json(file["atlas"].at("nodes")));
-  } catch (const std::exception&) {  // a piece's enclosure is not an interval
-  }
-  if (!ranges_follow) {
-    summary_why =
-        "the recorded ranges of the constants over the box are not the hull of the "
-        "pieces' enclosures";
+  if (!statements_follow(file, s, v)) {
+    summary_why = "the recorded whole-box claims or constant ranges are not those the pieces give";
   }
   for (Claim& cl : out) {
     const std::string recorded = recorded_verdict(file.at("claims"), cl.id);
@@ -412,7 +452,7 @@ Certificate check_atlas(const nlohmann::json& file, const Scenario& s, int threa
           "the search found, is not evaluated again",
       pieces_why));
   std::string summary_why;
-  const std::vector<Claim> claims = summary_claims(file, v, pieces_why.empty(), summary_why);
+  const std::vector<Claim> claims = summary_claims(file, s, v, pieces_why.empty(), summary_why);
   c.claims.push_back(
       verdict_claim("atlas:summary",
                     "the recorded whole-box verdicts and constant ranges are those the pieces give",

@@ -26,20 +26,25 @@ bool bfs_less(const std::string& a, const std::string& b) {
   return a.size() != b.size() ? a.size() < b.size() : a < b;
 }
 
-// The enclosure of constant `name` on leaf `path`: from the nearest evaluated node (the leaf
-// or an ancestor) that has it.
-std::optional<Interval> constant_at(const nlohmann::json& nodes, std::string path,
+// The enclosure of constant `name` on leaf `path`: from the record of a part on the nearest
+// node (the leaf or an ancestor) that evaluated that part, the record the leaf's verdicts rest
+// on and check-atlas re-verifies (the parts in their fixed order; no other record counts).
+std::optional<Interval> constant_at(const nlohmann::json& nodes, const std::string& leaf,
                                     const std::string& name) {
-  for (;;) {
-    const nlohmann::json& r = nodes[path]["result"];
-    if (!r.is_null()) {
-      for (const auto& [part, pr] : r["parts"].items()) {
-        if (pr["constants"].contains(name)) return interval_of(pr["constants"][name]);
+  std::vector<std::string> parts = part_names();
+  parts.push_back(factor_part());
+  for (const std::string& part : parts) {
+    for (std::string path = leaf;; path.pop_back()) {
+      const nlohmann::json& r = nodes[path]["result"];
+      if (!r.is_null() && r["parts"].contains(part)) {
+        const nlohmann::json& k = r["parts"][part]["constants"];
+        if (k.contains(name)) return interval_of(k[name]);
+        break;
       }
+      if (path.empty()) break;
     }
-    if (path.empty()) return std::nullopt;
-    path.pop_back();
   }
+  return std::nullopt;
 }
 
 // The P:longcollision factor on leaf `path`: the intersection of the enclosures of the leaf
@@ -548,19 +553,6 @@ void write_atlas(const Certificate& c, const std::filesystem::path& dir) {
   if (maps.empty()) md += "The scenario is a point: one piece, no map.\n\n";
   out.markdown_extra += md;
   write_certificate(out, dir);
-}
-
-nlohmann::json whole_box_constants_json(const nlohmann::json& nodes) {
-  Tree t;
-  t.nodes = nodes;
-  for (const auto& n : nodes) {
-    const std::string p = n.at("path").get<std::string>();
-    t.by_path[p] = n;
-    if (n.at("split").is_null()) t.leaves.push_back(p);
-  }
-  Certificate c;
-  c.constants = whole_box_constants(t);
-  return c.to_json().at("constants");
 }
 
 }  // namespace ovm::atlas

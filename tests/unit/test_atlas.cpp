@@ -423,6 +423,33 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
   EXPECT_EQ(witness("atlas:summary").rfind("refuted", 0), 0u) << witness("atlas:summary");
   EXPECT_EQ(witness("atlas:pieces").rfind("proved", 0), 0u) << witness("atlas:pieces");
 
+  // The whole-box claims are checked as written, not by the last copy of each id: a first,
+  // contradicting copy, and a changed margin.
+  t = a;
+  const nlohmann::json first = t["claims"][0];
+  t["claims"].insert(t["claims"].begin(), first);
+  t["claims"][0]["verdict"] = "refuted";
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:summary").rfind("refuted", 0), 0u) << witness("atlas:summary");
+  t = a;
+  for (auto& c : t["claims"]) {
+    if (c["id"] == "E:digammaclaim") {
+      c["margin"] = {{"lo", 123.0}, {"hi", 124.0}, {"lo_hex", "0x1.ecp+6"}, {"hi_hex", "0x1.fp+6"}};
+    }
+  }
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:summary").rfind("refuted", 0), 0u) << witness("atlas:summary");
+  // A constant planted in a record no leaf rests on (the root's, shadowed by its children's)
+  // and the whole-box range widened to take it in.
+  t = a;
+  ASSERT_TRUE(t["constants"].contains("upperinvariant_margin"));
+  t["atlas"]["nodes"][0]["result"]["parts"]["constants"]["constants"]["upperinvariant_margin"] = {
+      {"lo", 123.0}, {"hi", 124.0}, {"lo_hex", "0x1.ecp+6"}, {"hi_hex", "0x1.fp+6"}};
+  t["constants"]["upperinvariant_margin"]["hi_hex"] = "0x1.fp+6";
+  t["constants"]["upperinvariant_margin"]["hi"] = 124.0;
+  EXPECT_EQ(check(t), 1);
+  EXPECT_EQ(witness("atlas:summary").rfind("refuted", 0), 0u) << witness("atlas:summary");
+
   // A recorded whole-box verdict that the pieces do not give.
   t = a;
   for (auto& n : t["atlas"]["nodes"]) {

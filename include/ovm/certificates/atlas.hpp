@@ -73,9 +73,6 @@ nlohmann::json evaluate_piece(const Box& b, const std::vector<std::string>& part
 // exactly as evaluate_piece writes it (null when the bound does not prove the claim): what
 // check-atlas compares a recorded cover's piece with.
 nlohmann::json proved_region_record(const Interval& digamma_max, const nlohmann::json& cover);
-// The whole-box constant ranges an atlas states (atlas.json "constants"), derived from its
-// nodes as atlas.json stores them: what check-atlas compares the recorded ones with.
-nlohmann::json whole_box_constants_json(const nlohmann::json& nodes);
 // The same, as a task string for a remote worker and its result string.
 std::string task_string(const std::string& path, const Box& b,
                         const std::vector<std::string>& parts, const Options& o);
