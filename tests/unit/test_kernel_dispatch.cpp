@@ -6,7 +6,6 @@
 
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,7 @@
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/sde.hpp"
+#include "sde_config.hpp"
 
 namespace {
 
@@ -22,11 +22,7 @@ using ovm::sde::PathResult;
 using ovm::sde::Scheme;
 using ovm::simd::Isa;
 
-std::uint64_t bits(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
+using ovm::test::bits;
 
 // Every field, doubles compared as bits.
 void expect_same(const PathResult& a, const PathResult& b, const std::string& where) {
@@ -51,15 +47,7 @@ struct Case {
 };
 
 Config base(const ovm::Params<double>& p, Scheme s, double eps, double dt, std::int64_t steps) {
-  Config c;
-  c.p = p;
-  c.scheme = s;
-  c.eps = eps;
-  c.dt = dt;
-  c.steps = steps;
-  c.seed = 11;
-  c.levels = ovm::sde::default_levels(p);
-  return c;
+  return ovm::test::sde_config(p, s, eps, dt, steps, 11);
 }
 
 std::vector<Case> cases() {

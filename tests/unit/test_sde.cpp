@@ -4,7 +4,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -12,6 +11,7 @@
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/rng.hpp"
 #include "ovm/simulation/sde.hpp"
+#include "sde_config.hpp"
 
 namespace {
 
@@ -24,23 +24,11 @@ ovm::Params<double> default_params() {
 }
 
 Config config(const ovm::Params<double>& p, Scheme s, double eps, double dt, std::int64_t steps) {
-  Config c;
-  c.p = p;
-  c.scheme = s;
-  c.eps = eps;
-  c.dt = dt;
-  c.steps = steps;
-  c.seed = 7;
-  c.levels = ovm::sde::default_levels(p);
-  return c;
+  return ovm::test::sde_config(p, s, eps, dt, steps, 7);
 }
 
 bool same(const PathResult& a, const PathResult& b) {
-  auto bits = [](double x) {
-    std::uint64_t u;
-    std::memcpy(&u, &x, sizeof u);
-    return u;
-  };
+  using ovm::test::bits;
   return a.n_H == b.n_H && a.n_D == b.n_D && a.n_r == b.n_r && a.n_agree == b.n_agree &&
          a.n_collision == b.n_collision && bits(a.x_min) == bits(b.x_min) &&
          bits(a.m_max) == bits(b.m_max) && bits(a.x_end) == bits(b.x_end) &&
