@@ -8,7 +8,7 @@ namespace {
 
 // The options as given on the command line beside FlowOptions.
 struct FlowArgs {
-  std::string coords = "xy", bands = "on";
+  std::string coords = "xy", bands = "on", cover = "boundary";
 };
 
 void add_flow_options(CLI::App& app, ovm::FlowOptions& o, FlowArgs& g) {
@@ -18,6 +18,10 @@ void add_flow_options(CLI::App& app, ovm::FlowOptions& o, FlowArgs& g) {
   app.add_option("--bands", g.bands,
                  "on (default): cross the stiff near-collision phase by proved trapping bands "
                  "around the y-nullcline; off: the validated integrator alone");
+  app.add_option("--box-cover", g.cover,
+                 "boundary (default): a box of initial data (x0 and y0 both boxes) is enclosed "
+                 "through its four edges, the interior following by the topology of the flow; "
+                 "whole: the box itself is split into 2-D pieces (a segment always is)");
   app.add_option("--t-max", o.t_max,
                  "give up (inconclusive) when not captured by this time (default 5000)");
   app.add_option("--max-pieces", o.max_pieces,
@@ -42,6 +46,10 @@ void apply_flow_words(const FlowArgs& g, ovm::FlowOptions& o) {
   if (g.bands != "on" && g.bands != "off")
     throw ovm::BadInput("--bands must be on or off, got " + g.bands);
   o.bands = g.bands == "on";
+  if (g.cover != "boundary" && g.cover != "whole") {
+    throw ovm::BadInput("--box-cover must be boundary or whole, got " + g.cover);
+  }
+  o.box_cover = g.cover == "boundary" ? ovm::BoxCover::boundary : ovm::BoxCover::whole;
 }
 
 void validate_flow_ranges(const ovm::FlowOptions& o) {

@@ -346,7 +346,7 @@ struct PieceRun {
   // One segment; whether a band follows it.
   bool segment(const ode::Integrator<2>& integ) {
     const double from_width = std::fmax(from[0].width(), from[1].width());
-    too_wide = std::fmax(16.0 * from_width, 1e-3 * S.x_range.width());
+    too_wide = std::fmax(o.split_growth * from_width, 1e-3 * S.x_range.width());
     band_next = false;
     r = integ.integrate(from, t0, o.t_max, [&](const ode::Step<2>& st) { return stop_after(st); });
     piece.steps.insert(piece.steps.end(), r.steps.begin(), r.steps.end());
@@ -406,9 +406,9 @@ struct PieceRun {
                          " s (--max-seconds) was spent at t = " + fmt_short(r.t_reached);
     } else if (wide) {
       piece.diagnostic =
-          "the enclosure grew wider than 16 times its start (or 1e-3 of the "
-          "capture set) at t = " +
-          fmt_short(r.t_reached) + " before capture";
+          "the enclosure grew wider than " + fmt_short(o.split_growth) +
+          " times its start (or 1e-3 of the capture set) at t = " + fmt_short(r.t_reached) +
+          " before capture";
     } else if (!r.ok) {
       piece.diagnostic = r.diagnostic;
     } else {
@@ -454,14 +454,28 @@ bool split_box(const ode::Box<2>& z, ode::Box<2>& a, ode::Box<2>& b) {
   return true;
 }
 
-// The whole flow for one parameter box: the box of initial data split where a piece fails.
-// `leaves` counts the pieces of all parameter boxes together.
+// The boxes the pieces of one parameter box start from: the box of initial data, or its four
+// edges (BoxCover::boundary; the corners are shared, which is harmless).
+std::vector<ode::Box<2>> initial_boxes(const Params<Interval>& p, const FlowOptions& o) {
+  if (!boundary_cover(p, o)) return {{p.x0, p.y0}};
+  const Interval xl(p.x0.lo()), xh(p.x0.hi()), yl(p.y0.lo()), yh(p.y0.hi());
+  return {{p.x0, yh}, {p.x0, yl}, {xh, p.y0}, {xl, p.y0}};
+}
+
+// The whole flow for one parameter box: the box of initial data (or each of its edges) split
+// where a piece fails. `leaves` counts the pieces of all parameter boxes together.
 bool enclose_root(const Params<Interval>& p, const CaptureSet& S, const FlowOptions& o,
                   std::vector<FlowPiece>& out, std::string& why, int& leaves,
                   Clock::time_point deadline) {
   const FlowCoordinates coords = o.coordinates;
   SublevelGrid grid(S);
-  std::vector<ode::Box<2>> work{{p.x0, p.y0}};
+  std::vector<ode::Box<2>> work = initial_boxes(p, o);
+  leaves += static_cast<int>(work.size()) - 1;
+  if (leaves > o.max_pieces) {
+    why = "the boundary cover needs its 4 edges (more than " + std::to_string(o.max_pieces) +
+          " pieces)";
+    return false;
+  }
   while (!work.empty()) {
     const ode::Box<2> z = work.back();
     work.pop_back();
@@ -496,12 +510,17 @@ bool model_is_point(const Params<Interval>& q) {
 
 }  // namespace
 
+bool boundary_cover(const Params<Interval>& p, const FlowOptions& o) {
+  return o.box_cover == BoxCover::boundary && !p.x0.is_point() && !p.y0.is_point();
+}
+
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
   const auto start = Clock::now();
   const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
                                     std::chrono::duration<double>(o.max_seconds));
   FlowEnclosure e;
   e.captured = true;
+  e.boundary = boundary_cover(p, o);
   // Parameter boxes are split (from t = 0) only where a whole run fails.
   std::deque<Params<Interval>> queue{p};
   int roots = 1, leaves = 0;
@@ -720,17 +739,91 @@ Interval gap_times(GapSearch& gs) {
 
 }  // namespace
 
-MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+namespace {
+
+// The branch and bound alone, with an attained value `ub` (at t_at) known beforehand.
+MinGap search_gap(const FlowEnclosure& e, const FlowOptions& o, double ub, double t_at) {
   GapSearch gs{e, {}, {}, kInf, {}, {}};
   seed_gap_search(gs, o);
+  gs.attained(ub, t_at);
   long pops = 0;
   while (!gs.queue.empty() && refine_gap(gs, pops)) {
   }
   gs.g.boxes = pops;
   const double lb = gs.queue.empty() ? gs.ub : gs.queue.top().lower;
+  gs.g.piece = gs.queue.empty() ? -1 : gs.queue.top().piece;
   gs.g.value = Interval(std::fmin(lb, gs.ub), gs.ub);
   gs.g.t_range = gap_times(gs);
   return gs.g;
+}
+
+// The trajectories from the ends of the diagonal and the centre of `pc`, enclosed as points,
+// attain min gaps of their own: the smallest of their attained values, when below value.hi,
+// replaces it (t_range, for the larger value.hi, still contains every time where x can be
+// below it).
+void tighten_attained(const FlowPiece& pc, const FlowOptions& o, MinGap& g) {
+  const Params<Interval>& p = pc.p;
+  if (p.x0.is_point() && p.y0.is_point()) return;
+  for (int k = 0; k < 3; ++k) {
+    Params<Interval> q = p;
+    q.x0 = Interval(k == 0 ? p.x0.lo() : k == 1 ? p.x0.mid() : p.x0.hi());
+    q.y0 = Interval(k == 0 ? p.y0.lo() : k == 1 ? p.y0.mid() : p.y0.hi());
+    const FlowEnclosure point = enclose_flow(q, o);
+    if (!point.captured) continue;
+    const MinGap own = certify_min_gap(point, o);
+    if (own.value.hi() < g.value.hi()) {
+      g.value = Interval(std::fmin(g.value.lo(), own.value.hi()), own.value.hi());
+      g.t_at = own.t_at;
+    }
+  }
+}
+
+// Piece i replaced by the two halves of its initial data, each enclosed again with the piece's
+// capture set; false (e unchanged) when it cannot be split or a half is not captured.
+bool bisect_piece(FlowEnclosure& e, int i, const FlowOptions& o) {
+  const FlowPiece& pc = e.pieces[i];
+  ode::Box<2> halves[2];
+  if (!split_box({pc.p.x0, pc.p.y0}, halves[0], halves[1])) return false;
+  SublevelGrid grid(pc.capture);
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(o.max_seconds));
+  std::vector<FlowPiece> out;
+  for (const ode::Box<2>& z : halves) {
+    Params<Interval> q = pc.p;
+    q.x0 = z[0];
+    q.y0 = z[1];
+    const ode::Box<2> start =
+        pc.coordinates == FlowCoordinates::xU ? ode::Box<2>{q.x0, U_of(q, q.x0, q.y0)} : z;
+    bool out_of_time = false;
+    out.push_back(
+        enclose_piece(q, pc.capture, pc.coordinates, start, o, deadline, grid, out_of_time));
+    if (!out.back().captured) return false;
+  }
+  e.pieces[i] = std::move(out[0]);
+  e.pieces.push_back(std::move(out[1]));
+  return true;
+}
+
+}  // namespace
+
+MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
+  MinGap g = search_gap(e, o, kInf, 0);
+  if (g.piece >= 0) tighten_attained(e.pieces[g.piece], o, g);
+  return g;
+}
+
+MinGap refine_min_gap(FlowEnclosure& e, const FlowOptions& o) {
+  MinGap g = certify_min_gap(e, o);
+  int bisections = 0, stalled = 0;
+  while (bisections < o.gap_refinements && stalled < 3 && g.piece >= 0 &&
+         g.value.width() > o.gap_rel_tol * g.value.hi() && bisect_piece(e, g.piece, o)) {
+    ++bisections;
+    const MinGap next = search_gap(e, o, g.value.hi(), g.t_at);
+    stalled = next.value.lo() > g.value.lo() ? 0 : stalled + 1;
+    g = next;
+  }
+  g.bisections = bisections;
+  return g;
 }
 
 }  // namespace ovm

@@ -97,7 +97,58 @@ nlohmann::json capture_set_json(const CaptureSet* S, bool with_boxes) {
   return set;
 }
 
+// The argument of a boundary cover (flow.hpp, BoxCover), for flow.md.
+constexpr const char* kBoundaryCover =
+    "**The box through its boundary.** Only the four edges of the box B of initial data are "
+    "enclosed, as 1-D pieces; the interior follows for each parameter value by the topology "
+    "of the flow. The flow map phi_t of the C^1 field on x > 0 is a homeomorphism onto its "
+    "image, so phi_t(B) is the closed region bounded by the Jordan curve phi_t(dB). (i) The "
+    "region lies in every rectangle that holds the curve, hence in the rectangle of the "
+    "boundary enclosures and the capture set S, a compact subset of x > 0: every solution "
+    "from B exists for all t >= 0. (ii) Each boundary point lies in S from its piece's capture "
+    "time on (S is forward invariant), so phi_T(dB) lies in S at the latest capture time T; "
+    "the complement of S is connected (each vertical section of S is an interval, W being "
+    "convex in y), so phi_T(B) lies in S and every solution from B converges (T:absorbing). "
+    "(iii) For every t, min x over phi_t(B) is attained on phi_t(dB) (the half-plane x < m is "
+    "connected, unbounded and misses the curve, so it lies outside it), and so are max -U (the "
+    "set -U > m lies below a graph over x > 0) and the bounds of E:compactset (a rectangle): "
+    "min_gap, the pathwise floor and L:collision hold for the box. P:decreasing and the "
+    "structural identity are checked along the boundary enclosures (identities along every "
+    "trajectory); L:collision_avoid is checked on the boundary trajectories and holds for the "
+    "interior by the paper's proof on the certified xi' inequality. The figure shows the "
+    "boundary tubes.";
+
+// What the pieces cover: the box of initial data, its boundary, or the one initial point.
+std::string cover_name(const FlowEnclosure& e) {
+  if (e.boundary) return "boundary";
+  return e.pieces.size() == 1 && e.pieces.front().p.x0.is_point() &&
+                 e.pieces.front().p.y0.is_point()
+             ? "point"
+             : "whole";
+}
+
+// For the statements of a boundary cover (flow.hpp, BoxCover): how many pieces, of what.
+std::string boundary_words(const FlowCtx& x) {
+  return std::to_string(x.e.pieces.size()) + " pieces of the four edges of the box";
+}
+
 // ---------------------------------------------------------------- T:absorbing
+
+// T:absorbing for the interior of a box covered through its boundary (flow.hpp, BoxCover, (i)
+// and (ii)).
+std::string absorbing_interior(const FlowCtx& x) {
+  return "; the enclosures are those of the " + boundary_words(x) +
+         ", and every point of the box follows by the topology of the flow: for each parameter "
+         "value the flow map phi_t of the C^1 field on x > 0 is a homeomorphism onto its image, "
+         "so phi_t(B) is the closed region bounded by the Jordan curve phi_t(dB); that region "
+         "lies in every rectangle holding the curve, hence in the rectangle of the boundary "
+         "enclosures and S, a compact subset of x > 0, so every solution from B exists for all "
+         "t >= 0; each boundary point is in S from its piece's capture time on (S is forward "
+         "invariant), so phi_T(dB) lies in S at the latest capture time T, and since the "
+         "complement of S is connected (each vertical section of S is an interval, W being "
+         "convex in y) the region it bounds, phi_T(B), lies in S: every solution from B "
+         "converges";
+}
 
 std::string absorbing_statement(const FlowCtx& x, const CaptureStats& k) {
   const CaptureSet* S = x.capture();
@@ -110,6 +161,7 @@ std::string absorbing_statement(const FlowCtx& x, const CaptureStats& k) {
      << ", H + kappa (x - x_inf) y <= " << (S ? fmt_short(S->level) : "?")
      << "} (kappa = " << (S ? fmt_short(S->kappa) : "?") << ") by t = " << fmt_short(k.t_cap)
      << ", width " << fmt_short(k.w_cap) << " there";
+  if (x.e.boundary) st << absorbing_interior(x);
   return st.str();
 }
 
@@ -139,14 +191,12 @@ Claim claim_absorbing(FlowCtx& x, const ClaimUses&) {
   const CaptureStats k = capture_stats(x.e);
   cl.statement = absorbing_statement(x, k);
   cl.method = absorbing_method(x, trace, det);
-  cl.details = {{"pieces", x.e.pieces.size()},
-                {"parameter_boxes", x.e.roots},
-                {"steps", k.steps},
-                {"capture_time", k.t_cap},
-                {"capture_width", k.w_cap},
-                {"enclosed_until", k.t_final},
-                {"capture_set", capture_set_json(x.capture(), true)},
-                {"diagnostic", x.e.diagnostic}};
+  cl.details = {
+      {"pieces", x.e.pieces.size()},  {"cover", cover_name(x.e)},
+      {"parameter_boxes", x.e.roots}, {"steps", k.steps},
+      {"capture_time", k.t_cap},      {"capture_width", k.w_cap},
+      {"enclosed_until", k.t_final},  {"capture_set", capture_set_json(x.capture(), true)},
+      {"diagnostic", x.e.diagnostic}};
   if (!x.e.captured) {
     cl.verdict = Verdict::inconclusive;
     cl.statement += "; not proved: " + x.e.diagnostic;
@@ -206,6 +256,11 @@ Claim claim_decreasing(FlowCtx& x, const ClaimUses&) {
       "both contain 0 are counted in the details); equilibria: B(x, y) = 0 iff y = 0 and P'(x) = "
       "0, and P' is strictly increasing "
       "(V' > 0), so x = x_inf";
+  if (x.e.boundary) {
+    cl.statement += "; checked along the enclosures of the " + boundary_words(x) +
+                    " (dH/dt = -(alpha + beta/x^2) y^2 is an identity along every trajectory, "
+                    "those from the interior of the box included)";
+  }
   const DecreasingScan r = scan_decreasing(x);
   cl.margin = Interval(-r.sup_dh);
   cl.details = {{"steps", r.steps},
@@ -227,8 +282,27 @@ Claim claim_decreasing(FlowCtx& x, const ClaimUses&) {
 
 // ---------------------------------------------------------------- L:collision
 
+// The step enclosures of a piece outside its E:compactset box (0, xbar] x [-ybar, ybar], with
+// the lower ends of h0 and ybar over the piece's initial data (each of its solutions has its
+// own, larger ones).
+long outside_compactset(const FlowPiece& pc) {
+  const PotentialConstants<Interval> k = potential_constants(pc.p);
+  const Interval hz1 = h0(pc.p) + 1.0, yb = ybar(pc.p);
+  long outside = 0;
+  for (const auto& st : pc.steps) {
+    try {
+      const ode::Box<2> z = pc.xy(st.enclosure);
+      const bool in =
+          z[0].lo() > 0 && z[1].mag() <= yb.lo() && potential(pc.p, z[0], k).hi() <= hz1.lo();
+      if (!in) ++outside;
+    } catch (const DomainError&) {
+      ++outside;
+    }
+  }
+  return outside;
+}
+
 Claim claim_collision(FlowCtx& x, const ClaimUses&) {
-  const Params<Interval>& p = x.p;
   Claim cl;
   cl.id = "L:collision";
   cl.statement =
@@ -237,20 +311,15 @@ Claim claim_collision(FlowCtx& x, const ClaimUses&) {
       "enclosure up to capture (and after, since H <= h0)";
   cl.method =
       "every step's a-priori enclosure has x > 0 (enforced by the integrator), |y| <= ybar.lo "
-      "and P(x) <= (h0 + 1).lo (which gives x <= xbar, P being increasing right of x_inf)";
+      "and P(x) <= (h0 + 1).lo (which gives x <= xbar, P being increasing right of x_inf), "
+      "with h0 and ybar of the piece's initial data";
   long outside = 0;
-  const PotentialConstants<Interval> k = potential_constants(p);
-  for (const FlowPiece& pc : x.checked()) {
-    for (const auto& st : pc.steps) {
-      try {
-        const ode::Box<2> z = pc.xy(st.enclosure);
-        const bool in = z[0].lo() > 0 && z[1].mag() <= x.yb.lo() &&
-                        potential(p, z[0], k).hi() <= (x.hz + 1.0).lo();
-        if (!in) ++outside;
-      } catch (const DomainError&) {
-        ++outside;
-      }
-    }
+  for (const FlowPiece& pc : x.checked()) outside += outside_compactset(pc);
+  if (x.e.boundary) {
+    cl.statement += "; the enclosures are those of the " + boundary_words(x) +
+                    "; the solutions from the interior of the box exist for all t >= 0 "
+                    "(T:absorbing) and stay in their own box since H decreases along them "
+                    "(P:decreasing), as after capture";
   }
   cl.details = {{"steps_outside", outside}};
   cl.verdict = (x.captured && outside == 0) ? Verdict::proved : Verdict::inconclusive;
@@ -330,6 +399,26 @@ AvoidScan scan_entries(FlowCtx& x) {
   return r;
 }
 
+// L:collision_avoid where some piece enters x < x_-/2: the paper's bound beside min_gap.
+void decide_entered(const FlowCtx& x, const AvoidScan& r, Claim& cl) {
+  const Interval& gap = x.gap.value;
+  cl.statement =
+      "inf of x over the excursions into x < x_-/2 >= ((x_-/2)^-1 + "
+      "(-y_check)/beta)^-1 in " +
+      fmt_interval(x.paper_bound) + " (y_check in " + fmt_interval(x.y_check) +
+      "): certified min_gap " + fmt_interval(gap) + ", ratio " + fmt_interval(gap / x.paper_bound);
+  cl.margin = gap - x.paper_bound;
+  cl.details["y_check"] = interval_pair(x.y_check);
+  cl.details["paper_bound"] = interval_pair(x.paper_bound);
+  cl.details["min_gap"] = interval_pair(gap);
+  if (x.e.pieces.size() == 1 && x.paper_bound.lo() > gap.hi()) {
+    cl.verdict = Verdict::refuted;
+    cl.witness = {{"t", x.gap.t_at}};
+  } else {
+    cl.verdict = (r.below == 0 && r.undecided == 0) ? Verdict::proved : Verdict::inconclusive;
+  }
+}
+
 Claim claim_avoid(FlowCtx& x, const ClaimUses&) {
   Claim cl;
   cl.id = "L:collision_avoid";
@@ -345,31 +434,26 @@ Claim claim_avoid(FlowCtx& x, const ClaimUses&) {
     return cl;
   }
   const AvoidScan r = scan_entries(x);
-  const Interval& gap = x.gap.value;
   cl.details = {{"pieces_never_entering", r.vacuous},
                 {"pieces_undecided", r.undecided},
                 {"pieces_not_separated_from_bound", r.below}};
-  if (!x.entered) {
-    cl.statement = "the trajectory never enters x < x_-/2 (min_gap " + fmt_interval(gap) +
-                   ", x_-/2 = " + fmt_interval(x.xm2) + "): the lemma holds vacuously";
-    cl.verdict = r.undecided == 0 ? Verdict::proved : Verdict::inconclusive;
-    cl.margin = gap - x.xm2;
-    return cl;
-  }
-  cl.statement =
-      "inf of x over the excursions into x < x_-/2 >= ((x_-/2)^-1 + "
-      "(-y_check)/beta)^-1 in " +
-      fmt_interval(x.paper_bound) + " (y_check in " + fmt_interval(x.y_check) +
-      "): certified min_gap " + fmt_interval(gap) + ", ratio " + fmt_interval(gap / x.paper_bound);
-  cl.margin = gap - x.paper_bound;
-  cl.details["y_check"] = interval_pair(x.y_check);
-  cl.details["paper_bound"] = interval_pair(x.paper_bound);
-  cl.details["min_gap"] = interval_pair(gap);
-  if (x.e.pieces.size() == 1 && x.paper_bound.lo() > gap.hi()) {
-    cl.verdict = Verdict::refuted;
-    cl.witness = {{"t", x.gap.t_at}};
+  if (x.entered) {
+    decide_entered(x, r, cl);
   } else {
-    cl.verdict = (r.below == 0 && r.undecided == 0) ? Verdict::proved : Verdict::inconclusive;
+    cl.statement = std::string(x.e.boundary ? "no trajectory from the boundary of the box enters"
+                                            : "the enclosed trajectories never enter") +
+                   " x < x_-/2 (min_gap " + fmt_interval(x.gap.value) +
+                   ", x_-/2 = " + fmt_interval(x.xm2) + ")" +
+                   (x.e.boundary ? "" : ": the lemma holds vacuously");
+    cl.verdict = r.undecided == 0 ? Verdict::proved : Verdict::inconclusive;
+    cl.margin = x.gap.value - x.xm2;
+  }
+  if (x.e.boundary) {
+    cl.statement += "; checked on the trajectories from the boundary of the box (the " +
+                    boundary_words(x) +
+                    "); for those from its interior the lemma is the paper's proof, whose one "
+                    "computed premise, the xi' inequality, is certified for every parameter "
+                    "(L:collision_avoid/xi_prime)";
   }
   return cl;
 }
@@ -437,6 +521,12 @@ Claim claim_identity(FlowCtx& x, const ClaimUses&) {
       "B, U_of, potential_prime); the integral as the sum of h_j (-P'(x over step j)) (h_j a "
       "band slab's enclosed duration); max -U "
       "over the step enclosures and the final sublevel set's box";
+  if (x.e.boundary) {
+    cl.statement += "; checked along the enclosures of the " + boundary_words(x) +
+                    ", whose max -U is that of the whole box (at every t the set -U > m lies "
+                    "below a graph over x > 0, connected and unbounded, so it misses the region "
+                    "bounded by phi_t(dB) when it misses the curve)";
+  }
   IdentityScan r;
   for (const FlowPiece& pc : x.checked()) scan_identity_piece(p, pc, r);
   if (x.captured && r.undecided == 0) {
@@ -465,14 +555,24 @@ const std::vector<ClaimRule<FlowCtx>>& flow_rules() {
         ""},
        claim_absorbing},
       {{"P:decreasing", {"E:equil"}, ""}, claim_decreasing},
-      {{"L:collision", {}, ""}, claim_collision},
+      {{"L:collision",
+        {"P:decreasing"},
+        "P:decreasing: E:compactset, which the proof uses, is the decrease of H; after capture, "
+        "and for the solutions from the interior of a box covered through its boundary, it "
+        "is not checked on enclosures"},
+       claim_collision},
       {{"L:upperinvariant", {"R:Pstructure"}, ""}, claim_upperinvariant},
       {{"L:upperdriftright", {"L:upperinvariant"}, ""}, claim_driftright},
       {{"L:bottombox", {"L:upperinvariant", "L:upperdriftright", "L:collision"}, ""},
        claim_bottombox},
       {{"L:yinc", {"L:bottombox", "R:Pstructure"}, ""}, claim_yinc},
       {{"L:collision_avoid/xi_prime", {}, ""}, claim_xi_prime},
-      {{"L:collision_avoid", {"R:Pstructure"}, ""}, claim_avoid},
+      {{"L:collision_avoid",
+        {"R:Pstructure", "L:collision_avoid/xi_prime"},
+        "L:collision_avoid/xi_prime: the lemma for the trajectories that are not enclosed one "
+        "by one (the interior of a box of initial data covered through its boundary) is the "
+        "paper's proof, whose one computed premise is this inequality"},
+       claim_avoid},
       {{"structural-identity", {}, ""}, claim_identity},
   };
   return rules;
@@ -486,7 +586,10 @@ void add_constants(Certificate& c, const FlowCtx& x) {
   if (x.have_gap) {
     c.constants.push_back(
         {"min_gap", x.gap.value,
-         "min over t >= 0 of x_t (lo proved, hi attained at t = " + fmt_short(x.gap.t_at) + ")"});
+         "min over t >= 0 of x_t (lo proved, hi attained at t = " + fmt_short(x.gap.t_at) + ")" +
+             (x.e.boundary ? "; over the box, from its boundary (min x over phi_t(B) is "
+                             "attained on phi_t(dB))"
+                           : "")});
     c.constants.push_back({"min_gap_time", x.gap.t_range, "the times where x_t can be min_gap"});
     c.constants.push_back(
         {"capture_time", Interval(k.t_cap), "time at which the enclosure lies in the capture set"});
@@ -495,7 +598,9 @@ void add_constants(Certificate& c, const FlowCtx& x) {
         {"pathwise_floor", x.floor, "min{x0, r(max -U)}, a lower bound of min_gap"});
   }
   if (x.entered) {
-    c.constants.push_back({"y_check", x.y_check, "most negative velocity entering x < x_-/2"});
+    c.constants.push_back({"y_check", x.y_check,
+                           std::string("most negative velocity entering x < x_-/2") +
+                               (x.e.boundary ? " (of the trajectories from the boundary)" : "")});
     c.constants.push_back({"collision_avoid_bound", x.paper_bound,
                            "((x_-/2)^-1 + (-y_check)/beta)^-1 (L:collision_avoid)"});
   }
@@ -509,9 +614,14 @@ void add_gap_findings(Certificate& c, const FlowCtx& x) {
   const Interval& gap = x.gap.value;
   std::ostringstream f;
   f << "Certified minimum gap: min_gap = " << fmt_interval(gap) << " at t in "
-    << fmt_interval(x.gap.t_range) << " (" << x.e.pieces.size() << " piece(s), branch and bound "
-    << "in time on the Taylor form of every step: " << x.gap.boxes << " boxes); the pathwise "
-    << "floor min{x0, r(max -U)} gives " << fmt_lower(x.floor.lo(), 6) << " independently.";
+    << fmt_interval(x.gap.t_range) << " ("
+    << (x.e.boundary ? boundary_words(x) + ", which give the box's minimum"
+                     : std::to_string(x.e.pieces.size()) + " piece(s)")
+    << "; branch and bound in time on the Taylor form of every step: " << x.gap.boxes << " boxes; "
+    << x.gap.bisections
+    << " bisections of the piece that set the lower end, each half enclosed again; the upper "
+       "end attained by a point of that piece); the pathwise floor min{x0, r(max -U)} gives "
+    << fmt_lower(x.floor.lo(), 6) << " independently.";
   c.findings.push_back(f.str());
   if (x.entered) {
     c.findings.push_back(
@@ -519,7 +629,13 @@ void add_gap_findings(Certificate& c, const FlowCtx& x) {
         "(-y_check)/beta)^-1 = " +
         fmt_interval(x.paper_bound) + " against the certified min_gap " + fmt_interval(gap) +
         ": the bound is " + fmt_interval(gap / x.paper_bound) +
-        " times smaller than the true minimum.");
+        " times smaller than the true minimum" +
+        (x.e.boundary ? " (y_check over the trajectories from the box's boundary)." : "."));
+  } else if (x.e.boundary) {
+    c.findings.push_back(
+        "No trajectory from the boundary of the box enters the boundary region "
+        "x < x_-/2 (x_-/2 in " +
+        fmt_interval(x.xm2) + " over the box).");
   } else {
     c.findings.push_back(
         "The trajectory never enters the boundary region x < x_-/2 = " + fmt_interval(x.xm2) +
@@ -639,9 +755,11 @@ void add_extra(Certificate& c, const FlowCtx& x) {
                        {"xa", S ? S->xa : 0.0},
                        {"xb", S ? S->xb : 0.0},
                        {"y_check", x.entered ? x.y_check.lo() : 0.0},
-                       {"entered", x.entered}};
+                       {"entered", x.entered},
+                       {"boundary", x.e.boundary}};
   c.extra["capture_set"] = capture_set_json(S, false);
   c.extra["pieces"] = x.e.pieces.size();
+  c.extra["cover"] = cover_name(x.e);
   c.extra["enclosure_seconds"] = x.e.seconds;
 }
 
@@ -668,9 +786,13 @@ std::string enclosure_markdown(const FlowCtx& x) {
   const CaptureSet* S = x.capture();
   std::ostringstream md;
   md << "## The enclosure\n\n"
-     << x.e.pieces.size() << " piece(s) of initial data, " << x.e.roots << " parameter box(es), "
-     << k.steps << " validated steps in " << fmt_seconds(x.e.seconds)
-     << " s; capture by t = " << fmt_short(k.t_cap) << " (width " << fmt_short(k.w_cap) << ")";
+     << (x.e.boundary ? boundary_words(x)
+                      : std::to_string(x.e.pieces.size()) +
+                            " piece(s) of "
+                            "initial data")
+     << ", " << x.e.roots << " parameter box(es), " << k.steps << " validated steps in "
+     << fmt_seconds(x.e.seconds) << " s; capture by t = " << fmt_short(k.t_cap) << " (width "
+     << fmt_short(k.w_cap) << ")";
   if (S) {
     md << " in S = {" << fmt_short(S->xa) << " <= x <= " << fmt_short(S->xb)
        << ", W <= " << fmt_short(S->level) << "}, W = H + " << fmt_short(S->kappa)
@@ -678,6 +800,7 @@ std::string enclosure_markdown(const FlowCtx& x) {
        << fmt_interval(S->y_range);
   }
   md << ".\n\n";
+  if (x.e.boundary) md << kBoundaryCover << "\n\n";
   if (!x.e.pieces.empty() && x.e.pieces.size() == 1) step_table(md, x.p, x.e.pieces.front());
   return md.str();
 }
@@ -707,7 +830,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
   x.e = enclose_flow(x.p, o);
   x.captured = x.e.captured;
   if (x.captured) {
-    x.gap = certify_min_gap(x.e, o);
+    x.gap = refine_min_gap(x.e, o);
     x.have_gap = true;
   }
   x.lemmas = flow_parameter_lemmas(x.p);
@@ -776,16 +899,20 @@ std::string curves_data(const Params<double>& p, const nlohmann::json& fig) {
 
 std::string flow_script(const Params<double>& p, const nlohmann::json& fig) {
   const double xm2 = x_minus(p) / 2.0;
+  const bool boundary = fig.value("boundary", false);
   std::ostringstream gp;
   gp << "set terminal pngcairo size 900,700 noenhanced\n"
      << "set output 'flow.png'\n"
-     << "set title 'Phase portrait: enclosures, H = h0, capture set, boundary region'\n"
+     << "set title 'Phase portrait: "
+     << (boundary ? "the tubes of the boundary of the box" : "enclosures")
+     << ", H = h0, capture set, boundary region'\n"
      << "set xlabel 'x (gap)'\nset ylabel 'y (relative velocity)'\nset key top right box opaque\n"
      << "set object 1 rect from graph 0, graph 0 to first " << xm2
      << ", graph 1 fc rgb '#f4dede' fs solid 0.5 noborder behind\n"
      << "set label 1 'x < x_-/2' at first " << xm2 / 2 << ", graph 0.95 center\n"
      << "plot 'flow-enclosures.dat' u (($1+$2)/2):(($3+$4)/2):1:2:3:4 w boxxyerror lc rgb "
-        "'#3060c0' t 'step enclosures', "
+        "'#3060c0' t '"
+     << (boundary ? "step enclosures (boundary of the box)" : "step enclosures") << "', "
      << "'flow-curves.dat' i 0 u 1:2 w l lc rgb '#888888' t 'H = h0', '' i 0 u 1:3 w l lc rgb "
         "'#888888' notitle, "
      << "'' i 1 u 1:2 w l lw 2 lc rgb '#20a040' t 'capture set W = level', '' i 1 u 1:3 w l lw 2 "

@@ -25,6 +25,24 @@ namespace ovm {
 // stiffness is the trapping band (flow_band.hpp), in either coordinates.
 enum class FlowCoordinates { xy, xU };
 
+// How the pieces cover a box of initial data B = x0 x y0 with both sides of positive width.
+// `boundary` (the default): only its four edges are enclosed, as 1-D pieces (O(n) pieces instead
+// of O(n^2)), and the interior follows by the topology of the flow, for each parameter value:
+// the flow map phi_t of the C^1 field on x > 0 is a homeomorphism onto its image, so phi_t(B) is
+// the closed region bounded by the Jordan curve phi_t(dB). (i) That region lies in every
+// rectangle holding the curve, so while dB stays in the rectangle Q of the boundary
+// enclosures (compact in x > 0) no solution from B can leave Q: every solution from B exists.
+// (ii) Each point of dB lies in the forward invariant capture set S from its piece's capture
+// time on, so phi_T(dB) lies in S at the latest capture time T; the complement of S is
+// connected (each vertical section of S is an interval, W being convex in y), so the region
+// bounded by phi_T(dB) lies in S too. (iii) For every t, min x over phi_t(B) is attained on
+// phi_t(dB) (the half-plane x < m is connected, unbounded and misses the curve, so it lies
+// outside it), and so are max -U (the set -U > m lies below a graph over x > 0) and the
+// bounds of E:compactset (a rectangle): min_gap, the pathwise floor and L:collision come from
+// the boundary pieces. `whole`: the box itself is split into 2-D pieces (the only cover of a
+// segment, x0 or y0 a point, which has no interior; used there whatever the option says).
+enum class BoxCover { boundary, whole };
+
 struct FlowOptions {
   FlowCoordinates coordinates = FlowCoordinates::xy;
   bool bands = true;  // cross the near-collision phase by trapping bands (flow_band.hpp)
@@ -38,6 +56,18 @@ struct FlowOptions {
   // Measured on box-followers (order 6): 1e-8 takes 47653 steps in 305 pieces (81639 with
   // the failed pieces), 1e-6 26543 steps in 397 pieces (45228), 1.6 times faster.
   double box_width_tol = 1e-6;
+  // A piece of a box is split (restarted from t = 0 as two) when its enclosure grows wider than
+  // this many times its start before capture (or 1e-3 of the capture set). Near collision the
+  // true image of a piece is stretched by the transient (dy/dx = -beta/x^2 gives dy/dx0 about
+  // beta/x0^2, 400 at x0 = 0.05), so growth there is no sign of wrapping: on the edge y0 = -5,
+  // x0 in [0.05, 0.2] of the hard box, 16 took 2747 pieces, 64 498 and 128 (or more) 125; on
+  // box-followers the pieces are the same for 16 to 256.
+  double split_growth = 128;
+  // refine_min_gap: at most this many bisections of the piece that sets min_gap's lower end,
+  // until min_gap is as narrow as gap_rel_tol of its value.
+  int gap_refinements = 48;
+  double gap_rel_tol = 1e-4;
+  BoxCover box_cover = BoxCover::boundary;
   ode::Options ode;  // the integrator's order and tolerance
 };
 
@@ -100,26 +130,43 @@ struct FlowPiece {
 };
 
 struct FlowEnclosure {
-  std::vector<FlowPiece> pieces;  // the pieces: a cover of the box of initial data
-  bool captured = false;          // every piece captured
-  int roots = 1;                  // parameter boxes (split from t = 0 where a run failed)
-  std::string diagnostic;         // the first failure
+  // The pieces: a cover of the box of initial data, or of its boundary (`boundary`).
+  std::vector<FlowPiece> pieces;
+  bool boundary = false;
+  bool captured = false;   // every piece captured
+  int roots = 1;           // parameter boxes (split from t = 0 where a run failed)
+  std::string diagnostic;  // the first failure
   double seconds = 0;
 };
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& options = {});
+// Whether enclose_flow covers (p.x0, p.y0) through its boundary: BoxCover::boundary and both
+// sides of positive width.
+bool boundary_cover(const Params<Interval>& p, const FlowOptions& options = {});
 
 // min over t >= 0 (and over every piece) of x_t, by branch and bound in time on the Taylor form
 // of every step (c_k at the step's start, c_{n+1} over its a-priori enclosure), with the
 // capture sets' x-ranges for t after capture. value.lo proved, value.hi attained (evaluated at a
 // time t_at); t_range contains every time where x can be below value.hi (hi = inf when the
 // capture set's range cannot be excluded; after a band, t_at is on the piece's clock, which
-// lags the true time by at most FlowPiece::slack, and t_range includes that slack).
+// lags the true time by at most FlowPiece::slack, and t_range includes that slack). Over a
+// boundary cover it is the same for the whole box (BoxCover, (iii)): a time where an interior
+// solution is at the minimum is one where a boundary solution is.
 struct MinGap {
   Interval value, t_range;
   double t_at = 0;
   long boxes = 0;
+  int piece = -1;      // the piece that sets value.lo (-1: none)
+  int bisections = 0;  // by refine_min_gap
 };
+// value.hi is also the attained min gap of a point of the piece that sets value.lo (the ends
+// of its diagonal and its centre, enclosed as points), when that is smaller: a box piece's
+// enclosure is as wide as its image.
 MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& options = {});
+// The same with value.lo sharpened: the piece that sets it is bisected and its halves enclosed
+// again (e stays a cover of the same set), up to options.gap_refinements times, until value is
+// narrower than options.gap_rel_tol of value.hi or three bisections in a row leave value.lo
+// where it was.
+MinGap refine_min_gap(FlowEnclosure& e, const FlowOptions& options = {});
 
 // Where the piece's trajectory crosses x = level with y < 0 (an entry into x < level): an
 // enclosure of y there, by bisection in time of the Taylor form of every step that can cross.
