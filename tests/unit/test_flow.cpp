@@ -1,18 +1,23 @@
 // The flow certificate (flow.hpp): a floating-point reference trajectory (Boost.Odeint,
 // Runge-Kutta-Fehlberg 7(8) at tolerance 1e-15, on the model's B instantiated on double) lies
 // inside the enclosures; min_gap encloses the reference's minimum; wrong capture sets and wrong
-// gaps are refused; a box of initial data covers its corner and centre trajectories; bad
-// options exit 2 with nothing written.
+// gaps are refused; a box of initial data covers its corner and centre trajectories, in both
+// covers (the box's boundary, where the centre is checked against the reported min_gap and
+// capture set with a 256-bit reference, and the whole box); the hard box proves; bad options
+// exit 2 with nothing written.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "mpfr_flow_ref.hpp"
 #include "ovm/certificates/flow.hpp"
+#include "ovm/io/scenario.hpp"
 #include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/provers/odeint_reference.hpp"
@@ -243,26 +248,101 @@ TEST(Flow, CaptureSetProofRefusesSetsThatAreNotInvariant) {
   }
 }
 
+// The 256-bit reference (mpfr_flow_ref.hpp, alpha = beta = d = v0 = 1) from (x0, y0): its
+// smallest x over samples of [0, t_end] (dense in the first 64th, where near-collision minima
+// are), and its state at t_end.
+struct RefRun {
+  double min_x, x_end, y_end;
+};
+RefRun mpfr_run(double x0, double y0, double t_end) {
+  std::vector<ref::Big> times;
+  for (int i = 1; i <= 2000; ++i) times.push_back(ref::Big(t_end / 64 * i / 2000.0));
+  for (int i = 1; i < 2000; ++i) {
+    times.push_back(ref::Big(t_end / 64 + t_end * 63 / 64 * i / 2000.0));
+  }
+  times.push_back(ref::Big(t_end));
+  const auto r = ref::flow_reference(ref::Big(x0), ref::Big(y0), ref::Big(0.0), times);
+  RefRun out{x0, 0, 0};
+  for (const auto& pt : r) out.min_x = std::fmin(out.min_x, pt.x.to_double());
+  out.x_end = r.back().x.to_double();
+  out.y_end = r.back().y.to_double();
+  return out;
+}
+
+// The pieces on the edge of the box (p.x0, p.y0) where component `fixed` is at its lower (hi =
+// false) or upper end cover that edge without a gap.
+void expect_edge_covered(const ovm::FlowEnclosure& e, const ovm::Params<Interval>& p, int fixed,
+                         bool hi) {
+  const Interval side = fixed == 0 ? p.x0 : p.y0, along = fixed == 0 ? p.y0 : p.x0;
+  std::vector<std::pair<double, double>> spans;
+  for (const ovm::FlowPiece& pc : e.pieces) {
+    const Interval f = fixed == 0 ? pc.p.x0 : pc.p.y0, a = fixed == 0 ? pc.p.y0 : pc.p.x0;
+    if (f.is_point() && f.lo() == (hi ? side.hi() : side.lo())) spans.push_back({a.lo(), a.hi()});
+  }
+  std::sort(spans.begin(), spans.end());
+  double reached = along.lo();
+  for (const auto& [lo, up] : spans) {
+    EXPECT_LE(lo, reached) << "a gap on the edge at " << reached;
+    reached = std::fmax(reached, up);
+  }
+  EXPECT_EQ(reached, along.hi()) << "edge " << fixed << (hi ? " hi" : " lo");
+}
+
+// The corners of the box lie in pieces whose enclosures contain their reference trajectories
+// (either cover). The centre lies in a piece of the whole cover; in the boundary cover it lies
+// in none (the four edges are covered instead), and its 256-bit reference stays above the
+// reported min_gap and lies in the capture set at the latest capture time.
+void check_box(const ovm::Params<Interval>& p, ovm::BoxCover cover, double end_tol) {
+  ovm::FlowOptions o;
+  o.box_cover = cover;
+  const ovm::FlowEnclosure e = ovm::enclose_flow(p, o);
+  ASSERT_TRUE(e.captured) << e.diagnostic;
+  EXPECT_EQ(e.boundary, cover == ovm::BoxCover::boundary);
+  const ovm::MinGap g = ovm::certify_min_gap(e, o);
+  double t_cap = 0;
+  for (const ovm::FlowPiece& pc : e.pieces) t_cap = std::fmax(t_cap, pc.capture_time);
+  for (int i = 0; i < 5; ++i) {
+    const double x0 = i == 4 ? p.x0.mid() : (i & 1 ? p.x0.hi() : p.x0.lo());
+    const double y0 = i == 4 ? p.y0.mid() : (i & 2 ? p.y0.hi() : p.y0.lo());
+    int covering = 0;
+    for (const ovm::FlowPiece& pc : e.pieces) {
+      if (!(pc.p.x0.contains(x0) && pc.p.y0.contains(y0))) continue;
+      ++covering;
+      EXPECT_GE(check_reference(pc, x0, y0, end_tol), g.value.lo());
+    }
+    const bool inside = i == 4 && e.boundary;
+    EXPECT_EQ(covering == 0, inside) << x0 << " " << y0 << ": " << covering << " pieces";
+    if (!inside) continue;
+    const RefRun r = mpfr_run(x0, y0, t_cap);
+    EXPECT_GE(r.min_x, g.value.lo()) << "centre below min_gap";
+    EXPECT_TRUE(e.pieces.front().capture.contains(p, Interval(r.x_end), Interval(r.y_end)))
+        << "centre at t = " << t_cap << ": (" << r.x_end << ", " << r.y_end << ")";
+  }
+  if (!e.boundary) return;
+  for (int fixed : {0, 1}) {
+    for (bool hi : {false, true}) expect_edge_covered(e, p, fixed, hi);
+  }
+}
+
 TEST(Flow, BoxOfInitialDataContainsCornerAndCentreTrajectories) {
   auto p = point(1.0, -1.0);
   p.x0 = Interval(0.9, 1.0);
   p.y0 = Interval(-1.1, -1.0);
+  EXPECT_TRUE(ovm::boundary_cover(p));  // the default for a box
+  check_box(p, ovm::BoxCover::boundary, 0.0);
+  check_box(p, ovm::BoxCover::whole, 0.0);
+}
+
+// A segment of initial data has no interior: it is covered by pieces of itself whatever the
+// option says.
+TEST(Flow, ASegmentOfInitialDataIsCoveredWhole) {
+  auto p = point(1.0, -1.0);
+  p.y0 = Interval(-1.5, -1.0);
+  EXPECT_FALSE(ovm::boundary_cover(p));
   const ovm::FlowEnclosure e = ovm::enclose_flow(p);
   ASSERT_TRUE(e.captured) << e.diagnostic;
-  const ovm::MinGap g = ovm::certify_min_gap(e);
-  for (double x0 : {0.9, 0.95, 1.0}) {
-    for (double y0 : {-1.1, -1.05, -1.0}) {
-      if ((x0 == 0.95) != (y0 == -1.05)) continue;  // the corners and the centre
-      int covering = 0;
-      for (const ovm::FlowPiece& pc : e.pieces) {
-        if (!(pc.p.x0.contains(x0) && pc.p.y0.contains(y0))) continue;
-        ++covering;
-        const double m = check_reference(pc, x0, y0, 0.0);
-        EXPECT_GE(m, g.value.lo());
-      }
-      EXPECT_GE(covering, 1) << x0 << " " << y0;
-    }
-  }
+  EXPECT_FALSE(e.boundary);
+  expect_edge_covered(e, p, 0, false);
 }
 
 // Near collision the stiff phase is crossed by proved trapping bands (flow_band.hpp): few
@@ -345,30 +425,57 @@ TEST(Flow, AWideEntryBoxLiesInItsBandAtEveryPoint) {
   EXPECT_GT(banded, 4);
 }
 
-// A box of near-collision starts: every corner and the centre stay in the enclosures, bands
-// included.
+// A box of near-collision starts: every corner and the centre stay in the enclosures (or, in
+// the boundary cover, the centre above min_gap and in the capture set), bands included.
 TEST(Flow, NearCollisionBoxContainsCornerAndCentreTrajectories) {
   auto p = point(0.05, -5.0);
   p.x0 = Interval(0.05, 0.0505);
   p.y0 = Interval(-5.0, -4.95);
   const ovm::FlowEnclosure e = ovm::enclose_flow(p);
   ASSERT_TRUE(e.captured) << e.diagnostic;
-  const ovm::MinGap g = ovm::certify_min_gap(e);
   bool banded = false;
-  for (double x0 : {0.05, 0.05025, 0.0505}) {
-    for (double y0 : {-5.0, -4.975, -4.95}) {
-      if ((x0 == 0.05025) != (y0 == -4.975)) continue;
-      int covering = 0;
-      for (const ovm::FlowPiece& pc : e.pieces) {
-        if (!(pc.p.x0.contains(x0) && pc.p.y0.contains(y0))) continue;
-        ++covering;
-        banded = banded || !pc.bands.empty();
-        EXPECT_GE(check_reference(pc, x0, y0, 1e-9), g.value.lo());
-      }
-      EXPECT_GE(covering, 1) << x0 << " " << y0;
-    }
-  }
+  for (const ovm::FlowPiece& pc : e.pieces) banded = banded || !pc.bands.empty();
   EXPECT_TRUE(banded);
+  check_box(p, ovm::BoxCover::boundary, 1e-9);
+  check_box(p, ovm::BoxCover::whole, 1e-9);
+}
+
+// The hard box of issue 8 (scenarios/box-near-collision.json: gap in [0.05, 0.2], closing
+// speed in [1, 5]) proves through its boundary, every claim with it; its corner and centre
+// trajectories (256-bit references) stay above the reported min_gap and lie in the reported
+// capture set at the reported capture time; min_gap.hi is attained (a claimed gap above the
+// smallest corner minimum is refuted).
+TEST(Flow, HardBoxProvesThroughItsBoundary) {
+  const ovm::Scenario s =
+      ovm::load_scenario(fs::path(OVM_SOURCE_DIR) / "scenarios" / "box-near-collision.json");
+  const ovm::Certificate c = ovm::certify_flow(s);
+  EXPECT_EQ(c.verdict(), ovm::Verdict::proved);
+  for (const auto& cl : c.claims) EXPECT_EQ(cl.verdict, ovm::Verdict::proved) << cl.id;
+  const nlohmann::json& d = c.claims.front().details;
+  EXPECT_EQ(d["cover"], "boundary");
+  EXPECT_LT(d["pieces"].get<int>(), 1024);
+  EXPECT_NE(c.claims.front().statement.find("Jordan curve"), std::string::npos);
+  EXPECT_NE(c.claims.front().statement.find(std::to_string(d["pieces"].get<int>()) + " pieces"),
+            std::string::npos);
+  const ovm::Params<Interval> p = s.enclosure();
+  const Interval gap = c.constant("min_gap")->value;
+  const double t_cap = c.constant("capture_time")->value.hi();
+  const nlohmann::json& set = c.extra["capture_set"];
+  const ovm::CaptureSet S =
+      ovm::verify_capture_set(p, set["kappa"], set["xa"], set["xb"], set["level"]);
+  ASSERT_TRUE(S.proved) << S.why;
+  double smallest = 1;
+  for (const auto& [x0, y0] : std::vector<std::pair<double, double>>{
+           {0.05, -5.0}, {0.2, -5.0}, {0.05, -1.0}, {0.2, -1.0}, {0.125, -3.0}}) {
+    const RefRun r = mpfr_run(x0, y0, t_cap);
+    smallest = std::fmin(smallest, r.min_x);
+    EXPECT_GE(r.min_x, gap.lo()) << x0 << " " << y0;
+    EXPECT_TRUE(S.contains(p, Interval(r.x_end), Interval(r.y_end)))
+        << x0 << " " << y0 << " at t = " << t_cap << ": (" << r.x_end << ", " << r.y_end << ")";
+  }
+  EXPECT_EQ(ovm::verdict_le(Interval(smallest + 1e-6), gap), ovm::Verdict::refuted)
+      << "min_gap " << gap.lo() << " " << gap.hi() << ", corner minimum " << smallest;
+  EXPECT_EQ(ovm::verdict_le(Interval(gap.lo() - 1e-9), gap), ovm::Verdict::proved);
 }
 
 TEST(Flow, CertificateProvesTheDefaultScenario) {
@@ -423,10 +530,10 @@ TEST_F(FlowCli, BadOptionsAndBoxesExitTwoWithNothingWritten) {
                              {"v0", "1"},   {"x0", "1"},    {"y0", "-1"}};
   const std::string good = scenario(ok);
   const fs::path out = dir_ / "out";
-  for (const std::string& args :
-       {std::string("--coordinates polar"), std::string("--t-max -1"),
-        std::string("--max-pieces 0"), std::string("--order 99"), std::string("--tol 0"),
-        std::string("--max-seconds 0"), std::string("--bands maybe")}) {
+  for (const std::string& args : {std::string("--coordinates polar"), std::string("--t-max -1"),
+                                  std::string("--max-pieces 0"), std::string("--order 99"),
+                                  std::string("--tol 0"), std::string("--max-seconds 0"),
+                                  std::string("--bands maybe"), std::string("--box-cover edges")}) {
     const auto r =
         testing_support::run(exe() + " --scenario " + good + " --out " + out.string() + " " + args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
