@@ -25,13 +25,19 @@ Params<ode::Var> tape_params(const ode::Var& like, const Params<Interval>& p) {
   return Params<ode::Var>{c(p.alpha), c(p.beta), c(p.d), c(p.v0), c(p.x0), c(p.y0), c(p.tanh2)};
 }
 
+// A side of the initial data wider than the enclosure of a decimal point (a few ulps): such
+// sides make a box (a lower Taylor order, a boundary cover, point runs for min_gap).
+bool wide(const Interval& v) {
+  return v.width() > 1e-10 * v.mag();
+}
+
 // Over a box of initial data the Taylor coefficients of high order are overestimated (their
 // enclosures over the box grow with the order), which feeds Lohner's wrapping: boxes get a low
 // order, and a local error against the width of FlowOptions::box_width_tol.
 ode::Integrator<2> make_integrator(const Params<Interval>& p, FlowCoordinates coords,
                                    const FlowOptions& options) {
   ode::Options opt = options.ode;
-  const bool box = p.x0.width() > 1e-10 * p.x0.mag() || p.y0.width() > 1e-10 * p.y0.mag();
+  const bool box = wide(p.x0) || wide(p.y0);
   if (box && opt.order == 0) {
     opt.order = options.box_order;
     opt.width_tol = std::fmin(opt.width_tol, options.box_width_tol);
@@ -511,7 +517,7 @@ bool model_is_point(const Params<Interval>& q) {
 }  // namespace
 
 bool boundary_cover(const Params<Interval>& p, const FlowOptions& o) {
-  return o.box_cover == BoxCover::boundary && !p.x0.is_point() && !p.y0.is_point();
+  return o.box_cover == BoxCover::boundary && wide(p.x0) && wide(p.y0);
 }
 
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
@@ -763,7 +769,7 @@ MinGap search_gap(const FlowEnclosure& e, const FlowOptions& o, double ub, doubl
 // below it).
 void tighten_attained(const FlowPiece& pc, const FlowOptions& o, MinGap& g) {
   const Params<Interval>& p = pc.p;
-  if (p.x0.is_point() && p.y0.is_point()) return;
+  if (!wide(p.x0) && !wide(p.y0)) return;
   for (int k = 0; k < 3; ++k) {
     Params<Interval> q = p;
     q.x0 = Interval(k == 0 ? p.x0.lo() : k == 1 ? p.x0.mid() : p.x0.hi());

@@ -119,12 +119,9 @@ constexpr const char* kBoundaryCover =
     "boundary tubes.";
 
 // What the pieces cover: the box of initial data, its boundary, or the one initial point.
-std::string cover_name(const FlowEnclosure& e) {
-  if (e.boundary) return "boundary";
-  return e.pieces.size() == 1 && e.pieces.front().p.x0.is_point() &&
-                 e.pieces.front().p.y0.is_point()
-             ? "point"
-             : "whole";
+std::string cover_name(const FlowCtx& x) {
+  if (x.e.boundary) return "boundary";
+  return x.s.x0.is_box() || x.s.y0.is_box() ? "whole" : "point";
 }
 
 // For the statements of a boundary cover (flow.hpp, BoxCover): how many pieces, of what.
@@ -192,7 +189,7 @@ Claim claim_absorbing(FlowCtx& x, const ClaimUses&) {
   cl.statement = absorbing_statement(x, k);
   cl.method = absorbing_method(x, trace, det);
   cl.details = {
-      {"pieces", x.e.pieces.size()},  {"cover", cover_name(x.e)},
+      {"pieces", x.e.pieces.size()},  {"cover", cover_name(x)},
       {"parameter_boxes", x.e.roots}, {"steps", k.steps},
       {"capture_time", k.t_cap},      {"capture_width", k.w_cap},
       {"enclosed_until", k.t_final},  {"capture_set", capture_set_json(x.capture(), true)},
@@ -759,7 +756,7 @@ void add_extra(Certificate& c, const FlowCtx& x) {
                        {"boundary", x.e.boundary}};
   c.extra["capture_set"] = capture_set_json(S, false);
   c.extra["pieces"] = x.e.pieces.size();
-  c.extra["cover"] = cover_name(x.e);
+  c.extra["cover"] = cover_name(x);
   c.extra["enclosure_seconds"] = x.e.seconds;
 }
 

@@ -25,7 +25,8 @@ namespace ovm {
 // stiffness is the trapping band (flow_band.hpp), in either coordinates.
 enum class FlowCoordinates { xy, xU };
 
-// How the pieces cover a box of initial data B = x0 x y0 with both sides of positive width.
+// How the pieces cover a box of initial data B = x0 x y0 (both sides wider than a decimal
+// point's enclosure).
 // `boundary` (the default): only its four edges are enclosed, as 1-D pieces (O(n) pieces instead
 // of O(n^2)), and the interior follows by the topology of the flow, for each parameter value:
 // the flow map phi_t of the C^1 field on x > 0 is a homeomorphism onto its image, so phi_t(B) is
@@ -140,7 +141,7 @@ struct FlowEnclosure {
 };
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& options = {});
 // Whether enclose_flow covers (p.x0, p.y0) through its boundary: BoxCover::boundary and both
-// sides of positive width.
+// sides wider than the enclosure of a decimal point (relative width above 1e-10).
 bool boundary_cover(const Params<Interval>& p, const FlowOptions& options = {});
 
 // min over t >= 0 (and over every piece) of x_t, by branch and bound in time on the Taylor form
