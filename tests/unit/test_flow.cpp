@@ -289,16 +289,21 @@ void expect_edge_covered(const ovm::FlowEnclosure& e, const ovm::Params<Interval
 }
 
 // The corners of the box lie in pieces whose enclosures contain their reference trajectories
-// (either cover). The centre lies in a piece of the whole cover; in the boundary cover it lies
-// in none (the four edges are covered instead), and its 256-bit reference stays above the
-// reported min_gap and lies in the capture set at the latest capture time.
+// (either cover, after min_gap's refinement). The centre lies in a piece of the whole cover; in the
+// boundary cover it lies in none (the four edges are covered instead), and its 256-bit reference
+// stays above the reported min_gap and lies in the capture set at the latest capture time.
 void check_box(const ovm::Params<Interval>& p, ovm::BoxCover cover, double end_tol) {
   ovm::FlowOptions o;
   o.box_cover = cover;
-  const ovm::FlowEnclosure e = ovm::enclose_flow(p, o);
+  ovm::FlowEnclosure e = ovm::enclose_flow(p, o);
   ASSERT_TRUE(e.captured) << e.diagnostic;
   EXPECT_EQ(e.boundary, cover == ovm::BoxCover::boundary);
-  const ovm::MinGap g = ovm::certify_min_gap(e, o);
+  // refine_min_gap bisects pieces: what follows checks the cover it leaves.
+  const ovm::MinGap g0 = ovm::certify_min_gap(e, o);
+  const ovm::MinGap g = ovm::refine_min_gap(e, o);
+  EXPECT_GE(g.value.lo(), g0.value.lo());
+  EXPECT_LE(g.value.hi(), g0.value.hi());
+  EXPECT_GT(g.bisections, 0);
   double t_cap = 0;
   for (const ovm::FlowPiece& pc : e.pieces) t_cap = std::fmax(t_cap, pc.capture_time);
   for (int i = 0; i < 5; ++i) {
