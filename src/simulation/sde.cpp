@@ -195,211 +195,342 @@ class PotentialBound {
 }
 #endif
 
-// One packet of kLanes paths, first_path .. first_path + kLanes - 1, on hardware vectors of
-// type P; `trace` (optional) gets the grid values of every lane. Inlined whole into the
-// variants below (the AVX2 one compiled for AVX2), so that no function on P is left out of line.
+// The constants of a packet's run, broadcast where the stages use them on pairs.
 template <int W>
-void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t first_path,
-                PathResult* out, Trajectory* trace) {
-  using Vec = VecOf<W>;
-  using Pair = typename Vec::Pair;
-  constexpr int kPairs = Vec::kPairs, kPairLanes = W;
-  const Params<double> p = c.p;  // a local copy: loop-invariant for the optimiser
-  const Levels lv = c.levels;
-  const double dt = c.dt;
-  const double sdw = std::sqrt(dt / c.refine);
-  const double eps = c.eps;
-  const double bridge_scale = 2.0 / (eps * eps * dt);
-  // xu: (1 + alpha dt) X^2 - b X - beta dt = 0.
-  const double qa = 1.0 + p.alpha * dt;
-  const double inv_2qa = 1.0 / (2.0 * qa);
-  const Pair k_dt = lanes<Pair>(dt), k_eps = lanes<Pair>(eps);
-  const Pair k_4qbd = lanes<Pair>(4.0 * qa * p.beta * dt);
-  const Pair k_inv_2qa = lanes<Pair>(inv_2qa), k_2bd = lanes<Pair>(2.0 * p.beta * dt);
-  const Pair k_zero = lanes<Pair>(0.0), k_half = lanes<Pair>(0.5);
-  const Pair k_bridge = lanes<Pair>(bridge_scale), k_40 = lanes<Pair>(40.0);
-  const Pair k_inf = lanes<Pair>(kInf);
+struct PacketConstants {
+  using Pair = typename VecOf<W>::Pair;
+  explicit PacketConstants(const Config& c)
+      : dt(c.dt),
+        eps(c.eps),
+        sdw(std::sqrt(dt / c.refine)),
+        bridge_scale(2.0 / (eps * eps * dt)),
+        h_exceed(c.levels.h_exceed),
+        k_dt(lanes<Pair>(dt)),
+        k_eps(lanes<Pair>(eps)),
+        k_4qbd(lanes<Pair>(4.0 * qa(c) * c.p.beta * dt)),
+        k_inv_2qa(lanes<Pair>(1.0 / (2.0 * qa(c)))),
+        k_2bd(lanes<Pair>(2.0 * c.p.beta * dt)),
+        k_bridge(lanes<Pair>(bridge_scale)),
+        k_H(lanes<Pair>(h_exceed)),
+        k_D(lanes<Pair>(c.levels.x_danger)),
+        k_r(lanes<Pair>(c.levels.x_near)),
+        k_agree_x(lanes<Pair>(2.0 * c.levels.agree_delta)),
+        k_agree_y(
+            lanes<Pair>(c.levels.agree_delta > 0 ? 1.0 / (2.0 * c.levels.agree_delta) : kInf)) {}
+  // xu: (1 + alpha dt) X^2 - b X - beta dt = 0; qa = 1 + alpha dt.
+  static double qa(const Config& c) { return 1.0 + c.p.alpha * c.dt; }
+  double dt, eps, sdw, bridge_scale, h_exceed;
+  Pair k_dt, k_eps, k_4qbd, k_inv_2qa, k_2bd, k_bridge;
+  Pair k_H, k_D, k_r, k_agree_x, k_agree_y;  // the levels
+};
 
-  NormalSource<W> normals(c.seed, first_path);
-  Vec X(p.x0), Y(p.y0);
-  Vec U = U_of(p, X, Y);
-  Vec Hc = H_of(p, X, Y);          // H at the last grid point: exact, or an upper bound < h_exceed
-  Vec Pp = potential_prime(p, X);  // xu: P'(X), from the previous step
-  bool hc_exact = true;
-  Vec xmin = X, M = -U, slack(kInf);
-  const Vec c_H(lv.h_exceed), x_D(lv.x_danger), x_r(lv.x_near), zero(0.0);
-  const Vec agree_x(2.0 * lv.agree_delta);
-  const Vec agree_y(lv.agree_delta > 0 ? 1.0 / (2.0 * lv.agree_delta) : kInf);
-  const unsigned all = (1u << kLanes) - 1;
-  unsigned open_H = all, open_D = lv.x_danger > 0 ? all : 0u, open_r = lv.x_near > 0 ? all : 0u;
-  unsigned open_agree = lv.agree_delta > 0 ? all : 0u, alive = all;
-  Vec live = zero < Vec(1.0);  // lanes not collided, as a mask
-  std::int64_t n_H[kLanes], n_D[kLanes], n_r[kLanes], n_agree[kLanes], n_col[kLanes];
-  std::fill(n_H, n_H + kLanes, -1);
-  std::fill(n_D, n_D + kLanes, -1);
-  std::fill(n_r, n_r + kLanes, -1);
-  std::fill(n_agree, n_agree + kLanes, -1);
-  std::fill(n_col, n_col + kLanes, -1);
-  if (trace) {
-    for (int l = 0; l < kLanes; ++l) {
-      trace[l].x.assign(1, p.x0);
-      trace[l].y.assign(1, p.y0);
-    }
+// A packet at a grid point: its point (X, Y), which H_of takes by reference, and what a step
+// carries along: U, H (exact, or a screened upper bound below h_exceed) and P'(X) (for the xu
+// step). Two objects, so that the optimiser can keep the second in registers.
+template <int W>
+struct Point {
+  VecOf<W> X, Y;
+};
+template <int W>
+struct Carried {
+  VecOf<W> U, H, Pp;
+};
+
+// The lanes still open for each event; alive: the lanes not collided. (Apart from the steps'
+// arrays, so that these stay in registers.)
+struct OpenLanes {
+  explicit OpenLanes(const Levels& lv)
+      : D(lv.x_danger > 0 ? kAll : 0u),
+        r(lv.x_near > 0 ? kAll : 0u),
+        agree(lv.agree_delta > 0 ? kAll : 0u) {}
+  static constexpr unsigned kAll = (1u << kLanes) - 1;
+  unsigned H = kAll, D, r, agree, alive = kAll;
+};
+
+// The first step of each event in each lane (-1: not yet).
+struct EventSteps {
+  EventSteps() {
+    std::fill(H, H + kLanes, -1);
+    std::fill(D, D + kLanes, -1);
+    std::fill(r, r + kLanes, -1);
+    std::fill(agree, agree + kLanes, -1);
+    std::fill(collision, collision + kLanes, -1);
   }
+  std::int64_t H[kLanes], D[kLanes], r[kLanes], agree[kLanes], collision[kLanes];
+};
 
-  for (std::int64_t n = 0; n < c.steps; ++n) {
-    Vec z = normals.get(n * c.refine);
-    for (int i = 1; i < c.refine; ++i) z = z + normals.get(n * c.refine + i);
-    const Vec dW = sdw * z;
-    Vec Xn, Yn, Un, g;  // g = alpha X - beta/X at the new point
-    Vec Ppn = Pp;       // xu: P'(Xn)
-    if (c.scheme == Scheme::xu) {
-      // A hardware vector at a time in each stage, so that the temporaries stay in registers;
-      // the stages keep the packet's vectors independent (the latencies overlap).
-      using namespace simd;
-#pragma GCC unroll 16
-      for (int k = 0; k < kPairs; ++k) {
-        const Pair un = psub(psub(U.p[k], pmul(k_dt, Pp.p[k])), pmul(k_eps, dW.p[k]));
-        const Pair b = padd(X.p[k], pmul(k_dt, un));
-        const Pair s = psqrt(padd(pmul(b, b), k_4qbd));
-        Pair xn = pmul(padd(b, s), k_inv_2qa);
-        const Pair neg = plt(b, k_zero);  // then the other form of the root avoids cancellation
-        if (pbits(neg)) [[unlikely]]
-          xn = psel(neg, pdiv(k_2bd, psub(s, b)), xn);
-        Un.p[k] = un;
-        Xn.p[k] = xn;
-      }
-      // P'(Xn) for the next step and g = alpha Xn - beta/Xn, from the model templates.
-      Ppn = potential_prime(p, Xn);
-      g = U_of(p, Xn, zero);
-      Yn = Un - g;  // Y = U - alpha X + beta/X
-    } else {
-      const auto drift = c.scheme == Scheme::naive ? B(p, X, Y) : B_delta(p, X, Y, c.delta);
-      Xn = X + dt * drift[0];
-      Yn = Y + dt * drift[1] - eps * dW;
-      g = U_of(p, Xn, zero);
-      Un = Yn + g;
-    }
-    const std::int64_t t = n + 1;
+// The pathwise floor's running quantities: min X, max(-U) and the least slack at new minima.
+template <int W>
+struct FloorTrack {
+  VecOf<W> xmin, M, slack;
+};
 
-    // tau^H, with the bridge between grid points. H_{n+1} is the model template's value unless
-    // for every open lane H_{n+1} <= Hub < h_exceed and the bridge exponent, bounded below with
-    // Hub and the bound Hc, is >= 40: then the exact computation could not record a crossing
-    // either (exp(-40) is below the smallest uniform, 2^-53), so the decisions are identical.
-    Vec Hn = Hc;
-    bool exact = !c.screen_H;
-    if (!exact && (open_H & alive)) {
-      unsigned need = 0;
+// The step's Brownian increment: `refine` normals of the finer grid, summed.
+template <int W>
+[[gnu::always_inline]] inline VecOf<W> increment(NormalSource<W>& normals, std::int64_t n,
+                                                 int refine, double sdw) {
+  VecOf<W> z = normals.get(n * refine);
+  for (int i = 1; i < refine; ++i) z = z + normals.get(n * refine + i);
+  return sdw * z;
+}
+
+// The xu step's U and X (sde.hpp), a hardware vector at a time so that the temporaries stay in
+// registers; the packet's vectors are independent (the latencies overlap).
+template <int W>
+[[gnu::always_inline]] inline void xu_step(const PacketConstants<W>& k, const Point<W>& z,
+                                           const Carried<W>& s, const VecOf<W>& dW, Point<W>& zn,
+                                           Carried<W>& sn) {
+  using namespace simd;
+  using Pair = typename VecOf<W>::Pair;
+  const Pair zero = lanes<Pair>(0.0);
 #pragma GCC unroll 16
-      for (int k = 0; k < kPairs; ++k) {
-        using namespace simd;
-        const Pair hub = padd(pmul(k_half, pmul(Yn.p[k], Yn.p[k])), pbound.upper(Xn.p[k]));
-        Pair nd = ple(c_H.p[k], hub);
-        if (c.bridge) {
-          const Pair lhs = pmul(pmul(k_bridge, psub(c_H.p[k], Hc.p[k])), psub(c_H.p[k], hub));
-          nd = por(nd, plt(lhs, pmul(k_40, pmul(Y.p[k], Y.p[k]))));
-        }
-        need |= static_cast<unsigned>(pbits(nd)) << (kPairLanes * k);
-        Hn.p[k] = hub;
-      }
-      exact = (need & open_H & alive) != 0;
-    }
-    if (exact) {
-      if (!hc_exact) Hc = H_of(p, X, Y);
-      Hn = H_of(p, Xn, Yn);
-      unsigned hit = bits(c_H < Hn) & open_H & alive;
-      if (c.bridge && (open_H & alive & ~hit)) {
-        unsigned cand =
-            bits(bridge_scale * (c_H - Hc) * (c_H - Hn) < 40.0 * sqr(Y)) & open_H & alive & ~hit;
-        for (int l = 0; cand; ++l, cand >>= 1) {
-          if (!(cand & 1u)) continue;
-          const double arg = bridge_scale * (lv.h_exceed - Hc.lane(l)) *
-                             (lv.h_exceed - Hn.lane(l)) / sqr(Y.lane(l));
-          const auto u =
-              normals.stream(l).uniforms(StreamTag::bridge, static_cast<std::uint64_t>(n / 2));
-          if (u[n % 2] < simd::exp_lanes(-arg)) hit |= 1u << l;
-        }
-      }
-      record(hit, open_H, t, n_H);
-    }
-    hc_exact = exact;
-    unsigned below_D = 0, below_r = 0, inside = 0, positive = 0;
+  for (int i = 0; i < VecOf<W>::kPairs; ++i) {
+    const Pair un = psub(psub(s.U.p[i], pmul(k.k_dt, s.Pp.p[i])), pmul(k.k_eps, dW.p[i]));
+    const Pair b = padd(z.X.p[i], pmul(k.k_dt, un));
+    const Pair sq = psqrt(padd(pmul(b, b), k.k_4qbd));
+    Pair xn = pmul(padd(b, sq), k.k_inv_2qa);
+    const Pair neg = plt(b, zero);  // then the other form of the root avoids cancellation
+    if (pbits(neg)) [[unlikely]]
+      xn = psel(neg, pdiv(k.k_2bd, psub(sq, b)), xn);
+    sn.U.p[i] = un;
+    zn.X.p[i] = xn;
+  }
+}
+
+// The new point, its U and P'(X) by the scheme of c (H is the tau^H stage's), and g = alpha X -
+// beta/X there.
+template <int W>
+[[gnu::always_inline]] inline void scheme_step(const Config& c, const Params<double>& p,
+                                               const PacketConstants<W>& k, const Point<W>& z,
+                                               const Carried<W>& s, const VecOf<W>& dW,
+                                               Point<W>& zn, Carried<W>& sn, VecOf<W>& g) {
+  const VecOf<W> zero(0.0);
+  sn.Pp = s.Pp;
+  if (c.scheme == Scheme::xu) {
+    xu_step(k, z, s, dW, zn, sn);
+    // P'(X) for the next step and g, from the model templates.
+    sn.Pp = potential_prime(p, zn.X);
+    g = U_of(p, zn.X, zero);
+    zn.Y = sn.U - g;  // Y = U - alpha X + beta/X
+  } else {
+    const auto drift = c.scheme == Scheme::naive ? B(p, z.X, z.Y) : B_delta(p, z.X, z.Y, c.delta);
+    zn.X = z.X + k.dt * drift[0];
+    zn.Y = z.Y + k.dt * drift[1] - k.eps * dW;
+    g = U_of(p, zn.X, zero);
+    sn.U = zn.Y + g;
+  }
+}
+
+// tau^H, with the bridge between grid points. H at the new point is the model template's value
+// unless for every open lane H <= Hub < h_exceed and the bridge exponent, bounded below with
+// Hub and the bound s.H, is >= 40: then the exact computation could not record a crossing
+// either (exp(-40) is below the smallest uniform, 2^-53), so the decisions are identical.
+// Puts Hub into sn.H; returns whether some lane of `open` needs the exact H.
+template <int W>
+[[gnu::always_inline]] inline bool screen_H(const Config& c, const PotentialBound& pbound,
+                                            const PacketConstants<W>& k, const Point<W>& z,
+                                            const Carried<W>& s, const Point<W>& zn, Carried<W>& sn,
+                                            unsigned open) {
+  using namespace simd;
+  using Pair = typename VecOf<W>::Pair;
+  const Pair half = lanes<Pair>(0.5), forty = lanes<Pair>(40.0);
+  unsigned need = 0;
 #pragma GCC unroll 16
-    for (int k = 0; k < kPairs; ++k) {
-      using namespace simd;
-      const Pair xn = Xn.p[k];
-      const int shift = kPairLanes * k;
-      below_D |= static_cast<unsigned>(pbits(plt(xn, x_D.p[k]))) << shift;
-      below_r |= static_cast<unsigned>(pbits(plt(xn, x_r.p[k]))) << shift;
-      inside |= static_cast<unsigned>(
-                    pbits(pand(ple(agree_x.p[k], xn), ple(pabs(Yn.p[k]), agree_y.p[k]))))
-                << shift;
-      positive |= static_cast<unsigned>(pbits(plt(zero.p[k], xn))) << shift;
+  for (int i = 0; i < VecOf<W>::kPairs; ++i) {
+    const Pair hub = padd(pmul(half, pmul(zn.Y.p[i], zn.Y.p[i])), pbound.upper(zn.X.p[i]));
+    Pair nd = ple(k.k_H, hub);
+    if (c.bridge) {
+      const Pair lhs = pmul(pmul(k.k_bridge, psub(k.k_H, s.H.p[i])), psub(k.k_H, hub));
+      nd = por(nd, plt(lhs, pmul(forty, pmul(z.Y.p[i], z.Y.p[i]))));
     }
-    if (open_D) record(below_D & alive, open_D, t, n_D);
-    if (open_r) record(below_r & alive, open_r, t, n_r);
-    // Outside agree_delta, or not a number (a blown-up explicit scheme).
-    if (open_agree) record(~inside & alive, open_agree, t, n_agree);
-    const unsigned col = ~positive & alive;  // X <= 0, or not a number
-    if (col) {                               // a collided lane keeps its last state from now on
-      record(col, alive, t, n_col);
-      alignas(64) double m[kLanes];
-      for (int l = 0; l < kLanes; ++l) m[l] = (alive >> l & 1u) ? -1.0 : 0.0;
-      live = Vec::load(m) < zero;
-    }
-    if (alive != all) {
-      Xn = select(live, Xn, X);
-      Yn = select(live, Yn, Y);
-      Un = select(live, Un, U);
-      g = select(live, g, U - Y);
-      Hn = select(live, Hn, Hc);
-      Ppn = select(live, Ppn, Pp);
-    }
+    need |= static_cast<unsigned>(pbits(nd)) << (W * i);
+    sn.H.p[i] = hub;
+  }
+  return (need & open) != 0;
+}
+
+// The lanes of `cand` that cross h_exceed between grid points n and n + 1 by the Brownian
+// bridge: with probability exp(-2 (c - H_n)(c - H_{n+1}) / (eps^2 Y_n^2 dt)) (sde.hpp).
+template <int W>
+[[gnu::always_inline]] inline unsigned bridge_hits(const PacketConstants<W>& k,
+                                                   const NormalSource<W>& normals, std::int64_t n,
+                                                   const VecOf<W>& Y, const VecOf<W>& H,
+                                                   const VecOf<W>& Hn, unsigned cand) {
+  const VecOf<W> c_H(k.h_exceed);
+  cand &= bits(k.bridge_scale * (c_H - H) * (c_H - Hn) < 40.0 * sqr(Y));
+  unsigned hit = 0;
+  for (int l = 0; cand; ++l, cand >>= 1) {
+    if (!(cand & 1u)) continue;
+    const double arg =
+        k.bridge_scale * (k.h_exceed - H.lane(l)) * (k.h_exceed - Hn.lane(l)) / sqr(Y.lane(l));
+    const auto u = normals.stream(l).uniforms(StreamTag::bridge, static_cast<std::uint64_t>(n / 2));
+    if (u[n % 2] < simd::exp_lanes(-arg)) hit |= 1u << l;
+  }
+  return hit;
+}
+
+// The exact H at the new point (and at the last one where s.H is a bound) and the lanes of
+// `open` that cross h_exceed in step n: at the new point or, with the bridge, in between.
+template <int W>
+[[gnu::always_inline]] inline unsigned exact_H_hits(const Config& c, const Params<double>& p,
+                                                    const PacketConstants<W>& k,
+                                                    const NormalSource<W>& normals, std::int64_t n,
+                                                    bool s_exact, const Point<W>& z, Carried<W>& s,
+                                                    const Point<W>& zn, Carried<W>& sn,
+                                                    unsigned open) {
+  if (!s_exact) s.H = H_of(p, z.X, z.Y);
+  sn.H = H_of(p, zn.X, zn.Y);
+  unsigned hit = bits(VecOf<W>(k.h_exceed) < sn.H) & open;
+  if (c.bridge && (open & ~hit)) hit |= bridge_hits(k, normals, n, z.Y, s.H, sn.H, open & ~hit);
+  return hit;
+}
+
+// Records tau^D, the first X < r and the exit of agree_delta (outside it, or not a number: a
+// blown-up explicit scheme) at step t; returns the lanes with X > 0 (not a number: not).
+template <int W>
+[[gnu::always_inline]] inline unsigned record_thresholds(const PacketConstants<W>& k,
+                                                         const Point<W>& zn, std::int64_t t,
+                                                         OpenLanes& open, EventSteps& at) {
+  using namespace simd;
+  const auto zero = lanes<typename VecOf<W>::Pair>(0.0);
+  unsigned below_D = 0, below_r = 0, inside = 0, positive = 0;
+#pragma GCC unroll 16
+  for (int i = 0; i < VecOf<W>::kPairs; ++i) {
+    const auto xn = zn.X.p[i];
+    const int shift = W * i;
+    below_D |= static_cast<unsigned>(pbits(plt(xn, k.k_D))) << shift;
+    below_r |= static_cast<unsigned>(pbits(plt(xn, k.k_r))) << shift;
+    inside |=
+        static_cast<unsigned>(pbits(pand(ple(k.k_agree_x, xn), ple(pabs(zn.Y.p[i]), k.k_agree_y))))
+        << shift;
+    positive |= static_cast<unsigned>(pbits(plt(zero, xn))) << shift;
+  }
+  if (open.D) record(below_D & open.alive, open.D, t, at.D);
+  if (open.r) record(below_r & open.alive, open.r, t, at.r);
+  if (open.agree) record(~inside & open.alive, open.agree, t, at.agree);
+  return positive;
+}
+
+// The lanes not `positive` (X <= 0, or not a number) collide at step t: from then on a collided
+// lane keeps its last state (`live`: the lanes alive, as a mask).
+template <int W>
+[[gnu::always_inline]] inline void freeze_collided(unsigned positive, std::int64_t t,
+                                                   OpenLanes& open, EventSteps& at, VecOf<W>& live,
+                                                   const Point<W>& z, const Carried<W>& s,
+                                                   Point<W>& zn, Carried<W>& sn, VecOf<W>& g) {
+  const unsigned col = ~positive & open.alive;
+  if (col) {
+    record(col, open.alive, t, at.collision);
+    alignas(64) double m[kLanes];
+    for (int l = 0; l < kLanes; ++l) m[l] = (open.alive >> l & 1u) ? -1.0 : 0.0;
+    live = VecOf<W>::load(m) < VecOf<W>(0.0);
+  }
+  if (open.alive != OpenLanes::kAll) {
+    zn.X = select(live, zn.X, z.X);
+    zn.Y = select(live, zn.Y, z.Y);
+    sn.U = select(live, sn.U, s.U);
+    g = select(live, g, s.U - z.Y);
+    sn.H = select(live, sn.H, s.H);
+    sn.Pp = select(live, sn.Pp, s.Pp);
+  }
+}
 
 // The pathwise floor at new minima: alpha X - beta/X >= -max(-U).
+template <int W>
+[[gnu::always_inline]] inline void update_floor(const Point<W>& zn, const Carried<W>& sn,
+                                                const VecOf<W>& g, FloorTrack<W>& f) {
+  using namespace simd;
+  using Pair = typename VecOf<W>::Pair;
+  const Pair zero = lanes<Pair>(0.0), inf = lanes<Pair>(kInf);
 #pragma GCC unroll 16
-    for (int k = 0; k < kPairs; ++k) {
-      using namespace simd;
-      const Pair newmin = plt(Xn.p[k], xmin.p[k]);
-      M.p[k] = pmax(M.p[k], psub(k_zero, Un.p[k]));
-      slack.p[k] = pmin(slack.p[k], psel(newmin, padd(g.p[k], M.p[k]), k_inf));
-      xmin.p[k] = pmin(xmin.p[k], Xn.p[k]);
-    }
-    X = Xn;
-    Y = Yn;
-    U = Un;
-    Hc = Hn;
-    Pp = Ppn;
-    if (trace) {
-      alignas(64) double xs[kLanes], ys[kLanes];
-      X.store(xs);
-      Y.store(ys);
-      for (int l = 0; l < kLanes; ++l) {
-        trace[l].x.push_back(xs[l]);
-        trace[l].y.push_back(ys[l]);
-      }
-    }
-    if (!alive) break;
+  for (int i = 0; i < VecOf<W>::kPairs; ++i) {
+    const Pair newmin = plt(zn.X.p[i], f.xmin.p[i]);
+    f.M.p[i] = pmax(f.M.p[i], psub(zero, sn.U.p[i]));
+    f.slack.p[i] = pmin(f.slack.p[i], psel(newmin, padd(g.p[i], f.M.p[i]), inf));
+    f.xmin.p[i] = pmin(f.xmin.p[i], zn.X.p[i]);
   }
+}
 
+// Appends the grid values of every lane to `trace` (if given).
+template <int W>
+void append_trace(Trajectory* trace, const Point<W>& z) {
+  if (!trace) return;
+  alignas(64) double xs[kLanes], ys[kLanes];
+  z.X.store(xs);
+  z.Y.store(ys);
+  for (int l = 0; l < kLanes; ++l) {
+    trace[l].x.push_back(xs[l]);
+    trace[l].y.push_back(ys[l]);
+  }
+}
+
+// The results of the kLanes paths, with the floor's verdict.
+template <int W>
+void fill_results(const Params<double>& p, const EventSteps& at, const FloorTrack<W>& f,
+                  const Point<W>& z, const Carried<W>& s, PathResult* out) {
   for (int l = 0; l < kLanes; ++l) {
     PathResult& r = out[l];
-    r.n_H = n_H[l];
-    r.n_D = n_D[l];
-    r.n_r = n_r[l];
-    r.n_agree = n_agree[l];
-    r.n_collision = n_col[l];
-    r.x_min = std::min(xmin.lane(l), p.x0);
-    r.m_max = M.lane(l);
-    r.x_end = X.lane(l);
-    r.y_end = Y.lane(l);
-    r.u_end = U.lane(l);
-    r.floor_slack = slack.lane(l);
+    r.n_H = at.H[l];
+    r.n_D = at.D[l];
+    r.n_r = at.r[l];
+    r.n_agree = at.agree[l];
+    r.n_collision = at.collision[l];
+    r.x_min = std::min(f.xmin.lane(l), p.x0);
+    r.m_max = f.M.lane(l);
+    r.x_end = z.X.lane(l);
+    r.y_end = z.Y.lane(l);
+    r.u_end = s.U.lane(l);
+    r.floor_slack = f.slack.lane(l);
     const double scale = 1.0 + std::fabs(r.m_max);
     const bool at_minima = !(r.floor_slack < -1e-12 * scale);
     const bool at_end = r.x_min >= std::min(p.x0, floor_r(p, r.m_max)) * (1.0 - 1e-12);
     r.floor_ok = at_minima && at_end && r.n_collision < 0;
   }
+}
+
+// One packet of kLanes paths, first_path .. first_path + kLanes - 1, on hardware vectors of
+// W lanes; `trace` (optional) gets the grid values of every lane. Inlined whole, stages
+// included, into the variants below (the AVX2 one compiled for AVX2), so that no function on
+// the pairs is left out of line.
+template <int W>
+void run_packet(const Config& c, const PotentialBound& pbound, std::uint64_t first_path,
+                PathResult* out, Trajectory* trace) {
+  const Params<double> p = c.p;  // a local copy: loop-invariant for the optimiser
+  PacketConstants<W> k(c);       // not const: then the optimiser keeps it in registers
+  NormalSource<W> normals(c.seed, first_path);
+  Point<W> z{VecOf<W>(p.x0), VecOf<W>(p.y0)};
+  Carried<W> s{U_of(p, z.X, z.Y), H_of(p, z.X, z.Y), potential_prime(p, z.X)};
+  bool s_exact = true;  // whether s.H is exact
+  FloorTrack<W> track{z.X, -s.U, VecOf<W>(kInf)};
+  OpenLanes open(c.levels);
+  EventSteps at;
+  VecOf<W> live = VecOf<W>(0.0) < VecOf<W>(1.0);
+  for (int l = 0; trace && l < kLanes; ++l) {
+    trace[l].x.assign(1, p.x0);
+    trace[l].y.assign(1, p.y0);
+  }
+  for (std::int64_t n = 0; n < c.steps; ++n) {
+    const VecOf<W> dW = increment(normals, n, c.refine, k.sdw);
+    Point<W> zn;
+    Carried<W> sn;
+    VecOf<W> g;  // alpha X - beta/X at the new point
+    scheme_step(c, p, k, z, s, dW, zn, sn, g);
+    const std::int64_t t = n + 1;
+    sn.H = s.H;
+    const unsigned open_H = open.H & open.alive;
+    bool exact = !c.screen_H;
+    if (!exact && open_H) exact = screen_H(c, pbound, k, z, s, zn, sn, open_H);
+    if (exact)
+      record(exact_H_hits(c, p, k, normals, n, s_exact, z, s, zn, sn, open_H), open.H, t, at.H);
+    s_exact = exact;
+    freeze_collided(record_thresholds(k, zn, t, open, at), t, open, at, live, z, s, zn, sn, g);
+    update_floor(zn, sn, g, track);
+    z = zn;
+    s = sn;
+    append_trace(trace, z);
+    if (!open.alive) break;
+  }
+  fill_results(p, at, track, z, s, out);
 }
 
 using PacketKernel = void (*)(const Config&, const PotentialBound&, std::uint64_t, PathResult*,
