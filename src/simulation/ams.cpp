@@ -74,6 +74,7 @@ class Simulator {
         sdw_(std::sqrt(c.dt)),
         qa_(1.0 + c.p.alpha * c.dt),
         inv_2qa_(1.0 / (2.0 * qa_)),
+        bridge_scale_(2.0 / (c.eps * c.eps * c.dt)),
         u_star_(c.r > 0 ? c.p.beta / c.r - c.p.alpha * c.r : 0.0) {}
 
   Record start() const {
@@ -91,10 +92,7 @@ class Simulator {
   std::uint64_t run(Particle& out, std::uint64_t id, std::vector<Record>* trace = nullptr) const {
     Record cur = out.records.back();
     if (cur.score == kInf) return 0;  // a copy cut at the event itself
-    const Params<double>& p = c_.p;
     const PhiloxStream s(c_.seed, id);
-    const double eps = c_.eps, dt = c_.dt;
-    const double bridge_scale = 2.0 / (eps * eps * dt);
     const std::int64_t n0 = cur.n;
     std::array<std::uint32_t, 4> blk{};
     std::int64_t n = n0;
@@ -105,32 +103,8 @@ class Simulator {
       }
       const std::uint64_t w =
           n % 2 == 0 ? PhiloxStream::join(blk[0], blk[1]) : PhiloxStream::join(blk[2], blk[3]);
-      const double dW = sdw_ * zig_.sample(w, s, static_cast<std::uint64_t>(n));
-      // The (X, U) step of sde.hpp: explicit in U, X the positive root of the quadratic, with
-      // the packet kernel's operations in its order (the same bits as its lane of this path).
-      const double un = cur.u - dt * cur.pp - eps * dW;
-      const double b = cur.x + dt * un;
-      const double sq = std::sqrt(b * b + 4.0 * qa_ * p.beta * dt);
-      const double xn = b < 0 ? 2.0 * p.beta * dt / (sq - b) : (b + sq) * inv_2qa_;
-      const Scalar x(xn);
-      Record nx{n + 1, xn, un, un - sde::U_of(p, x, Scalar(0.0)).v, potential_prime(p, x).v,
-                0.0,   0.0};
-      bool hit = false;
-      if (c_.event == Event::exceedance) {
-        nx.h = H(p, x, Scalar(nx.y)).v;
-        hit = nx.h > c_.h_exceed;
-        if (!hit && c_.bridge) {
-          // The Brownian-bridge crossing of sde.cpp, H's diffusion coefficient being -eps Y.
-          const double arg =
-              bridge_scale * (c_.h_exceed - cur.h) * (c_.h_exceed - nx.h) / (cur.y * cur.y);
-          if (arg < 40.0) {
-            const auto u = s.uniforms(StreamTag::bridge, static_cast<std::uint64_t>(n / 2));
-            hit = u[n % 2] < simd::exp_lanes(-arg);
-          }
-        }
-      } else {
-        hit = xn < c_.r;
-      }
+      Record nx = step(cur, n, sdw_ * zig_.sample(w, s, static_cast<std::uint64_t>(n)));
+      const bool hit = event_in_step(s, n, cur, nx);
       ++n;
       const double prev = out.records.back().score;
       nx.score = hit ? kInf : std::max(prev, xi(nx));
@@ -140,6 +114,38 @@ class Simulator {
       cur = nx;
     }
     return static_cast<std::uint64_t>(n - n0);
+  }
+
+  // Grid point n + 1 from cur, at n, with the increment dW: the (X, U) step of sde.hpp, explicit
+  // in U, X the positive root of the quadratic, with the packet kernel's operations in its order
+  // (the same bits as its lane of this path); H for the exceedance event only.
+  Record step(const Record& cur, std::int64_t n, double dW) const {
+    const Params<double>& p = c_.p;
+    const double eps = c_.eps, dt = c_.dt;
+    const double un = cur.u - dt * cur.pp - eps * dW;
+    const double b = cur.x + dt * un;
+    const double sq = std::sqrt(b * b + 4.0 * qa_ * p.beta * dt);
+    const double xn = b < 0 ? 2.0 * p.beta * dt / (sq - b) : (b + sq) * inv_2qa_;
+    const Scalar x(xn);
+    Record nx{n + 1, xn, un, un - sde::U_of(p, x, Scalar(0.0)).v, potential_prime(p, x).v,
+              0.0,   0.0};
+    if (c_.event == Event::exceedance) nx.h = H(p, x, Scalar(nx.y)).v;
+    return nx;
+  }
+
+  // Whether the event happens in step n, from cur to nx: X < r at nx, or H > h_exceed at nx or,
+  // with the bridge, in between (the Brownian-bridge crossing of sde.cpp, H's diffusion
+  // coefficient being -eps Y), by the uniform of the segment stream s for step n.
+  bool event_in_step(const PhiloxStream& s, std::int64_t n, const Record& cur,
+                     const Record& nx) const {
+    if (c_.event != Event::exceedance) return nx.x < c_.r;
+    if (nx.h > c_.h_exceed) return true;
+    if (!c_.bridge) return false;
+    const double arg =
+        bridge_scale_ * (c_.h_exceed - cur.h) * (c_.h_exceed - nx.h) / (cur.y * cur.y);
+    if (!(arg < 40.0)) return false;
+    const auto u = s.uniforms(StreamTag::bridge, static_cast<std::uint64_t>(n / 2));
+    return u[n % 2] < simd::exp_lanes(-arg);
   }
 
   // The reaction coordinate. Exceedance: H + kappa t (kappa = time_weight): the same energy
@@ -160,7 +166,7 @@ class Simulator {
  private:
   const Config& c_;
   const Ziggurat& zig_;
-  double sdw_, qa_, inv_2qa_;
+  double sdw_, qa_, inv_2qa_, bridge_scale_;
   double u_star_;  // beta/r - alpha r: -U must reach it before X reaches r
 };
 
@@ -182,11 +188,42 @@ std::vector<GridPoint> segment_path(const Config& c, std::uint64_t id) {
   return out;
 }
 
+namespace {
+
+double lowest_score(const std::vector<Particle>& ps) {
+  double level = kInf;
+  for (const Particle& q : ps) level = std::min(level, q.score());
+  return level;
+}
+
+// The particles at or below the level (killed) and above it (survivors), in order.
+void split_at(const std::vector<Particle>& ps, double level, std::vector<std::size_t>& killed,
+              std::vector<std::size_t>& survivors) {
+  killed.clear();
+  survivors.clear();
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    (ps[i].score() <= level ? killed : survivors).push_back(i);
+  }
+}
+
+// A survivor of this iteration, uniformly by the uniform u; its first record above the level.
+// The copy keeps the cut record only: the levels only rise, so a later cut of the copy is at
+// this record or after it, and the records below it are never looked at again.
+const Record& survivor_cut(const std::vector<Particle>& ps,
+                           const std::vector<std::size_t>& survivors, double level, double u) {
+  const std::size_t k = std::min(
+      survivors.size() - 1, static_cast<std::size_t>(u * static_cast<double>(survivors.size())));
+  const std::vector<Record>& rec = ps[survivors[k]].records;
+  return *std::upper_bound(rec.begin(), rec.end(), level,
+                           [](double l, const Record& r) { return l < r.score; });
+}
+
+}  // namespace
+
 Replica run_replica(const Config& c, std::uint64_t replica) {
   const Simulator sim(c);
-  const int N = c.particles;
   Replica out;
-  std::vector<Particle> ps(static_cast<std::size_t>(N));
+  std::vector<Particle> ps(static_cast<std::size_t>(c.particles));
   const Record s0 = sim.start();
   std::uint64_t branch = 0;
   for (Particle& q : ps) {
@@ -198,18 +235,13 @@ Replica run_replica(const Config& c, std::uint64_t replica) {
   double log_w = 0;
   std::vector<std::size_t> killed, survivors;
   for (;;) {
-    double level = kInf;
-    for (const Particle& q : ps) level = std::min(level, q.score());
+    const double level = lowest_score(ps);
     if (level == kInf) break;  // every particle has seen the event
     if (out.iterations >= c.max_iterations) {
       out.capped = true;
       break;
     }
-    killed.clear();
-    survivors.clear();
-    for (std::size_t i = 0; i < ps.size(); ++i) {
-      (ps[i].score() <= level ? killed : survivors).push_back(i);
-    }
+    split_at(ps, level, killed, survivors);
     if (branch + killed.size() >= (std::uint64_t{1} << 32)) {  // the segment ids' range
       out.capped = true;
       break;
@@ -218,19 +250,10 @@ Replica run_replica(const Config& c, std::uint64_t replica) {
       out.extinct = true;
       break;
     }
-    log_w += std::log1p(-static_cast<double>(killed.size()) / N);
+    log_w += std::log1p(-static_cast<double>(killed.size()) / c.particles);
     for (std::size_t i : killed) {
-      // A survivor of this iteration, uniformly; cut at its first record above the level.
       const double u = draws.uniforms(StreamTag::normal, draw++)[0];
-      const std::size_t k =
-          std::min(survivors.size() - 1,
-                   static_cast<std::size_t>(u * static_cast<double>(survivors.size())));
-      const std::vector<Record>& rec = ps[survivors[k]].records;
-      const auto cut = std::upper_bound(rec.begin(), rec.end(), level,
-                                        [](double l, const Record& r) { return l < r.score; });
-      // The copy keeps the cut record only: the levels only rise, so a later cut of the copy
-      // is at this record or after it, and the records below it are never looked at again.
-      ps[i].records.assign(cut, cut + 1);
+      ps[i].records.assign(1, survivor_cut(ps, survivors, level, u));
       out.path_steps += sim.run(ps[i], segment_id(replica, branch++));
     }
     ++out.iterations;

@@ -28,6 +28,41 @@ inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
   hi = _mm_or_si128(_mm_srli_epi64(even, 32), _mm_andnot_si128(low32, odd));
   return _mm_or_si128(_mm_and_si128(even, low32), _mm_slli_epi64(odd, 32));
 }
+
+// Philox4x32-10 on four counters (b, b + 1, b + 2, b + 3, c1, c2, c3) at once, for blocks
+// b0 .. b0 + count - 1 four at a time; returns how many (a multiple of 4).
+int philox4(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2, std::uint32_t c3,
+            std::uint32_t key0, std::uint32_t key1, int count, std::uint64_t* out) {
+  const __m128i m0 = _mm_set1_epi32(static_cast<int>(0xD2511F53u));
+  const __m128i m1 = _mm_set1_epi32(static_cast<int>(0xCD9E8D57u));
+  int i = 0;
+  for (; i + 4 <= count; i += 4) {
+    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
+    __m128i x0 = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(b)), _mm_set_epi32(3, 2, 1, 0));
+    __m128i x1 = _mm_set1_epi32(static_cast<int>(c1));
+    __m128i x2 = _mm_set1_epi32(static_cast<int>(c2));
+    __m128i x3 = _mm_set1_epi32(static_cast<int>(c3));
+    std::uint32_t k0 = key0, k1 = key1;
+    for (int r = 0; r < 10; ++r) {
+      if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
+      __m128i hi0, hi1;
+      const __m128i lo0 = mulhilo(x0, m0, hi0);
+      const __m128i lo1 = mulhilo(x2, m1, hi1);
+      x0 = _mm_xor_si128(_mm_xor_si128(hi1, x1), _mm_set1_epi32(static_cast<int>(k0)));
+      x1 = lo1;
+      x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), _mm_set1_epi32(static_cast<int>(k1)));
+      x3 = lo0;
+    }
+    const __m128i e01 = _mm_unpacklo_epi32(x0, x1), o01 = _mm_unpacklo_epi32(x2, x3);
+    const __m128i e23 = _mm_unpackhi_epi32(x0, x1), o23 = _mm_unpackhi_epi32(x2, x3);
+    __m128i* const o = reinterpret_cast<__m128i*>(out + 2 * i);
+    _mm_storeu_si128(o, _mm_unpacklo_epi64(e01, o01));
+    _mm_storeu_si128(o + 1, _mm_unpackhi_epi64(e01, o01));
+    _mm_storeu_si128(o + 2, _mm_unpacklo_epi64(e23, o23));
+    _mm_storeu_si128(o + 3, _mm_unpackhi_epi64(e23, o23));
+  }
+  return i;
+}
 #endif
 
 #ifdef OVM_RNG_AVX2
@@ -200,19 +235,17 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::ui
                           simd::Isa isa) const {
   int i = 0;
 #ifdef OVM_RNG_SSE2
-  // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on four counters at once;
+  // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on several counters at once;
   // the counters differ in word 0 only, so word 0 must not wrap within the run.
   if ((first & 0xffffffffu) + static_cast<std::uint64_t>(count) <= 0x100000000u) {
-    const __m128i m0 = _mm_set1_epi32(static_cast<int>(0xD2511F53u));
-    const __m128i m1 = _mm_set1_epi32(static_cast<int>(0xCD9E8D57u));
+    const std::uint32_t b0 = static_cast<std::uint32_t>(first);
     const std::uint32_t c1 = static_cast<std::uint32_t>((first >> 32) & 0x0fffffffu) |
                              (static_cast<std::uint32_t>(tag) << 28);
+    const std::uint32_t c2 = static_cast<std::uint32_t>(path_);
+    const std::uint32_t c3 = static_cast<std::uint32_t>(path_ >> 32);
 #ifdef OVM_RNG_AVX2
     static const simd::Isa widest = simd::resolve_isa(simd::Isa::automatic);
     isa = isa == simd::Isa::automatic ? widest : simd::resolve_isa(isa);
-    const std::uint32_t c2 = static_cast<std::uint32_t>(path_);
-    const std::uint32_t c3 = static_cast<std::uint32_t>(path_ >> 32);
-    const std::uint32_t b0 = static_cast<std::uint32_t>(first);
     if (isa == simd::Isa::avx512) i = philox16(b0, c1, c2, c3, key_[0], key_[1], count, out);
     if ((isa == simd::Isa::avx512 || isa == simd::Isa::avx2) && i + 8 <= count) {
       i += philox8(b0 + static_cast<std::uint32_t>(i), c1, c2, c3, key_[0], key_[1], count - i,
@@ -221,31 +254,8 @@ void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::ui
 #else
     (void)isa;
 #endif
-    for (; i + 4 <= count; i += 4) {
-      const std::uint32_t b = static_cast<std::uint32_t>(first) + static_cast<std::uint32_t>(i);
-      __m128i x0 = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(b)), _mm_set_epi32(3, 2, 1, 0));
-      __m128i x1 = _mm_set1_epi32(static_cast<int>(c1));
-      __m128i x2 = _mm_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(path_)));
-      __m128i x3 = _mm_set1_epi32(static_cast<int>(static_cast<std::uint32_t>(path_ >> 32)));
-      std::uint32_t k0 = key_[0], k1 = key_[1];
-      for (int r = 0; r < 10; ++r) {
-        if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
-        __m128i hi0, hi1;
-        const __m128i lo0 = mulhilo(x0, m0, hi0);
-        const __m128i lo1 = mulhilo(x2, m1, hi1);
-        x0 = _mm_xor_si128(_mm_xor_si128(hi1, x1), _mm_set1_epi32(static_cast<int>(k0)));
-        x1 = lo1;
-        x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), _mm_set1_epi32(static_cast<int>(k1)));
-        x3 = lo0;
-      }
-      const __m128i e01 = _mm_unpacklo_epi32(x0, x1), o01 = _mm_unpacklo_epi32(x2, x3);
-      const __m128i e23 = _mm_unpackhi_epi32(x0, x1), o23 = _mm_unpackhi_epi32(x2, x3);
-      __m128i* const o = reinterpret_cast<__m128i*>(out + 2 * i);
-      _mm_storeu_si128(o, _mm_unpacklo_epi64(e01, o01));
-      _mm_storeu_si128(o + 1, _mm_unpackhi_epi64(e01, o01));
-      _mm_storeu_si128(o + 2, _mm_unpacklo_epi64(e23, o23));
-      _mm_storeu_si128(o + 3, _mm_unpackhi_epi64(e23, o23));
-    }
+    i += philox4(b0 + static_cast<std::uint32_t>(i), c1, c2, c3, key_[0], key_[1], count - i,
+                 out + 2 * i);
   }
 #endif
   for (; i < count; ++i) {
