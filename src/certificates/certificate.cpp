@@ -340,6 +340,48 @@ nlohmann::json Certificate::to_json() const {
   return j;
 }
 
+namespace {
+
+// The report's sections: constants, claims (with their witnesses) and provenance.
+void md_constants(std::ostream& md, const std::vector<Constant>& constants) {
+  if (constants.empty()) return;
+  md << "## Constants\n\nEach enclosure contains the exact value; for a supremum `lo` is a "
+        "rigorously evaluated point and `hi` a proved bound.\n\n";
+  md << "| constant | lo | hi | certain digits | what |\n|---|---|---|---|---|\n";
+  for (const Constant& c : constants) {
+    md << "| `" << c.name << "` | " << fmt_lower(c.value.lo()) << " | " << fmt_upper(c.value.hi())
+       << " | $" << certain_digits_latex(c.value) << "$ | " << md_cell(c.note) << " |\n";
+  }
+  md << "\n";
+}
+
+void md_claims(std::ostream& md, const std::vector<Claim>& claims) {
+  if (claims.empty()) return;
+  md << "## Claims\n\n| claim | verdict | statement | margin | method | s |\n"
+        "|---|---|---|---|---|---|\n";
+  for (const Claim& c : claims) {
+    md << "| `" << c.id << "` | **" << to_string(c.verdict) << "** | " << md_cell(c.statement)
+       << " | " << (c.margin ? fmt_interval(*c.margin) : std::string("")) << " | "
+       << md_cell(c.method) << " | " << fmt_seconds(c.seconds) << " |\n";
+  }
+  md << "\n";
+  for (const Claim& c : claims) {
+    if (!c.witness.is_null()) {
+      md << "Witness for `" << c.id << "`: `" << c.witness.dump() << "`\n\n";
+    }
+  }
+}
+
+void md_provenance(std::ostream& md) {
+  const nlohmann::json p = provenance();
+  md << "## Provenance\n\novmcert " << p["version"].get<std::string>() << " (git "
+     << p["git"].get<std::string>() << "), " << p["compiler"].get<std::string>() << ", flags `"
+     << p["flags"].get<std::string>() << "`, Boost " << p["boost"].get<std::string>() << ", MPFR "
+     << p["mpfr"].get<std::string>() << ", created " << p["created"].get<std::string>() << ".\n";
+}
+
+}  // namespace
+
 std::string Certificate::to_markdown() const {
   std::ostringstream md;
   md << "# ovmcert certificate: " << proof << "\n\n";
@@ -351,42 +393,15 @@ std::string Certificate::to_markdown() const {
     first = false;
   }
   md << ". Overall verdict: **" << to_string(verdict()) << "**.\n\n";
-  if (!constants.empty()) {
-    md << "## Constants\n\nEach enclosure contains the exact value; for a supremum `lo` is a "
-          "rigorously evaluated point and `hi` a proved bound.\n\n";
-    md << "| constant | lo | hi | certain digits | what |\n|---|---|---|---|---|\n";
-    for (const Constant& c : constants) {
-      md << "| `" << c.name << "` | " << fmt_lower(c.value.lo()) << " | " << fmt_upper(c.value.hi())
-         << " | $" << certain_digits_latex(c.value) << "$ | " << md_cell(c.note) << " |\n";
-    }
-    md << "\n";
-  }
-  if (!claims.empty()) {
-    md << "## Claims\n\n| claim | verdict | statement | margin | method | s |\n"
-          "|---|---|---|---|---|---|\n";
-    for (const Claim& c : claims) {
-      md << "| `" << c.id << "` | **" << to_string(c.verdict) << "** | " << md_cell(c.statement)
-         << " | " << (c.margin ? fmt_interval(*c.margin) : std::string("")) << " | "
-         << md_cell(c.method) << " | " << fmt_seconds(c.seconds) << " |\n";
-    }
-    md << "\n";
-    for (const Claim& c : claims) {
-      if (!c.witness.is_null()) {
-        md << "Witness for `" << c.id << "`: `" << c.witness.dump() << "`\n\n";
-      }
-    }
-  }
+  md_constants(md, constants);
+  md_claims(md, claims);
   if (!findings.empty()) {
     md << "## Findings\n\n";
     for (const std::string& f : findings) md << "- " << f << "\n";
     md << "\n";
   }
   md << markdown_extra;
-  const nlohmann::json p = provenance();
-  md << "## Provenance\n\novmcert " << p["version"].get<std::string>() << " (git "
-     << p["git"].get<std::string>() << "), " << p["compiler"].get<std::string>() << ", flags `"
-     << p["flags"].get<std::string>() << "`, Boost " << p["boost"].get<std::string>() << ", MPFR "
-     << p["mpfr"].get<std::string>() << ", created " << p["created"].get<std::string>() << ".\n";
+  md_provenance(md);
   return md.str();
 }
 

@@ -1153,53 +1153,55 @@ Certificate check_stochastic_default(const Scenario& s) {
 
 namespace {
 
+// The figure's data, in gnuplot's indexed blocks: per claim, the estimates with their
+// intervals, the upper ends where no event was seen, and the bounds, over eps^2 L.
+std::string figure_data(const Certificate& c) {
+  std::ostringstream d;
+  for (const char* claim : {"T:Hbounded", "P:longcollision"}) {
+    for (int block = 0; block < 3; ++block) {
+      d << "# " << claim << " block " << block << "\n";
+      bool any = false;
+      for (const json& r : c.extra["rows"]) {
+        if (r["claim"] != claim || r["role"] != "check") continue;
+        const double x = r["eps"].get<double>() * r["eps"].get<double>() * r["L"].get<double>();
+        const double est = r["estimate"].get<double>();
+        if (block == 0 && est > 0) {
+          d << x << " " << est << " " << r["ci"][0].get<double>() << " " << r["ci"][1].get<double>()
+            << "\n";
+          any = true;
+        } else if (block == 1 && est == 0) {
+          d << x << " " << r["ci"][1].get<double>() << "\n";
+          any = true;
+        } else if (block == 2 && r["bound"].is_number()) {
+          d << x << " " << r["bound"].get<double>() << "\n";
+          any = true;
+        }
+      }
+      if (!any) d << "nan nan nan nan\n";
+      d << "\n\n";
+    }
+  }
+  return d.str();
+}
+
 // The figure: estimates with intervals (and upper bounds where no event was seen) against the
 // bounds, over eps^2 L on log axes: stochastic.dat and stochastic.gp, then gnuplot.
 FigureOutcome draw_figure(const Certificate& c, const std::filesystem::path& dir) {
-  {
-    std::ostringstream d;
-    for (const char* claim : {"T:Hbounded", "P:longcollision"}) {
-      for (int block = 0; block < 3; ++block) {
-        d << "# " << claim << " block " << block << "\n";
-        bool any = false;
-        for (const json& r : c.extra["rows"]) {
-          if (r["claim"] != claim || r["role"] != "check") continue;
-          const double x = r["eps"].get<double>() * r["eps"].get<double>() * r["L"].get<double>();
-          const double est = r["estimate"].get<double>();
-          if (block == 0 && est > 0) {
-            d << x << " " << est << " " << r["ci"][0].get<double>() << " "
-              << r["ci"][1].get<double>() << "\n";
-            any = true;
-          } else if (block == 1 && est == 0) {
-            d << x << " " << r["ci"][1].get<double>() << "\n";
-            any = true;
-          } else if (block == 2 && r["bound"].is_number()) {
-            d << x << " " << r["bound"].get<double>() << "\n";
-            any = true;
-          }
-        }
-        if (!any) d << "nan nan nan nan\n";
-        d << "\n\n";
-      }
-    }
-    write_file_atomic(dir / "stochastic.dat", d.str());
-  }
-  {
-    std::ostringstream g;
-    g << "set terminal pngcairo size 900,650\n"
-      << "set output 'stochastic.png'\n"
-      << "set logscale xy\nset format y '10^{%L}'\nset format x '10^{%L}'\n"
-      << "set xlabel 'eps^2 L'\nset ylabel 'probability'\nset key left top inside font ',9'\n"
-      << "set title 'check-stochastic: estimates with 95% intervals against the bounds'\n"
-      << "plot 'stochastic.dat' index 0 with yerrorbars pt 7 lc 1 title 'T:Hbounded estimate',"
-      << " '' index 1 with points pt 11 lc 1 title 'T:Hbounded upper CI (no event)',"
-      << " '' index 2 with points pt 2 lc 1 title 'T:Hbounded bound 4 eps^2 ybar^2 L',"
-      << " '' index 3 with yerrorbars pt 7 lc 2 title 'P:longcollision estimate',"
-      << " '' index 4 with points pt 11 lc 2 title 'P:longcollision upper CI (no event)',"
-      << " '' index 5 with points pt 2 lc 2 title 'P:longcollision bound',"
-      << " 1 with lines dt 2 lc 0 title 'probability 1'\n";
-    write_file_atomic(dir / "stochastic.gp", g.str());
-  }
+  write_file_atomic(dir / "stochastic.dat", figure_data(c));
+  std::ostringstream g;
+  g << "set terminal pngcairo size 900,650\n"
+    << "set output 'stochastic.png'\n"
+    << "set logscale xy\nset format y '10^{%L}'\nset format x '10^{%L}'\n"
+    << "set xlabel 'eps^2 L'\nset ylabel 'probability'\nset key left top inside font ',9'\n"
+    << "set title 'check-stochastic: estimates with 95% intervals against the bounds'\n"
+    << "plot 'stochastic.dat' index 0 with yerrorbars pt 7 lc 1 title 'T:Hbounded estimate',"
+    << " '' index 1 with points pt 11 lc 1 title 'T:Hbounded upper CI (no event)',"
+    << " '' index 2 with points pt 2 lc 1 title 'T:Hbounded bound 4 eps^2 ybar^2 L',"
+    << " '' index 3 with yerrorbars pt 7 lc 2 title 'P:longcollision estimate',"
+    << " '' index 4 with points pt 11 lc 2 title 'P:longcollision upper CI (no event)',"
+    << " '' index 5 with points pt 2 lc 2 title 'P:longcollision bound',"
+    << " 1 with lines dt 2 lc 0 title 'probability 1'\n";
+  write_file_atomic(dir / "stochastic.gp", g.str());
   return run_gnuplot(dir, "stochastic.gp", "stochastic.png");
 }
 
