@@ -84,6 +84,7 @@ if(MPI_CXX_FOUND)
   target_sources(certify-atlas PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/atlas_mpi.cpp)
   target_sources(check-stochastic PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/stochastic_mpi.cpp)
   foreach(t certify-atlas check-stochastic)
+    target_sources(${t} PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/mpi.cpp)  # ovm/io/mpi.hpp
     target_link_libraries(${t} PRIVATE MPI::MPI_CXX)
     target_compile_definitions(${t} PRIVATE OVM_HAVE_MPI)
   endforeach()

@@ -17,6 +17,7 @@
 #include "ovm/io/figure.hpp"
 #ifdef OVM_HAVE_MPI
 #include "ovm/certificates/atlas_mpi.hpp"
+#include "ovm/io/mpi.hpp"
 #endif
 
 namespace {
@@ -162,8 +163,8 @@ int main(int argc, char** argv) {
 #ifdef OVM_HAVE_MPI
   std::unique_ptr<ovm::atlas::Remote> remote;
   if (use_mpi) {
-    ovm::atlas::mpi::init(&argc, &argv);
-    if (ovm::atlas::mpi::rank() > 0) {
+    ovm::mpi::init(&argc, &argv);
+    if (ovm::mpi::rank() > 0) {
       ovm::check_rounding();
       ovm::atlas::mpi::worker_loop();
       ovm::atlas::mpi::finish();

@@ -6,6 +6,7 @@
 #include "ovm/certificates/stochastic.hpp"
 #include "ovm/io/cli.hpp"
 #ifdef OVM_HAVE_MPI
+#include "ovm/io/mpi.hpp"
 #include "ovm/simulation/path_share_mpi.hpp"
 #endif
 
@@ -32,10 +33,10 @@ void finish_mpi(std::unique_ptr<ovm::sde::PathShare>& share, int rc, bool valida
   if (!share) return;
   // Rank 0 stopped between the validation and the run (its output folder was refused): the
   // other ranks, which validated the same input, wait for its paths; stop them too.
-  if (share->rank() == 0 && validated && !ran) ovm::sde::mpi::abort(rc);
+  if (share->rank() == 0 && validated && !ran) ovm::mpi::abort(rc);
   ovm::sde::set_path_share(nullptr);
   share.reset();
-  ovm::sde::mpi::finish();
+  ovm::mpi::finalize();
 }
 #endif
 
@@ -102,7 +103,7 @@ int main(int argc, char** argv) {
 #ifdef OVM_HAVE_MPI
   std::unique_ptr<ovm::sde::PathShare> share;
   if (use_mpi) {
-    ovm::sde::mpi::init(&argc, &argv);
+    ovm::mpi::init(&argc, &argv);
     share = ovm::sde::mpi::share();
     ovm::sde::set_path_share(share.get());
   }

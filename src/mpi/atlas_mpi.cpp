@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "ovm/io/mpi.hpp"
+
 namespace ovm::atlas::mpi {
 
 namespace {
@@ -25,7 +27,7 @@ std::string receive_string(const MPI_Status& probed) {
 
 class Ranks : public Remote {
  public:
-  int workers() const override { return size() - 1; }
+  int workers() const override { return ovm::mpi::size() - 1; }
   void send(int worker, const std::string& task) override {
     send_string(task, worker + 1, kTagTask);
   }
@@ -39,23 +41,6 @@ class Ranks : public Remote {
 };
 
 }  // namespace
-
-void init(int* argc, char*** argv) {
-  int provided = 0;
-  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
-}
-
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-
-int size() {
-  int n = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &n);
-  return n;
-}
 
 void worker_loop() {
   for (;;) {
@@ -72,10 +57,10 @@ std::unique_ptr<Remote> remote() {
 }
 
 void finish() {
-  if (rank() == 0) {
-    for (int r = 1; r < size(); ++r) send_string("", r, kTagStop);
+  if (ovm::mpi::rank() == 0) {
+    for (int r = 1; r < ovm::mpi::size(); ++r) send_string("", r, kTagStop);
   }
-  MPI_Finalize();
+  ovm::mpi::finalize();
 }
 
 }  // namespace ovm::atlas::mpi

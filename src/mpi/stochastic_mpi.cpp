@@ -1,10 +1,10 @@
 #include <mpi.h>
 
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <type_traits>
 
+#include "ovm/io/mpi.hpp"
 #include "ovm/simulation/path_share_mpi.hpp"
 
 namespace ovm::sde::mpi {
@@ -16,9 +16,7 @@ static_assert(std::is_trivially_copyable_v<PathResult>);
 
 class Ranks : public PathShare {
  public:
-  Ranks() {
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
-    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  Ranks() : rank_(ovm::mpi::rank()), size_(ovm::mpi::size()) {
     MPI_Type_contiguous(static_cast<int>(sizeof(PathResult)), MPI_BYTE, &type_);
     MPI_Type_commit(&type_);
   }
@@ -40,34 +38,14 @@ class Ranks : public PathShare {
   }
 
  private:
-  int rank_ = 0, size_ = 1;
+  int rank_, size_;
   MPI_Datatype type_{};
 };
 
 }  // namespace
 
-void init(int* argc, char*** argv) {
-  int provided = 0;
-  MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided);
-}
-
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-
 std::unique_ptr<PathShare> share() {
   return std::make_unique<Ranks>();
-}
-
-void finish() {
-  MPI_Finalize();
-}
-
-void abort(int status) {
-  MPI_Abort(MPI_COMM_WORLD, status);
-  std::exit(status);  // not reached
 }
 
 }  // namespace ovm::sde::mpi

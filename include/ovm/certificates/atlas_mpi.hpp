@@ -10,9 +10,6 @@
 
 namespace ovm::atlas::mpi {
 
-void init(int* argc, char*** argv);  // MPI_Init_thread, funneled: only the main thread calls MPI
-int rank();
-int size();
 // The other ranks: receive tasks, evaluate them, send the results back, until rank 0 says stop.
 void worker_loop();
 std::unique_ptr<Remote> remote();  // rank 0's view of ranks 1..size-1

@@ -9,10 +9,6 @@
 
 namespace ovm::sde::mpi {
 
-void init(int* argc, char*** argv);  // MPI_Init_thread, funneled: only the main thread calls MPI
-int rank();
-std::unique_ptr<PathShare> share();   // MPI_COMM_WORLD's ranks
-void finish();                        // MPI_Finalize
-[[noreturn]] void abort(int status);  // MPI_Abort: every rank ends with `status`
+std::unique_ptr<PathShare> share();  // MPI_COMM_WORLD's ranks (MPI started: ovm/io/mpi.hpp)
 
 }  // namespace ovm::sde::mpi
