@@ -28,6 +28,15 @@ bool ranks_without_mpi(bool use_mpi) {
 }
 
 #ifdef OVM_HAVE_MPI
+// With --mpi: MPI started and this rank's share of the paths installed.
+std::unique_ptr<ovm::sde::PathShare> start_mpi(bool use_mpi, int* argc, char*** argv) {
+  if (!use_mpi) return nullptr;
+  ovm::mpi::init(argc, argv);
+  std::unique_ptr<ovm::sde::PathShare> share = ovm::sde::mpi::share();
+  ovm::sde::set_path_share(share.get());
+  return share;
+}
+
 // After the run of rank 0 or of a follower: the path share closed and MPI finished.
 void finish_mpi(std::unique_ptr<ovm::sde::PathShare>& share, int rc, bool validated, bool ran) {
   if (!share) return;
@@ -95,52 +104,54 @@ ovm::StochasticOptions options_from(const CLI::App& app, const StochasticArgs& g
   return o;
 }
 
+// What a run keeps between its steps: the options as given and as validated, and how far it
+// got (for the MPI ranks' shutdown).
+struct StochasticRun {
+  StochasticArgs args;
+  CLI::App* app = nullptr;
+  ovm::StochasticOptions options;
+  bool validated = false, ran = false;
+};
+
+ovm::ProofProgram stochastic_program(StochasticRun& r) {
+  ovm::ProofProgram program;
+  program.name = "check-stochastic";
+  program.description = kDescription;
+  program.add_options = [&r](CLI::App& a) {
+    r.app = &a;
+    add_stochastic_options(a, r.args);
+  };
+  program.validate = [&r](const ovm::Scenario& s) {
+    r.options = options_from(*r.app, r.args, s);
+    r.validated = true;
+  };
+  program.run = [&r](const ovm::Scenario& s) {
+    r.ran = true;
+    return ovm::check_stochastic(s, r.options);
+  };
+  program.write = ovm::write_stochastic;
+  return program;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool use_mpi = mpi_requested(argc, argv);
   if (ranks_without_mpi(use_mpi)) return ovm::kExitBadInput;
+  StochasticRun r;
+  ovm::ProofProgram program = stochastic_program(r);
 #ifdef OVM_HAVE_MPI
-  std::unique_ptr<ovm::sde::PathShare> share;
-  if (use_mpi) {
-    ovm::mpi::init(&argc, &argv);
-    share = ovm::sde::mpi::share();
-    ovm::sde::set_path_share(share.get());
-  }
+  std::unique_ptr<ovm::sde::PathShare> share = start_mpi(use_mpi, &argc, &argv);
+  program.follower = share && share->rank() > 0;
+  const int rc = ovm::proof_main(argc, argv, program);
+  finish_mpi(share, rc, r.validated, r.ran);
+  return rc;
 #else
   if (use_mpi) {
     std::cerr << "check-stochastic: --mpi: this build has no MPI (install libopenmpi-dev and "
                  "openmpi-bin, then configure again)\n";
     return ovm::kExitBadInput;
   }
-#endif
-  StochasticArgs args;
-  CLI::App* app = nullptr;
-  bool validated = false, ran = false;
-  ovm::StochasticOptions options;
-
-  ovm::ProofProgram program;
-  program.name = "check-stochastic";
-  program.description = kDescription;
-  program.add_options = [&](CLI::App& a) {
-    app = &a;
-    add_stochastic_options(a, args);
-  };
-  program.validate = [&](const ovm::Scenario& s) {
-    options = options_from(*app, args, s);
-    validated = true;
-  };
-  program.run = [&](const ovm::Scenario& s) {
-    ran = true;
-    return ovm::check_stochastic(s, options);
-  };
-  program.write = ovm::write_stochastic;
-#ifdef OVM_HAVE_MPI
-  program.follower = share && share->rank() > 0;
-  const int rc = ovm::proof_main(argc, argv, program);
-  finish_mpi(share, rc, validated, ran);
-  return rc;
-#else
   return ovm::proof_main(argc, argv, program);
 #endif
 }
