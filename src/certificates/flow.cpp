@@ -520,13 +520,22 @@ bool boundary_cover(const Params<Interval>& p, const FlowOptions& o) {
   return o.box_cover == BoxCover::boundary && wide(p.x0) && wide(p.y0);
 }
 
-FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
+namespace {
+
+Clock::time_point deadline_after(Clock::time_point start, double seconds) {
+  return start +
+         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+}
+
+// enclose_flow with the deadline given (the run's own, for min_gap's point runs).
+FlowEnclosure enclose_until(const Params<Interval>& p, const FlowOptions& o,
+                            Clock::time_point deadline) {
   const auto start = Clock::now();
-  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(
-                                    std::chrono::duration<double>(o.max_seconds));
   FlowEnclosure e;
   e.captured = true;
   e.boundary = boundary_cover(p, o);
+  e.initial = {p.x0, p.y0};
+  e.deadline = deadline;
   // Parameter boxes are split (from t = 0) only where a whole run fails.
   std::deque<Params<Interval>> queue{p};
   int roots = 1, leaves = 0;
@@ -555,6 +564,12 @@ FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
   e.roots = roots;
   e.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return e;
+}
+
+}  // namespace
+
+FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& o) {
+  return enclose_until(p, o, deadline_after(Clock::now(), o.max_seconds));
 }
 
 ode::Box<2> StepTaylorForm::at(const Interval& s) const {
@@ -763,36 +778,53 @@ MinGap search_gap(const FlowEnclosure& e, const FlowOptions& o, double ub, doubl
   return gs.g;
 }
 
-// The trajectories from the ends of the diagonal and the centre of `pc`, enclosed as points,
-// attain min gaps of their own: the smallest of their attained values, when below value.hi,
-// replaces it (t_range, for the larger value.hi, still contains every time where x can be
-// below it).
-void tighten_attained(const FlowPiece& pc, const FlowOptions& o, MinGap& g) {
+// Side v of a piece at k (0: its lower end, 1: its middle, 2: its upper end) as initial data
+// inside the box side `of`: a double strictly inside a wide side's enclosure (whose ends may
+// lie outside the decimals they enclose), or the side itself when it is a decimal point's
+// enclosure.
+Interval inward_point(const Interval& v, const Interval& of, int k) {
+  if (!wide(of)) return of;
+  const double lo = std::nextafter(of.lo(), kInf), hi = std::nextafter(of.hi(), -kInf);
+  const double at = k == 0 ? v.lo() : k == 1 ? v.mid() : v.hi();
+  return Interval(std::fmin(std::fmax(at, lo), hi));
+}
+
+// The trajectories from the ends of the diagonal and the centre of `pc`, enclosed as points
+// (inward_point), attain min gaps of their own: the smallest of their attained values, when
+// below value.hi, replaces it (t_range, for the larger value.hi, still contains every time
+// where x can be below it).
+void tighten_attained(const FlowPiece& pc, const FlowEnclosure& e, const FlowOptions& o,
+                      MinGap& g) {
   const Params<Interval>& p = pc.p;
-  if (!wide(p.x0) && !wide(p.y0)) return;
+  if (!wide(e.initial[0]) && !wide(e.initial[1])) return;
   for (int k = 0; k < 3; ++k) {
+    if (past(e.deadline)) {
+      g.out_of_time = true;
+      return;
+    }
     Params<Interval> q = p;
-    q.x0 = Interval(k == 0 ? p.x0.lo() : k == 1 ? p.x0.mid() : p.x0.hi());
-    q.y0 = Interval(k == 0 ? p.y0.lo() : k == 1 ? p.y0.mid() : p.y0.hi());
-    const FlowEnclosure point = enclose_flow(q, o);
+    q.x0 = inward_point(p.x0, e.initial[0], k);
+    q.y0 = inward_point(p.y0, e.initial[1], k);
+    const FlowEnclosure point = enclose_until(q, o, e.deadline);
     if (!point.captured) continue;
-    const MinGap own = certify_min_gap(point, o);
+    const MinGap own = search_gap(point, o, kInf, 0);
     if (own.value.hi() < g.value.hi()) {
       g.value = Interval(std::fmin(g.value.lo(), own.value.hi()), own.value.hi());
       g.t_at = own.t_at;
+      g.point_run = true;
+      g.point = {q.x0, q.y0};
     }
   }
 }
 
 // Piece i replaced by the two halves of its initial data, each enclosed again with the piece's
-// capture set; false (e unchanged) when it cannot be split or a half is not captured.
+// capture set; false (e unchanged) when it cannot be split or a half is not captured (as when
+// e.deadline passes).
 bool bisect_piece(FlowEnclosure& e, int i, const FlowOptions& o) {
   const FlowPiece& pc = e.pieces[i];
   ode::Box<2> halves[2];
   if (!split_box({pc.p.x0, pc.p.y0}, halves[0], halves[1])) return false;
   SublevelGrid grid(pc.capture);
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(o.max_seconds));
   std::vector<FlowPiece> out;
   for (const ode::Box<2>& z : halves) {
     Params<Interval> q = pc.p;
@@ -802,7 +834,7 @@ bool bisect_piece(FlowEnclosure& e, int i, const FlowOptions& o) {
         pc.coordinates == FlowCoordinates::xU ? ode::Box<2>{q.x0, U_of(q, q.x0, q.y0)} : z;
     bool out_of_time = false;
     out.push_back(
-        enclose_piece(q, pc.capture, pc.coordinates, start, o, deadline, grid, out_of_time));
+        enclose_piece(q, pc.capture, pc.coordinates, start, o, e.deadline, grid, out_of_time));
     if (!out.back().captured) return false;
   }
   e.pieces[i] = std::move(out[0]);
@@ -814,7 +846,7 @@ bool bisect_piece(FlowEnclosure& e, int i, const FlowOptions& o) {
 
 MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& o) {
   MinGap g = search_gap(e, o, kInf, 0);
-  if (g.piece >= 0) tighten_attained(e.pieces[g.piece], o, g);
+  if (g.piece >= 0) tighten_attained(e.pieces[g.piece], e, o, g);
   return g;
 }
 
@@ -822,10 +854,17 @@ MinGap refine_min_gap(FlowEnclosure& e, const FlowOptions& o) {
   MinGap g = certify_min_gap(e, o);
   int bisections = 0, stalled = 0;
   while (bisections < o.gap_refinements && stalled < 3 && g.piece >= 0 &&
-         g.value.width() > o.gap_rel_tol * g.value.hi() && bisect_piece(e, g.piece, o)) {
+         g.value.width() > o.gap_rel_tol * g.value.hi()) {
+    if (past(e.deadline) || !bisect_piece(e, g.piece, o)) {
+      g.out_of_time = g.out_of_time || past(e.deadline);
+      break;
+    }
     ++bisections;
-    const MinGap next = search_gap(e, o, g.value.hi(), g.t_at);
+    MinGap next = search_gap(e, o, g.value.hi(), g.t_at);
     stalled = next.value.lo() > g.value.lo() ? 0 : stalled + 1;
+    next.point_run = g.point_run;
+    next.point = g.point;
+    next.out_of_time = g.out_of_time;
     g = next;
   }
   g.bisections = bisections;

@@ -2,6 +2,7 @@
 // boundary-region lemmas as interval inequalities, and the phase portrait. Each claim is one
 // function of the part's shared state (FlowCtx), declared with its uses in flow_rules()
 // (claim_graph.hpp).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -27,6 +28,31 @@ std::string coords_name(FlowCoordinates c) {
   return c == FlowCoordinates::xU ? "(x, U)" : "(x, y)";
 }
 
+bool same(const Interval& a, const Interval& b) {
+  return a.lo() == b.lo() && a.hi() == b.hi();
+}
+
+// A capture set with the model parameters it is proved for (those of its parameter box).
+struct RootSet {
+  Params<Interval> p;
+  CaptureSet S;
+};
+
+// The distinct capture sets of the pieces: the pieces of one parameter box share its
+// parameters and S; boxes split only in x0 or y0 may share both, and are one set here.
+std::vector<RootSet> root_sets(const FlowEnclosure& e) {
+  std::vector<RootSet> out;
+  for (const FlowPiece& pc : e.pieces) {
+    const auto match = [&](const RootSet& r) {
+      return same(r.p.alpha, pc.p.alpha) && same(r.p.beta, pc.p.beta) && same(r.p.d, pc.p.d) &&
+             same(r.p.v0, pc.p.v0) && r.S.kappa == pc.capture.kappa &&
+             r.S.level == pc.capture.level && r.S.xa == pc.capture.xa && r.S.xb == pc.capture.xb;
+    };
+    if (std::none_of(out.begin(), out.end(), match)) out.push_back({pc.p, pc.capture});
+  }
+  return out;
+}
+
 // The state the flow claims share: the enclosure (up to capture), min_gap, the
 // boundary-region lemmas, and what the claims compute for the constants after them.
 struct FlowCtx {
@@ -45,6 +71,7 @@ struct FlowCtx {
   const Params<Interval> p;
   const Interval xi, xm, xm2, hz, yb;
   FlowEnclosure e;
+  std::vector<RootSet> sets;  // root_sets(e), after min_gap's refinement
   MinGap gap;
   bool have_gap = false;
   bool captured = false;
@@ -60,9 +87,11 @@ struct FlowCtx {
     static const std::vector<FlowPiece> none;
     return captured ? e.pieces : none;
   }
-  const CaptureSet* capture() const {
-    return e.pieces.empty() ? nullptr : &e.pieces.front().capture;
-  }
+  // The capture set when there is one; with several parameter boxes each has its own S_k,
+  // proved for its parameters only, and none is the capture set of the scenario.
+  const CaptureSet* capture() const { return sets.size() == 1 ? &sets.front().S : nullptr; }
+  // The set the figure draws: the first parameter box's.
+  const CaptureSet* drawn() const { return sets.empty() ? nullptr : &sets.front().S; }
 };
 
 // Over the pieces: the latest capture, the widest enclosure there, the end of the enclosure,
@@ -95,6 +124,38 @@ nlohmann::json capture_set_json(const CaptureSet* S, bool with_boxes) {
     if (with_boxes) set["definiteness_boxes"] = S->boxes;
   }
   return set;
+}
+
+// flow.json's capture set, or with several parameter boxes their capture sets, each with the
+// parameters it is proved for.
+void put_capture_sets(nlohmann::json& j, const FlowCtx& x, bool with_boxes) {
+  if (x.sets.size() <= 1) {
+    j["capture_set"] = capture_set_json(x.capture(), with_boxes);
+    return;
+  }
+  nlohmann::json all = nlohmann::json::array();
+  for (const RootSet& r : x.sets) {
+    nlohmann::json set = capture_set_json(&r.S, with_boxes);
+    set["parameters"] = {{"alpha", interval_pair(r.p.alpha)},
+                         {"beta", interval_pair(r.p.beta)},
+                         {"d", interval_pair(r.p.d)},
+                         {"v0", interval_pair(r.p.v0)}};
+    all.push_back(set);
+  }
+  j["capture_sets"] = all;
+}
+
+// "S = {...} (kappa = ...)", or with several parameter boxes the sentence that each has its own.
+std::string capture_words(const FlowCtx& x) {
+  const CaptureSet* S = x.capture();
+  if (!S) {
+    return "its own capture set S_k (one for each of the " + std::to_string(x.sets.size()) +
+           " parameter boxes, proved for that box's parameters only; flow.json: capture_sets, "
+           "each with its parameters)";
+  }
+  return "the capture set S = {" + fmt_short(S->xa) + " <= x <= " + fmt_short(S->xb) +
+         ", H + kappa (x - x_inf) y <= " + fmt_short(S->level) +
+         "} (kappa = " + fmt_short(S->kappa) + ")";
 }
 
 // The argument of a boundary cover (flow.hpp, BoxCover), for flow.md.
@@ -148,17 +209,16 @@ std::string absorbing_interior(const FlowCtx& x) {
 }
 
 std::string absorbing_statement(const FlowCtx& x, const CaptureStats& k) {
-  const CaptureSet* S = x.capture();
   std::ostringstream st;
   st << "for every initial point of the scenario" << (x.s.is_box() ? "'s box" : "")
      << ": the solution exists for all t >= 0 (T = inf) and converges to (x_inf, 0)";
   if (!x.e.captured) return st.str();  // claim_absorbing appends why it is not proved
-  st << "; the enclosure enters the capture set S = {" << (S ? fmt_short(S->xa) : "?")
-     << " <= x <= " << (S ? fmt_short(S->xb) : "?")
-     << ", H + kappa (x - x_inf) y <= " << (S ? fmt_short(S->level) : "?")
-     << "} (kappa = " << (S ? fmt_short(S->kappa) : "?") << ") by t = " << fmt_short(k.t_cap)
-     << ", width " << fmt_short(k.w_cap) << " there";
+  st << (x.capture() ? "; the enclosure enters "
+                     : "; the enclosure from each parameter box enters ")
+     << capture_words(x) << " by t = " << fmt_short(k.t_cap) << ", width " << fmt_short(k.w_cap)
+     << " there";
   if (x.e.boundary) st << absorbing_interior(x);
+  if (x.e.boundary && !x.capture()) st << " (for each parameter value, with its box's S_k as S)";
   return st.str();
 }
 
@@ -188,12 +248,11 @@ Claim claim_absorbing(FlowCtx& x, const ClaimUses&) {
   const CaptureStats k = capture_stats(x.e);
   cl.statement = absorbing_statement(x, k);
   cl.method = absorbing_method(x, trace, det);
-  cl.details = {
-      {"pieces", x.e.pieces.size()},  {"cover", cover_name(x)},
-      {"parameter_boxes", x.e.roots}, {"steps", k.steps},
-      {"capture_time", k.t_cap},      {"capture_width", k.w_cap},
-      {"enclosed_until", k.t_final},  {"capture_set", capture_set_json(x.capture(), true)},
-      {"diagnostic", x.e.diagnostic}};
+  cl.details = {{"pieces", x.e.pieces.size()},  {"cover", cover_name(x)},
+                {"parameter_boxes", x.e.roots}, {"steps", k.steps},
+                {"capture_time", k.t_cap},      {"capture_width", k.w_cap},
+                {"enclosed_until", k.t_final},  {"diagnostic", x.e.diagnostic}};
+  put_capture_sets(cl.details, x, true);
   if (!x.e.captured) {
     cl.verdict = Verdict::inconclusive;
     cl.statement += "; not proved: " + x.e.diagnostic;
@@ -303,9 +362,10 @@ Claim claim_collision(FlowCtx& x, const ClaimUses&) {
   Claim cl;
   cl.id = "L:collision";
   cl.statement =
-      "T = inf for this data (T:absorbing), so the premise of L:collision fails; what its proof "
-      "uses, E:compactset (x_t, y_t) in (0, xbar] x [-ybar, ybar], holds on every step "
-      "enclosure up to capture (and after, since H <= h0)";
+      "E:compactset, (x_t, y_t) in (0, xbar] x [-ybar, ybar], which the lemma's proof uses, "
+      "holds on every step enclosure up to capture (and after, since H <= h0 by P:decreasing); "
+      "the lemma itself, x_t -> 0 as t -> T when T < inf, follows from it by the paper's "
+      "compactness argument, with nothing else to compute";
   cl.method =
       "every step's a-priori enclosure has x > 0 (enforced by the integrator), |y| <= ybar.lo "
       "and P(x) <= (h0 + 1).lo (which gives x <= xbar, P being increasing right of x_inf), "
@@ -314,9 +374,8 @@ Claim claim_collision(FlowCtx& x, const ClaimUses&) {
   for (const FlowPiece& pc : x.checked()) outside += outside_compactset(pc);
   if (x.e.boundary) {
     cl.statement += "; the enclosures are those of the " + boundary_words(x) +
-                    "; the solutions from the interior of the box exist for all t >= 0 "
-                    "(T:absorbing) and stay in their own box since H decreases along them "
-                    "(P:decreasing), as after capture";
+                    "; the solutions from the interior of the box stay in their own box while "
+                    "they exist, since H decreases along them (P:decreasing), as after capture";
   }
   cl.details = {{"steps_outside", outside}};
   cl.verdict = (x.captured && outside == 0) ? Verdict::proved : Verdict::inconclusive;
@@ -354,8 +413,8 @@ Claim claim_bottombox(FlowCtx& x, const ClaimUses&) {
   Claim cl;
   cl.id = "L:bottombox";
   cl.statement =
-      "under the contradiction hypothesis T < inf, (x_t, y_t) in Lower for t in [t_check, T); "
-      "for this data T = inf (T:absorbing), so the hypothesis fails";
+      "under the contradiction hypothesis T < inf, (x_t, y_t) in Lower for t in [t_check, T) "
+      "(a step of the proof by contradiction that T = inf)";
   cl.method =
       "the paper's argument from L:upperinvariant, L:upperdriftright and L:collision (each "
       "certified here); nothing else to compute";
@@ -605,6 +664,18 @@ void add_constants(Certificate& c, const FlowCtx& x) {
                          "inf of dy/dt on (0, x_-/2) x {0} (L:upperinvariant, L:yinc)"});
 }
 
+// Where min_gap's upper end comes from (flow.hpp, certify_min_gap).
+std::string attained_words(const MinGap& g) {
+  if (!g.point_run) {
+    return "an upper bound of x at t = " + fmt_short(g.t_at) +
+           " over the enclosure of one piece, so below it for each of the piece's solutions";
+  }
+  return "attained by the solution from (x0, y0) = (" + fmt_interval(g.point[0]) + ", " +
+         fmt_interval(g.point[1]) +
+         "), a point of the scenario's initial data (a corner of a box rounded inward), "
+         "enclosed on its own";
+}
+
 // min_gap, and L:collision_avoid's bound against it (when the enclosure reached capture).
 void add_gap_findings(Certificate& c, const FlowCtx& x) {
   if (!x.have_gap) return;
@@ -615,10 +686,11 @@ void add_gap_findings(Certificate& c, const FlowCtx& x) {
     << (x.e.boundary ? boundary_words(x) + ", which give the box's minimum"
                      : std::to_string(x.e.pieces.size()) + " piece(s)")
     << "; branch and bound in time on the Taylor form of every step: " << x.gap.boxes << " boxes; "
-    << x.gap.bisections
-    << " bisections of the piece that set the lower end, each half enclosed again; the upper "
-       "end attained by a point of that piece); the pathwise floor min{x0, r(max -U)} gives "
-    << fmt_lower(x.floor.lo(), 6) << " independently.";
+    << x.gap.bisections << " bisections of the piece that set the lower end, each half enclosed "
+    << "again" << (x.gap.out_of_time ? ", stopped by the time budget (--max-seconds)" : "")
+    << "; the upper end " << attained_words(x.gap)
+    << "); the pathwise floor min{x0, r(max -U)} gives " << fmt_lower(x.floor.lo(), 6)
+    << " independently.";
   c.findings.push_back(f.str());
   if (x.entered) {
     c.findings.push_back(
@@ -745,7 +817,7 @@ nlohmann::json figure_boxes(const FlowEnclosure& e) {
 }
 
 void add_extra(Certificate& c, const FlowCtx& x) {
-  const CaptureSet* S = x.capture();
+  const CaptureSet* S = x.drawn();
   c.extra["figure"] = {{"enclosures", figure_boxes(x.e)},
                        {"kappa", S ? S->kappa : 0.0},
                        {"level", S ? S->level : 0.0},
@@ -753,8 +825,9 @@ void add_extra(Certificate& c, const FlowCtx& x) {
                        {"xb", S ? S->xb : 0.0},
                        {"y_check", x.entered ? x.y_check.lo() : 0.0},
                        {"entered", x.entered},
-                       {"boundary", x.e.boundary}};
-  c.extra["capture_set"] = capture_set_json(S, false);
+                       {"boundary", x.e.boundary},
+                       {"capture_sets", x.sets.size()}};
+  put_capture_sets(c.extra, x, false);
   c.extra["pieces"] = x.e.pieces.size();
   c.extra["cover"] = cover_name(x);
   c.extra["enclosure_seconds"] = x.e.seconds;
@@ -795,6 +868,8 @@ std::string enclosure_markdown(const FlowCtx& x) {
        << ", W <= " << fmt_short(S->level) << "}, W = H + " << fmt_short(S->kappa)
        << " (x - x_inf) y, contained in " << fmt_interval(S->x_range) << " x "
        << fmt_interval(S->y_range);
+  } else if (!x.sets.empty()) {
+    md << " in " << capture_words(x) << "; the figure draws the first box's";
   }
   md << ".\n\n";
   if (x.e.boundary) md << kBoundaryCover << "\n\n";
@@ -830,6 +905,7 @@ Certificate certify_flow(const Scenario& s, const FlowOptions& o) {
     x.gap = refine_min_gap(x.e, o);
     x.have_gap = true;
   }
+  x.sets = root_sets(x.e);
   x.lemmas = flow_parameter_lemmas(x.p);
   c.claims = run_claims(flow_rules(), x);
   keep_timings(c.claims, x);
@@ -912,8 +988,11 @@ std::string flow_script(const Params<double>& p, const nlohmann::json& fig) {
      << (boundary ? "step enclosures (boundary of the box)" : "step enclosures") << "', "
      << "'flow-curves.dat' i 0 u 1:2 w l lc rgb '#888888' t 'H = h0', '' i 0 u 1:3 w l lc rgb "
         "'#888888' notitle, "
-     << "'' i 1 u 1:2 w l lw 2 lc rgb '#20a040' t 'capture set W = level', '' i 1 u 1:3 w l lw 2 "
-        "lc rgb '#20a040' notitle, "
+     << "'' i 1 u 1:2 w l lw 2 lc rgb '#20a040' t '"
+     << (fig.value("capture_sets", 1) > 1
+             ? "capture set of parameter box 1 of " + std::to_string(fig.value("capture_sets", 1))
+             : std::string("capture set W = level"))
+     << "', '' i 1 u 1:3 w l lw 2 lc rgb '#20a040' notitle, "
      << "'' i 2 u 1:2 w l dt 2 lc rgb '#c07000' t 'phi_dagger'"
      << (fig.value("entered", false)
              ? ", '' i 3 u 1:2 w l lc rgb '#c02020' t 'R (L:collision_avoid)'"

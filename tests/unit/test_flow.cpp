@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -481,6 +482,149 @@ TEST(Flow, HardBoxProvesThroughItsBoundary) {
   EXPECT_EQ(ovm::verdict_le(Interval(smallest + 1e-6), gap), ovm::Verdict::refuted)
       << "min_gap " << gap.lo() << " " << gap.hi() << ", corner minimum " << smallest;
   EXPECT_EQ(ovm::verdict_le(Interval(gap.lo() - 1e-9), gap), ovm::Verdict::proved);
+}
+
+// --max-seconds is one deadline for the whole run: min_gap's refinements share the enclosure's
+// and stop once it has passed, keeping a wider, still sound min_gap (a review found every
+// bisection given a fresh budget: the hard box in (x, U) ran over 250 s under 200).
+TEST(Flow, MinGapRefinementStopsAtTheRunsDeadline) {
+  using std::chrono::steady_clock;
+  auto p = point(1.0, -1.0);
+  p.x0 = Interval(0.9, 1.0);
+  p.y0 = Interval(-1.1, -1.0);
+  ovm::FlowOptions o;
+  o.max_seconds = 100;
+  const auto before = steady_clock::now();
+  ovm::FlowEnclosure e = ovm::enclose_flow(p, o);
+  ASSERT_TRUE(e.captured) << e.diagnostic;
+  EXPECT_GE(e.deadline, before + std::chrono::seconds(100));
+  EXPECT_LE(e.deadline, steady_clock::now() + std::chrono::seconds(100));
+  ovm::FlowEnclosure spent = e;
+  spent.deadline = steady_clock::now();
+  const ovm::MinGap cut = ovm::refine_min_gap(spent, o);
+  EXPECT_EQ(cut.bisections, 0);
+  EXPECT_TRUE(cut.out_of_time);
+  EXPECT_FALSE(cut.point_run);  // the point runs are skipped too
+  EXPECT_EQ(spent.pieces.size(), e.pieces.size());
+  const ovm::MinGap full = ovm::refine_min_gap(e, o);
+  EXPECT_GT(full.bisections, 0);
+  EXPECT_FALSE(full.out_of_time);
+  EXPECT_LE(cut.value.lo(), full.value.lo());
+  EXPECT_GE(cut.value.hi(), full.value.hi());
+}
+
+// The whole run returns within the budget on a box that needs far longer (in (x, U) the hard
+// box's enclosure alone takes more than 20 s; the refinement's share of the deadline is
+// checked deterministically above).
+TEST(Flow, MaxSecondsBoundsTheWholeRun) {
+  const ovm::Scenario s =
+      ovm::load_scenario(fs::path(OVM_SOURCE_DIR) / "scenarios" / "box-near-collision.json");
+  ovm::FlowOptions o;
+  o.coordinates = ovm::FlowCoordinates::xU;
+  o.max_seconds = 6;
+  const auto before = std::chrono::steady_clock::now();
+  const ovm::Certificate c = ovm::certify_flow(s, o);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+  EXPECT_LT(took, 3 * o.max_seconds + 2) << c.claims.front().statement;
+  EXPECT_NE(c.verdict(), ovm::Verdict::refuted);
+}
+
+// min_gap's upper end is attained by a point of the decimal box of initial data: the ends of
+// the enclosure of 0.05 lie outside [0.05, 0.0505], so the corner runs start one ulp inward.
+TEST(Flow, MinGapIsAttainedInsideTheDecimalBox) {
+  const Interval x0 =
+      Interval::hull(Interval::from_decimal("0.05"), Interval::from_decimal("0.0505"));
+  const Interval y0 = Interval::hull(Interval::from_decimal("-5"), Interval::from_decimal("-4.95"));
+  ASSERT_LT(x0.lo(), Interval::from_decimal("0.05").hi());  // 0.05 is not a double
+  auto p = point(0.05, -5.0);
+  p.x0 = x0;
+  p.y0 = y0;
+  const ovm::FlowEnclosure e = ovm::enclose_flow(p);
+  ASSERT_TRUE(e.captured) << e.diagnostic;
+  const ovm::MinGap g = ovm::certify_min_gap(e);
+  ASSERT_TRUE(g.point_run);
+  EXPECT_TRUE(g.point[0].is_point() && g.point[1].is_point());
+  // Inside the decimals: x0 >= 0.05 (the enclosure's upper end is the first double above),
+  // x0 <= 0.0505, y0 in [-5, -4.95].
+  EXPECT_GE(g.point[0].lo(), Interval::from_decimal("0.05").hi());
+  EXPECT_LE(g.point[0].hi(), Interval::from_decimal("0.0505").lo());
+  EXPECT_GE(g.point[1].lo(), -5.0);
+  EXPECT_LE(g.point[1].hi(), Interval::from_decimal("-4.95").lo());
+}
+
+// A claim's statement cites only the claims it declares it uses (the claim graph shows every
+// citation, and a citation of a claim that uses it would be a hidden cycle): L:collision and
+// L:bottombox cited T:absorbing, which uses both.
+TEST(Flow, StatementsCiteOnlyDeclaredUses) {
+  const auto decls = ovm::flow_claim_decls();
+  const auto id_char = [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/' || ch == ':' ||
+           ch == '-';
+  };
+  ovm::Scenario box = ovm::default_scenario();
+  box.x0 = {"0.9", "1"};
+  box.y0 = {"-1.1", "-1"};
+  for (const ovm::Scenario& s : {ovm::default_scenario(), box}) {
+    const ovm::Certificate c = ovm::certify_flow(s);
+    for (const auto& cl : c.claims) {
+      const auto self =
+          std::find_if(decls.begin(), decls.end(), [&](const auto& d) { return d.id == cl.id; });
+      ASSERT_NE(self, decls.end()) << cl.id;
+      for (const auto& d : decls) {
+        if (d.id == cl.id) continue;
+        bool cited = false;
+        for (std::size_t at = cl.statement.find(d.id); at != std::string::npos;
+             at = cl.statement.find(d.id, at + 1)) {
+          const std::size_t end = at + d.id.size();
+          cited = cited || end == cl.statement.size() || !id_char(cl.statement[end]);
+        }
+        const bool declared =
+            std::find(self->uses.begin(), self->uses.end(), d.id) != self->uses.end();
+        EXPECT_TRUE(!cited || declared) << cl.id << " cites " << d.id << ": " << cl.statement;
+      }
+    }
+  }
+}
+
+// Where the parameter box is split into several roots, each has its own capture set, proved
+// for its own parameters: the statement says so, and flow.json lists each set with its box
+// (a review found the first root's S printed as the scenario's).
+TEST(Flow, SeveralParameterBoxesHaveTheirOwnCaptureSets) {
+  ovm::Scenario s = ovm::default_scenario();
+  s.alpha = {"1", "1.05"};
+  const ovm::Certificate c = ovm::certify_flow(s);
+  const ovm::Claim& cl = c.claims.front();
+  ASSERT_EQ(cl.id, "T:absorbing");
+  ASSERT_GT(cl.details["parameter_boxes"].get<int>(), 1) << cl.statement;
+  EXPECT_EQ(cl.verdict, ovm::Verdict::proved) << cl.statement;
+  EXPECT_EQ(cl.statement.find("the capture set S = {"), std::string::npos) << cl.statement;
+  EXPECT_NE(cl.statement.find("S_k"), std::string::npos) << cl.statement;
+  EXPECT_FALSE(c.extra.contains("capture_set"));
+  const nlohmann::json& sets = c.extra["capture_sets"];
+  ASSERT_GT(sets.size(), 1u);
+  EXPECT_LE(sets.size(), cl.details["parameter_boxes"].get<std::size_t>());
+  const ovm::Params<Interval> whole = s.enclosure();
+  Interval covered;
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    const nlohmann::json& set = sets[k];
+    ovm::Params<Interval> q = whole;
+    const auto box = [&](const char* key) {
+      return Interval(set["parameters"][key][0].get<double>(),
+                      set["parameters"][key][1].get<double>());
+    };
+    q.alpha = box("alpha");
+    q.beta = box("beta");
+    q.d = box("d");
+    q.v0 = box("v0");
+    EXPECT_TRUE(whole.alpha.contains(q.alpha.lo()) && whole.alpha.contains(q.alpha.hi()));
+    covered = k == 0 ? q.alpha : Interval::hull(covered, q.alpha);
+    const ovm::CaptureSet S =
+        ovm::verify_capture_set(q, set["kappa"], set["xa"], set["xb"], set["level"]);
+    EXPECT_TRUE(S.proved) << k << ": " << S.why;
+  }
+  EXPECT_EQ(covered.lo(), whole.alpha.lo());
+  EXPECT_EQ(covered.hi(), whole.alpha.hi());
 }
 
 TEST(Flow, CertificateProvesTheDefaultScenario) {

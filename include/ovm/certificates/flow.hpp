@@ -4,6 +4,7 @@
 // lies in a capture set around (x_inf, 0) that is proved forward invariant and attracting.
 #pragma once
 
+#include <chrono>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -48,11 +49,14 @@ struct FlowOptions {
   FlowCoordinates coordinates = FlowCoordinates::xy;
   bool bands = true;  // cross the near-collision phase by trapping bands (flow_band.hpp)
   BandOptions band;
-  double t_max = 5000;       // give up (inconclusive) when not captured by then
-  int max_pieces = 1024;     // pieces of the box of initial data (and parameters)
-  long max_steps = 400000;   // per piece
-  double max_seconds = 600;  // give up (inconclusive) when the enclosure takes longer
-  int box_order = 6;         // the Taylor order for boxes of initial data (ode.order 0)
+  double t_max = 5000;      // give up (inconclusive) when not captured by then
+  int max_pieces = 1024;    // pieces of the box of initial data (and parameters)
+  long max_steps = 400000;  // per piece
+  // One deadline for the whole run, from the start of enclose_flow: the enclosure gives up
+  // (inconclusive) when it passes, and min_gap's refinements (refine_min_gap's bisections,
+  // certify_min_gap's point runs) stop there, keeping what they have (a wider min_gap).
+  double max_seconds = 600;
+  int box_order = 6;  // the Taylor order for boxes of initial data (ode.order 0)
   // The local error per step against the set's width for boxes (ode.width_tol, if smaller).
   // Measured on box-followers (order 6): 1e-8 takes 47653 steps in 305 pieces (81639 with
   // the failed pieces), 1e-6 26543 steps in 397 pieces (45228), 1.6 times faster.
@@ -138,6 +142,10 @@ struct FlowEnclosure {
   int roots = 1;           // parameter boxes (split from t = 0 where a run failed)
   std::string diagnostic;  // the first failure
   double seconds = 0;
+  ode::Box<2> initial;  // the box of initial data (enclose_flow's p.x0, p.y0)
+  // The end of the time budget (FlowOptions::max_seconds from the start of enclose_flow),
+  // which the refinements of min_gap share.
+  std::chrono::steady_clock::time_point deadline;
 };
 FlowEnclosure enclose_flow(const Params<Interval>& p, const FlowOptions& options = {});
 // Whether enclose_flow covers (p.x0, p.y0) through its boundary: BoxCover::boundary and both
@@ -156,17 +164,24 @@ struct MinGap {
   Interval value, t_range;
   double t_at = 0;
   long boxes = 0;
-  int piece = -1;      // the piece that sets value.lo (-1: none)
-  int bisections = 0;  // by refine_min_gap
+  int piece = -1;            // the piece that sets value.lo (-1: none)
+  int bisections = 0;        // by refine_min_gap
+  bool out_of_time = false;  // a refinement stopped at FlowEnclosure::deadline
+  // The initial data of the point run that attained value.hi, when one did (point_run): each
+  // side a double inside the scenario's decimal box, or a decimal point's enclosure.
+  bool point_run = false;
+  ode::Box<2> point;
 };
 // value.hi is also the attained min gap of a point of the piece that sets value.lo (the ends
 // of its diagonal and its centre, enclosed as points), when that is smaller: a box piece's
-// enclosure is as wide as its image.
+// enclosure is as wide as its image. Each such point is rounded inward into the box of initial
+// data (an end of the enclosure of a decimal such as 0.05 lies outside the decimal box); a side
+// that is a decimal point's enclosure stays that enclosure. Skipped after e.deadline.
 MinGap certify_min_gap(const FlowEnclosure& e, const FlowOptions& options = {});
 // The same with value.lo sharpened: the piece that sets it is bisected and its halves enclosed
 // again (e stays a cover of the same set), up to options.gap_refinements times, until value is
 // narrower than options.gap_rel_tol of value.hi or three bisections in a row leave value.lo
-// where it was.
+// where it was, or e.deadline passes.
 MinGap refine_min_gap(FlowEnclosure& e, const FlowOptions& options = {});
 
 // Where the piece's trajectory crosses x = level with y < 0 (an entry into x < level): an
