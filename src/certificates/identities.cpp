@@ -42,11 +42,19 @@ Claim cover_claim_2d(Claim cl, const CoverResult2d& r, const std::string& domain
   return cl;
 }
 
-using J2 = Jet2<Interval>;
+using J2 = CoverJet2;
 
 // Taylor orders of the 2-D covers: the residuals are polynomials of degree <= 2 in y, so the
-// y remainder of order 3 is 0 (computed, not assumed) and y needs no splitting; order 6 in x.
-constexpr int kOrderX = 10, kOrderY = 3;
+// y remainder of order 3 is 0 (computed, not assumed) and y needs no splitting; order 10 in x.
+constexpr int kOrderX = kCover2dOrderX, kOrderY = kCover2dOrderY;
+
+// The variables x and y as the covers' jets.
+J2 var_x(const Interval& x0, int nx, int ny) {
+  return jet2_x<Interval, kOrderX + 1, kOrderY + 1>(x0, nx, ny);
+}
+J2 var_y(const Interval& y0, int nx, int ny) {
+  return jet2_y<Interval, kOrderX + 1, kOrderY + 1>(y0, nx, ny);
+}
 // The tolerance, relative to the size (alpha x^2 + beta) y^2 of the scaled terms that cancel.
 constexpr double kRelTol2d = 1e-9;
 // The covers in x start at x_hi 2^-20: boxes are needed per octave of x only (the residual
@@ -84,8 +92,8 @@ Claim guarded_2d(const Params<Interval>& p, Claim cl, double x_hi, double y_hi, 
 CoverResult2d energy_level_cover(const Params<Interval>& p, const Interval& X, const Interval& Y,
                                  const Formula2& dissipation, double tol) {
   auto jet = [&](const Interval& X1, const Interval& Y1, int nx, int ny) {
-    const J2 h = H(p, jet2_x(X1, nx + 1, ny + 1), jet2_y(Y1, nx + 1, ny + 1));
-    const J2 x = jet2_x(X1, nx, ny), y = jet2_y(Y1, nx, ny);
+    const J2 h = H(p, var_x(X1, nx + 1, ny + 1), var_y(Y1, nx + 1, ny + 1));
+    const J2 x = var_x(X1, nx, ny), y = var_y(Y1, nx, ny);
     const auto b = B(p, x, y);
     return sqr(x) * (d_dx(h, nx, ny) * b[0] + d_dy(h, nx, ny) * b[1] - dissipation(x, y));
   };
@@ -117,13 +125,13 @@ Claim claim_energy_level(const Params<Interval>& p, double x_hi, double y_hi) {
 CoverResult2d structural_cover(const Params<Interval>& p, const Interval& X, const Interval& Y,
                                const Formula2& drift, double tol) {
   auto jet_U = [&](const Interval& X1, const Interval& Y1, int nx, int ny) {
-    const J2 u = U_of(p, jet2_x(X1, nx + 1, ny + 1), jet2_y(Y1, nx + 1, ny + 1));
-    const J2 x = jet2_x(X1, nx, ny), y = jet2_y(Y1, nx, ny);
+    const J2 u = U_of(p, var_x(X1, nx + 1, ny + 1), var_y(Y1, nx + 1, ny + 1));
+    const J2 x = var_x(X1, nx, ny), y = var_y(Y1, nx, ny);
     const auto b = B(p, x, y);
     return sqr(x) * (d_dx(u, nx, ny) * b[0] + d_dy(u, nx, ny) * b[1] - drift(x, y));
   };
   auto jet_x = [&](const Interval& X1, const Interval& Y1, int nx, int ny) {
-    const J2 x = jet2_x(X1, nx, ny), y = jet2_y(Y1, nx, ny);
+    const J2 x = var_x(X1, nx, ny), y = var_y(Y1, nx, ny);
     return x * (B_xU(p, x, U_of(p, x, y))[0] - B(p, x, y)[0]);
   };
   return cover_bound_2d(
@@ -168,10 +176,10 @@ BarrierFormula barrier_derivative_formula(int k) {
 
 CoverResult barrier_derivatives_cover(const Params<Interval>& p, int k,
                                       const BarrierFormula& formula) {
-  using J = Jet<Interval>;
+  using J = BarrierJet;
   const BarrierConstants<Interval> bc = barrier_constants(p);
   const Interval scale = k == 1 ? bc.varpi : sqr(bc.varpi);
-  constexpr int kOrder = 6;
+  constexpr int kOrder = kBarrierCoverOrder;
   auto jet = [&](const Interval& T, int n) {
     const J t2 = J::variable(T, n + 2), t = J::variable(T, n);
     const J r2 = rho_interior(t2);
@@ -236,7 +244,7 @@ Claim claim_potential_derivative(const Params<Interval>& p, double x_hi) {
       "jets (order 3 of the model's potential, order 2 of potential_prime), plain and "
       "second-order Taylor enclosures intersected";
   auto residual = [&](const Interval& X) {
-    using J = Jet<Interval>;
+    using J = Jet<Interval, 3>;
     const J P3 = potential(p, J::variable(X, 3));
     const J Q2 = potential_prime(p, J::variable(X, 2));
     return ResidualDerivs{P3[1] - Q2[0], 2.0 * P3[2] - Q2[1], 6.0 * P3[3] - 2.0 * Q2[2]};
@@ -269,7 +277,7 @@ Claim claim_barrier_closed_form(const Params<Interval>& p) {
   try {
     const BarrierConstants<Interval> b = barrier_constants(p);
     auto residual = [&](const Interval& Y) {
-      using J = Jet<Interval>;
+      using J = Jet<Interval, 3>;
       const J phi3 = phi_dagger(p, b.K0, J::variable(Y, 3));
       const J F2 = f(p, phi_dagger(p, b.K0, J::variable(Y, 2)));
       return ResidualDerivs{phi3[1] - F2[0], 2.0 * phi3[2] - F2[1], 6.0 * phi3[3] - 2.0 * F2[2]};

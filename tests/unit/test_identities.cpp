@@ -72,7 +72,8 @@ TEST(Identities, ClaimsOfTheDefaultScenarioAreProved) {
 // E:barrierderivatives on the transition; each refuses a formula that is wrong somewhere.
 namespace {
 using J2 = ovm::Jet2<ovm::Interval>;
-}
+using CJ = ovm::CoverJet2;  // the covers' jets
+}  // namespace
 
 TEST(Identities, BivariateJetsGiveMixedDerivatives) {
   // f = x^2 y^3 at (2, -1): f_xy = 6 x y^2 = 12, f_xxyy = 12 y = -12, so c[2][2] = -12/4.
@@ -101,24 +102,24 @@ TEST(Identities, EnergyLevelAndStructuralIdentityAreProvedOnTheDefault) {
 TEST(Identities, TheTwoDimensionalCoversRefuseWrongFormulas) {
   const auto p = default_params();
   const ovm::Interval X(0.01, 3.7), Y(-2.0, 2.0);
-  const auto right = [&](const J2& x, const J2& y) { return ovm::dH_dt(p, x, y); };
+  const auto right = [&](const CJ& x, const CJ& y) { return ovm::dH_dt(p, x, y); };
   EXPECT_TRUE(ovm::energy_level_cover(p, X, Y, right, 1e-8).complete);
   // The damping's power of x wrong: -(alpha + beta/x) y^2 (equal at x = 1 only).
-  const auto wrong_power = [&](const J2& x, const J2& y) {
+  const auto wrong_power = [&](const CJ& x, const CJ& y) {
     return -1.0 * (p.alpha + p.beta / x) * ovm::sqr(y);
   };
   EXPECT_FALSE(ovm::energy_level_cover(p, X, Y, wrong_power, 1e-8).complete);
   // Off by 1e-6 relative: still refused.
-  const auto slightly = [&](const J2& x, const J2& y) {
+  const auto slightly = [&](const CJ& x, const CJ& y) {
     return ovm::dH_dt(p, x, y) * (1.0 + 1e-6);
   };
   EXPECT_FALSE(ovm::energy_level_cover(p, X, Y, slightly, 1e-8).complete);
   // The structural drift with the wrong sign, and with v0 shifted by 1e-6.
-  const auto sign = [&](const J2& x, const J2&) { return ovm::potential_prime(p, x); };
+  const auto sign = [&](const CJ& x, const CJ&) { return ovm::potential_prime(p, x); };
   EXPECT_FALSE(ovm::structural_cover(p, X, Y, sign, 1e-8).complete);
   auto q = p;
   q.v0 = q.v0 + ovm::Interval(1e-6);
-  const auto shifted = [&](const J2& x, const J2&) { return -1.0 * ovm::potential_prime(q, x); };
+  const auto shifted = [&](const CJ& x, const CJ&) { return -1.0 * ovm::potential_prime(q, x); };
   const ovm::CoverResult2d r = ovm::structural_cover(p, X, Y, shifted, 1e-8);
   EXPECT_FALSE(r.complete);
   EXPECT_LT(r.undecided_x.lo(), r.undecided_x.hi());

@@ -10,12 +10,15 @@
 #include <gtest/gtest.h>
 #include <mpfr.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <vector>
 
 #include "ovm/arithmetic/interval.hpp"
 #include "ovm/arithmetic/jet.hpp"
+#include "ovm/arithmetic/jet2.hpp"
 #include "random_args.hpp"
 
 namespace {
@@ -423,6 +426,54 @@ TEST(Jet, OrderIsBounded) {
   EXPECT_THROW(J::variable(Interval(0.0), J::kMaxOrder + 1), std::invalid_argument);
   EXPECT_THROW(J::variable(Interval(0.0), -1), std::invalid_argument);
   EXPECT_NO_THROW(ovm::exp(J::variable(Interval(0.0), J::kMaxOrder)));
+  using Small = ovm::Jet<Interval, 4>;
+  EXPECT_THROW(Small::variable(Interval(0.0), 5), std::invalid_argument);
+  EXPECT_NO_THROW(ovm::exp(Small::variable(Interval(0.0), 4)));
+}
+
+// The storage (the second template argument) changes nothing but the largest order: the same
+// composition, constants mixed in, gives the same bits.
+template <class Jt>
+Jt composition(const Interval& x0, int order) {
+  const Jt x = Jt::variable(x0, order);
+  const Jt c(2.5);  // an order-0 constant, combined with the jets of higher order
+  const Jt a = ovm::sqr(x) / (1.0 + x) - c * ovm::tanh(x) + ovm::log_cosh(x - c);
+  return ovm::sqrt(ovm::exp(a) + 3.0) * ovm::log(2.0 + x) - ovm::atanh(x / 4.0) + c;
+}
+
+TEST(Jet, StorageDoesNotChangeTheBits) {
+  for (const Interval& x0 : {Interval(0.3), Interval(0.25, 0.375), Interval(-0.5, 0.125)}) {
+    const J big = composition<J>(x0, 6);
+    const auto small = composition<ovm::Jet<Interval, 6>>(x0, 6);
+    for (int k = 0; k <= 6; ++k) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(big[k].lo()),
+                std::bit_cast<std::uint64_t>(small[k].lo()))
+          << k;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(big[k].hi()),
+                std::bit_cast<std::uint64_t>(small[k].hi()))
+          << k;
+    }
+  }
+}
+
+TEST(Jet, StorageDoesNotChangeTheBitsOfBivariateJets) {
+  auto f = [](const auto& x, const auto& y) {
+    return ovm::exp(x * y) / (1.0 + ovm::sqr(x)) - ovm::tanh(y - 2.0 * x);
+  };
+  const Interval x0(0.5, 0.625), y0(-0.25);
+  const auto big = f(ovm::jet2_x(x0, 5, 3), ovm::jet2_y(y0, 5, 3));
+  const auto small =
+      f(ovm::jet2_x<Interval, 5, 3>(x0, 5, 3), ovm::jet2_y<Interval, 5, 3>(y0, 5, 3));
+  for (int i = 0; i <= 5; ++i) {
+    for (int j = 0; j <= 3; ++j) {
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(big[i][j].lo()),
+                std::bit_cast<std::uint64_t>(small[i][j].lo()))
+          << i << " " << j;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(big[i][j].hi()),
+                std::bit_cast<std::uint64_t>(small[i][j].hi()))
+          << i << " " << j;
+    }
+  }
 }
 
 }  // namespace

@@ -14,10 +14,14 @@
 
 namespace ovm {
 
-template <class T>
+// The largest order of a Jet unless its second argument says otherwise.
+inline constexpr int kJetCapacity = 40;
+
+// N: the largest order the jet can hold (its storage; the results do not depend on it).
+template <class T, int N = kJetCapacity>
 class Jet {
  public:
-  static constexpr int kMaxOrder = 40;
+  static constexpr int kMaxOrder = N;
 
   Jet() : order_(0) { c_.fill(T(0.0)); }
   template <class C>
@@ -69,114 +73,114 @@ class Jet {
 };
 
 namespace jet_detail {
-template <class T>
-int common_order(const Jet<T>& a, const Jet<T>& b) {
+template <class T, int N>
+int common_order(const Jet<T, N>& a, const Jet<T, N>& b) {
   return a.combined_order(b);
 }
 // sum_{i=lo}^{hi} a_i b_{k-i}
-template <class T>
-T convolution(const Jet<T>& a, const Jet<T>& b, int k, int lo, int hi) {
+template <class T, int N>
+T convolution(const Jet<T, N>& a, const Jet<T, N>& b, int k, int lo, int hi) {
   T s(0.0);
   for (int i = lo; i <= hi; ++i) s = s + a[i] * b[k - i];
   return s;
 }
 // The jet g with g' = a' q, g(t0) = g0: g_k = (1/k) sum_{i=1}^k i a_i q_{k-i}.
-template <class T>
-T integrate_step(const Jet<T>& a, const Jet<T>& q, int k) {
+template <class T, int N>
+T integrate_step(const Jet<T, N>& a, const Jet<T, N>& q, int k) {
   T s(0.0);
   for (int i = 1; i <= k; ++i) s = s + (a[i] * q[k - i]) * static_cast<double>(i);
   return s / static_cast<double>(k);
 }
 }  // namespace jet_detail
 
-template <class T>
-Jet<T> operator-(const Jet<T>& a) {
-  Jet<T> r(T(0.0), a.order());
+template <class T, int N>
+Jet<T, N> operator-(const Jet<T, N>& a) {
+  Jet<T, N> r(T(0.0), a.order());
   for (int k = 0; k <= a.order(); ++k) r[k] = -a[k];
   return r;
 }
-template <class T>
-Jet<T> operator+(Jet<T> a, const Jet<T>& b) {
-  if (b.order() > a.order()) return Jet<T>(b) += a;
+template <class T, int N>
+Jet<T, N> operator+(Jet<T, N> a, const Jet<T, N>& b) {
+  if (b.order() > a.order()) return Jet<T, N>(b) += a;
   return a += b;
 }
-template <class T>
-Jet<T> operator-(Jet<T> a, const Jet<T>& b) {
-  if (b.order() > a.order()) return -(Jet<T>(b) -= a);
+template <class T, int N>
+Jet<T, N> operator-(Jet<T, N> a, const Jet<T, N>& b) {
+  if (b.order() > a.order()) return -(Jet<T, N>(b) -= a);
   return a -= b;
 }
-template <class T>
-Jet<T> operator*(const Jet<T>& a, const Jet<T>& b) {
+template <class T, int N>
+Jet<T, N> operator*(const Jet<T, N>& a, const Jet<T, N>& b) {
   const int n = jet_detail::common_order(a, b);
-  Jet<T> r(T(0.0), n);
+  Jet<T, N> r(T(0.0), n);
   for (int k = 0; k <= n; ++k) r[k] = jet_detail::convolution(a, b, k, 0, k);
   return r;
 }
-template <class T>
-Jet<T> operator/(const Jet<T>& a, const Jet<T>& b) {
+template <class T, int N>
+Jet<T, N> operator/(const Jet<T, N>& a, const Jet<T, N>& b) {
   const int n = jet_detail::common_order(a, b);
-  Jet<T> r(T(0.0), n);
+  Jet<T, N> r(T(0.0), n);
   for (int k = 0; k <= n; ++k) r[k] = (a[k] - jet_detail::convolution(b, r, k, 1, k)) / b[0];
   return r;
 }
 
 // Mixed operations with a constant of the coefficient type (or a double).
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator+(Jet<T> a, const C& b) {
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator+(Jet<T, N> a, const C& b) {
   a[0] = a[0] + T(b);
   return a;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator+(const C& a, Jet<T> b) {
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator+(const C& a, Jet<T, N> b) {
   b[0] = T(a) + b[0];
   return b;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator-(Jet<T> a, const C& b) {
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator-(Jet<T, N> a, const C& b) {
   a[0] = a[0] - T(b);
   return a;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator-(const C& a, const Jet<T>& b) {
-  Jet<T> r = -b;
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator-(const C& a, const Jet<T, N>& b) {
+  Jet<T, N> r = -b;
   r[0] = T(a) + r[0];
   return r;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator*(Jet<T> a, const C& b) {
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator*(Jet<T, N> a, const C& b) {
   const T s(b);
   for (int k = 0; k <= a.order(); ++k) a[k] = a[k] * s;
   return a;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator*(const C& a, Jet<T> b) {
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator*(const C& a, Jet<T, N> b) {
   const T s(a);
   for (int k = 0; k <= b.order(); ++k) b[k] = s * b[k];
   return b;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator/(Jet<T> a, const C& b) {
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator/(Jet<T, N> a, const C& b) {
   const T s(b);
   for (int k = 0; k <= a.order(); ++k) a[k] = a[k] / s;
   return a;
 }
-template <class T, class C>
-requires std::is_constructible_v<T, C> Jet<T>
-operator/(const C& a, const Jet<T>& b) {
-  return Jet<T>(T(a), b.order()) / b;
+template <class T, int N, class C>
+requires std::is_constructible_v<T, C> Jet<T, N>
+operator/(const C& a, const Jet<T, N>& b) {
+  return Jet<T, N>(T(a), b.order()) / b;
 }
 
 // The square, with sqr on the coefficient pairs that meet themselves (tighter than a * a).
-template <class T>
-Jet<T> sqr(const Jet<T>& a) {
-  Jet<T> r(T(0.0), a.order());
+template <class T, int N>
+Jet<T, N> sqr(const Jet<T, N>& a) {
+  Jet<T, N> r(T(0.0), a.order());
   for (int k = 0; k <= a.order(); ++k) {
     T s(0.0);
     for (int i = 0; 2 * i < k; ++i) s = s + a[i] * a[k - i];
@@ -187,25 +191,25 @@ Jet<T> sqr(const Jet<T>& a) {
   return r;
 }
 
-template <class T>
-Jet<T> sqrt(const Jet<T>& a) {
-  Jet<T> r(sqrt(a[0]), a.order());
+template <class T, int N>
+Jet<T, N> sqrt(const Jet<T, N>& a) {
+  Jet<T, N> r(sqrt(a[0]), a.order());
   for (int k = 1; k <= a.order(); ++k) {
     r[k] = (a[k] - jet_detail::convolution(r, r, k, 1, k - 1)) / (2.0 * r[0]);
   }
   return r;
 }
 
-template <class T>
-Jet<T> exp(const Jet<T>& a) {
-  Jet<T> r(exp(a[0]), a.order());
+template <class T, int N>
+Jet<T, N> exp(const Jet<T, N>& a) {
+  Jet<T, N> r(exp(a[0]), a.order());
   for (int k = 1; k <= a.order(); ++k) r[k] = jet_detail::integrate_step(a, r, k);
   return r;
 }
 
-template <class T>
-Jet<T> log(const Jet<T>& a) {
-  Jet<T> r(log(a[0]), a.order());
+template <class T, int N>
+Jet<T, N> log(const Jet<T, N>& a) {
+  Jet<T, N> r(log(a[0]), a.order());
   for (int k = 1; k <= a.order(); ++k) {
     T s(0.0);
     for (int i = 1; i < k; ++i) s = s + (r[i] * a[k - i]) * static_cast<double>(i);
@@ -215,11 +219,11 @@ Jet<T> log(const Jet<T>& a) {
 }
 
 // tanh: t' = (1 - t^2) a', with s = 1 - t^2 built alongside.
-template <class T>
-Jet<T> tanh(const Jet<T>& a) {
+template <class T, int N>
+Jet<T, N> tanh(const Jet<T, N>& a) {
   const int n = a.order();
-  Jet<T> t(tanh(a[0]), n);
-  Jet<T> s(1.0 - sqr(t[0]), n);
+  Jet<T, N> t(tanh(a[0]), n);
+  Jet<T, N> s(1.0 - sqr(t[0]), n);
   for (int k = 1; k <= n; ++k) {
     t[k] = jet_detail::integrate_step(a, s, k);
     s[k] = -jet_detail::convolution(t, t, k, 0, k);
@@ -228,19 +232,19 @@ Jet<T> tanh(const Jet<T>& a) {
 }
 
 // log cosh: L' = tanh(a) a'.
-template <class T>
-Jet<T> log_cosh(const Jet<T>& a) {
-  const Jet<T> t = tanh(a);
-  Jet<T> r(log_cosh(a[0]), a.order());
+template <class T, int N>
+Jet<T, N> log_cosh(const Jet<T, N>& a) {
+  const Jet<T, N> t = tanh(a);
+  Jet<T, N> r(log_cosh(a[0]), a.order());
   for (int k = 1; k <= a.order(); ++k) r[k] = jet_detail::integrate_step(a, t, k);
   return r;
 }
 
 // atanh: A' = a' / (1 - a^2).
-template <class T>
-Jet<T> atanh(const Jet<T>& a) {
-  const Jet<T> q = 1.0 / (1.0 - sqr(a));
-  Jet<T> r(atanh(a[0]), a.order());
+template <class T, int N>
+Jet<T, N> atanh(const Jet<T, N>& a) {
+  const Jet<T, N> q = 1.0 / (1.0 - sqr(a));
+  Jet<T, N> r(atanh(a[0]), a.order());
   for (int k = 1; k <= a.order(); ++k) r[k] = jet_detail::integrate_step(a, q, k);
   return r;
 }

@@ -11,49 +11,50 @@
 
 namespace ovm {
 
-template <class T>
-using Jet2 = Jet<Jet<T>>;
+// NX, NY: the largest orders in x and in y (the storage, see Jet).
+template <class T, int NX = kJetCapacity, int NY = kJetCapacity>
+using Jet2 = Jet<Jet<T, NY>, NX>;
 
 // The variables x and y of a bivariate jet of orders (nx, ny) about (x0, y0).
-template <class T>
-Jet2<T> jet2_x(const T& x0, int nx, int ny) {
-  Jet2<T> j(Jet<T>(x0, ny), nx);
-  if (nx >= 1) j[1] = Jet<T>(1.0, ny);
+template <class T, int NX = kJetCapacity, int NY = kJetCapacity>
+Jet2<T, NX, NY> jet2_x(const T& x0, int nx, int ny) {
+  Jet2<T, NX, NY> j(Jet<T, NY>(x0, ny), nx);
+  if (nx >= 1) j[1] = Jet<T, NY>(1.0, ny);
   return j;
 }
-template <class T>
-Jet2<T> jet2_y(const T& y0, int nx, int ny) {
-  return Jet2<T>(Jet<T>::variable(y0, ny), nx);
+template <class T, int NX = kJetCapacity, int NY = kJetCapacity>
+Jet2<T, NX, NY> jet2_y(const T& y0, int nx, int ny) {
+  return Jet2<T, NX, NY>(Jet<T, NY>::variable(y0, ny), nx);
 }
 
 // d/dt of a jet of order n, a jet of order n - 1 (a constant's derivative is 0).
-template <class T>
-Jet<T> derivative(const Jet<T>& a) {
+template <class T, int N>
+Jet<T, N> derivative(const Jet<T, N>& a) {
   const int n = std::max(a.order() - 1, 0);
-  Jet<T> r(T(0.0), n);
+  Jet<T, N> r(T(0.0), n);
   for (int k = 0; k < a.order(); ++k) r[k] = a[k + 1] * static_cast<double>(k + 1);
   return r;
 }
 
 // The same jet truncated to order n <= a.order().
-template <class T>
-Jet<T> truncated(const Jet<T>& a, int n) {
-  Jet<T> r(T(0.0), n);
+template <class T, int N>
+Jet<T, N> truncated(const Jet<T, N>& a, int n) {
+  Jet<T, N> r(T(0.0), n);
   for (int k = 0; k <= std::min(n, a.order()); ++k) r[k] = a[k];
   return r;
 }
 
 // d/dx and d/dy of a bivariate jet, each truncated to orders (nx, ny).
-template <class T>
-Jet2<T> d_dx(const Jet2<T>& a, int nx, int ny) {
-  const Jet2<T> d = truncated(derivative(a), nx);
-  Jet2<T> r(Jet<T>(T(0.0), ny), nx);
+template <class T, int NX, int NY>
+Jet<Jet<T, NY>, NX> d_dx(const Jet<Jet<T, NY>, NX>& a, int nx, int ny) {
+  const Jet<Jet<T, NY>, NX> d = truncated(derivative(a), nx);
+  Jet<Jet<T, NY>, NX> r(Jet<T, NY>(T(0.0), ny), nx);
   for (int i = 0; i <= nx; ++i) r[i] = truncated(d[i], ny);
   return r;
 }
-template <class T>
-Jet2<T> d_dy(const Jet2<T>& a, int nx, int ny) {
-  Jet2<T> r(Jet<T>(T(0.0), ny), nx);
+template <class T, int NX, int NY>
+Jet<Jet<T, NY>, NX> d_dy(const Jet<Jet<T, NY>, NX>& a, int nx, int ny) {
+  Jet<Jet<T, NY>, NX> r(Jet<T, NY>(T(0.0), ny), nx);
   for (int i = 0; i <= std::min(nx, a.order()); ++i) r[i] = truncated(derivative(a[i]), ny);
   return r;
 }

@@ -90,7 +90,7 @@ template <class F>
 Interval taylor_form(F jet, const Interval& X, int n) {
   const Interval m(X.lo() + (X.hi() - X.lo()) / 2);
   const Interval dx = X - m;
-  const Jet<Interval> c = jet(m, n), r = jet(X, n);
+  const auto c = jet(m, n), r = jet(X, n);
   Interval sum = r[n], power(1.0);
   for (int k = 1; k <= n; ++k) sum = sum * dx;
   for (int k = 0; k < n; ++k) {
@@ -189,8 +189,13 @@ Claim claim_potential_derivative(const Params<Interval>& p, double x_hi);
 // The closed form of phi_dagger solves E:stochasticbarrier's ODE on [-ybar, ybar].
 Claim claim_barrier_closed_form(const Params<Interval>& p);
 
+// The Taylor orders of the 2-D covers in x and in y (identities.cpp says why).
+inline constexpr int kCover2dOrderX = 10, kCover2dOrderY = 3;
+// Their bivariate jets, with room for one order more (the gradients): the small storage is
+// what makes them fast; the results do not depend on it (jet.hpp).
+using CoverJet2 = Jet2<Interval, kCover2dOrderX + 1, kCover2dOrderY + 1>;
 // A formula in (x, y) to be checked, on bivariate jets.
-using Formula2 = std::function<Jet2<Interval>(const Jet2<Interval>& x, const Jet2<Interval>& y)>;
+using Formula2 = std::function<CoverJet2(const CoverJet2& x, const CoverJet2& y)>;
 
 // E:energyLevel: grad H . B = dissipation(x, y) on X x Y (x > 0), with grad H from jets of the
 // model's H and B the model's field: x^2 (grad H . B - dissipation) bounded by the Taylor form
@@ -213,11 +218,14 @@ Claim claim_structural_identity(const Params<Interval>& p, double x_hi, double y
 // The pieces of E:barrierderivatives as jets in t = y/varpi_dagger about a point or box of
 // the transition: rho and its t-derivatives, phi_dagger(varpi t) and its y-derivatives from
 // E:barrierODE (phi_dagger_prime, phi_dagger_second).
+// The jets of that cover: the Taylor order 6 and two more for phi''; storage as above.
+inline constexpr int kBarrierCoverOrder = 6;
+using BarrierJet = Jet<Interval, kBarrierCoverOrder + 2>;
 struct BarrierTerms {
-  Jet<Interval> rho, drho, d2rho, pd, pd1, pd2;
+  BarrierJet rho, drho, d2rho, pd, pd1, pd2;
   Interval varpi, phi_varpi;
 };
-using BarrierFormula = std::function<Jet<Interval>(const BarrierTerms&)>;
+using BarrierFormula = std::function<BarrierJet(const BarrierTerms&)>;
 // E:barrierderivatives, line k (1: phi', 2: phi''), as written in the paper.
 BarrierFormula barrier_derivative_formula(int k);
 // varpi^k (d^k/dy^k phi - formula) on t in [2^-8, 1 - 2^-8], d^k phi/dy^k from jets of the

@@ -128,8 +128,8 @@ inline double sup_of(double x) {
 inline double sup_of(const Interval& x) {
   return x.hi();
 }
-template <class T>
-double sup_of(const Jet<T>& x) {
+template <class T, int N>
+double sup_of(const Jet<T, N>& x) {
   return sup_of(x[0]);
 }
 
