@@ -5,4 +5,6 @@ foreach(src ${srcs})
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${OVM_WARNINGS})
   target_link_libraries(${name} PRIVATE ovm benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE
+    OVM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" OVM_BINARY_DIR="${CMAKE_BINARY_DIR}")
 endforeach()

@@ -1,5 +1,6 @@
 // certify-all: the driver. Runs every registered proof on a scenario and writes each proof's
 // certificate plus report.md, report.json and constants.tex.
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 
@@ -17,8 +18,8 @@ void add_all_options(CLI::App& app, std::string& tex_prefix, int& threads) {
                  "first letters of every macro in constants.tex (default ovm), so that the "
                  "constants of two scenarios can be \\input into one paper");
   app.add_option("--threads", threads,
-                 "parts run concurrently on this many threads (the report does not depend on "
-                 "it; default 2)");
+                 "the parts, and the tasks inside them, run on this many threads (the report "
+                 "does not depend on it; default 2)");
 }
 
 // Every option of every part, before any part runs.
@@ -30,34 +31,62 @@ void validate_all(const ovm::Scenario& s, const std::string& tex_prefix, int thr
   for (const ovm::RegisteredProof& p : ovm::registered_proofs()) p.validate(s);
 }
 
-// The parts are independent: they run concurrently, the longest (the simulation) first, each
-// into its own slot, so the report does not depend on --threads.
+// The parts another part computes on its way (RegisteredProof::held): not run by themselves.
+bool held_by_another(const std::string& name) {
+  for (const ovm::RegisteredProof& p : ovm::registered_proofs()) {
+    if (std::find(p.held.begin(), p.held.end(), name) != p.held.end()) return true;
+  }
+  return false;
+}
+
+// Runs part `i` into its slot of `parts`, and the parts it holds into theirs.
+void run_part(const ovm::Scenario& s, std::size_t i, std::vector<ovm::Certificate>& parts) {
+  const auto& proofs = ovm::registered_proofs();
+  const ovm::RegisteredProof& p = proofs[i];
+  ovm::progress_note("certify-all: running " + p.name + " ...");
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<ovm::Certificate> got;
+  if (p.run_held) {
+    got = p.run_held(s);
+  } else {
+    got.push_back(p.run(s));
+  }
+  got[0].seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  parts[i] = std::move(got[0]);
+  for (std::size_t h = 0; h < p.held.size(); ++h) {
+    for (std::size_t j = 0; j < proofs.size(); ++j) {
+      if (proofs[j].name == p.held[h]) parts[j] = std::move(got[h + 1]);
+    }
+  }
+}
+
+// The parts are independent: they run as tasks of one pool of --threads threads (which the
+// tasks inside each part share), the longest (the simulation) first, each into its own slot,
+// so the report does not depend on --threads.
 std::vector<ovm::Certificate> run_parts(const ovm::Scenario& s, int threads) {
   const auto& proofs = ovm::registered_proofs();
-  const int n = static_cast<int>(proofs.size());
-  std::vector<int> order;
-  for (int i = 0; i < n; ++i) {
-    if (proofs[i].name == "stochastic")
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < proofs.size(); ++i) {
+    if (held_by_another(proofs[i].name)) continue;
+    if (proofs[i].name == "stochastic") {
       order.insert(order.begin(), i);
-    else
+    } else {
       order.push_back(i);
+    }
   }
   std::vector<ovm::Certificate> parts(proofs.size());
-  ovm::parallel_for(n, threads, [&](int k) {
-    const ovm::RegisteredProof& p = proofs[order[k]];
-    ovm::progress_note("certify-all: running " + p.name + " ...");
-    const auto start = std::chrono::steady_clock::now();
-    ovm::Certificate c = p.run(s);
-    c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    parts[order[k]] = std::move(c);
-  });
+  ovm::parallel_for(static_cast<int>(order.size()), threads,
+                    [&](int k) { run_part(s, order[static_cast<std::size_t>(k)], parts); });
   return parts;
 }
 
+// The parts' files side by side (each writes its own; their figures are drawn concurrently).
 void write_all(const std::vector<ovm::Certificate>& parts, const ovm::Certificate& report,
-               const std::filesystem::path& out, const std::string& tex_prefix) {
+               const std::filesystem::path& out, const std::string& tex_prefix, int threads) {
   const auto& proofs = ovm::registered_proofs();
-  for (std::size_t i = 0; i < parts.size(); ++i) proofs[i].write(parts[i], out);
+  ovm::parallel_for(static_cast<int>(parts.size()), threads, [&](int i) {
+    proofs[static_cast<std::size_t>(i)].write(parts[static_cast<std::size_t>(i)], out);
+  });
   ovm::write_certificate(report, out);
   ovm::write_blueprint(report, out);  // blueprint.md/.dot, errata.md/.tex
   ovm::write_file_atomic(out / "constants.tex", ovm::constants_tex(parts, tex_prefix));
@@ -85,7 +114,7 @@ int main(int argc, char** argv) {
     return ovm::assemble_report(s, parts);
   };
   program.write = [&](const ovm::Certificate& report, const std::filesystem::path& out) {
-    write_all(parts, report, out, tex_prefix);
+    write_all(parts, report, out, tex_prefix, threads);
   };
   return ovm::proof_main(argc, argv, program);
 }

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/guard.hpp"
 #include "ovm/certificates/identities.hpp"
 #include "ovm/model/model.hpp"
+#include "ovm/provers/parallel.hpp"
 #include "ovm/provers/quadrature.hpp"
 
 namespace ovm {
@@ -239,6 +241,11 @@ struct ConstantsCtx {
   Interval u_all, f_abs_all, f_at_far, f_sup;
   double y_far = 0;
 
+  // The identity checks (identities.hpp), once computed: each claim, or what it threw.
+  bool identities_done = false;
+  std::vector<Claim> identities;
+  std::vector<std::exception_ptr> identity_errors;
+
   // xbar is the Krawczyk root only when the exclusions make it the unique root.
   Interval xbar() const { return xb.proved() ? xb.krawczyk.root : Interval(xi.lo(), kInf); }
 };
@@ -323,26 +330,64 @@ Claim claim_explicit_formula_rule(ConstantsCtx& x, const ClaimUses&) {
 
 // Item 13 of issue 11: the identities behind P, phi_dagger, E:energyLevel, the structural
 // identity and E:barrierderivatives on a whole cover of their domain (only for a point, see
-// constants_rules).
+// constants_rules). They take most of the part's time and read only the parameters, xbar and
+// ybar: the first of their rules computes all five at once, in parallel (each into its own
+// slot, so the claims do not depend on the threads), each timed by itself.
+enum Identity { kPotential, kClosedForm, kEnergy, kStructural, kBarrierDerivatives, kIdentities };
+
+Claim identity_claim(const ConstantsCtx& x, int i) {
+  const Params<Interval>& p = x.p;
+  const double x_hi = x.xbar().hi(), y_hi = x.yb.hi();
+  switch (i) {
+    case kPotential:
+      return claim_potential_derivative(p, x_hi);
+    case kClosedForm:
+      return claim_barrier_closed_form(p);
+    case kEnergy:
+      return claim_energy_level(p, x_hi, y_hi);
+    case kStructural:
+      return claim_structural_identity(p, x_hi, y_hi);
+    default:
+      return claim_barrier_derivatives(p);
+  }
+}
+
+Claim identity_rule(ConstantsCtx& x, int i) {
+  if (!x.identities_done) {
+    x.identities.assign(kIdentities, Claim{});
+    x.identity_errors.assign(kIdentities, nullptr);
+    parallel_for(kIdentities, 0, [&](int k) {
+      try {
+        x.identities[k] = timed_claim([&] { return identity_claim(x, k); });
+      } catch (...) {
+        x.identity_errors[k] = std::current_exception();
+      }
+    });
+    x.identities_done = true;
+  }
+  if (x.identity_errors[i]) std::rethrow_exception(x.identity_errors[i]);
+  return x.identities[i];
+}
+
 Claim claim_potential_derivative_rule(ConstantsCtx& x, const ClaimUses&) {
-  return claim_potential_derivative(x.p, x.xbar().hi());
+  return identity_rule(x, kPotential);
 }
 
 Claim claim_barrier_closed_form_rule(ConstantsCtx& x, const ClaimUses&) {
-  return claim_barrier_closed_form(x.p);
+  return identity_rule(x, kClosedForm);
 }
 
 // E:energyLevel, the structural identity and E:barrierderivatives on covers (identities.hpp).
 Claim claim_energy_level_rule(ConstantsCtx& x, const ClaimUses&) {
-  return claim_energy_level(x.p, x.xbar().hi(), x.yb.hi());
+  return identity_rule(x, kEnergy);
 }
 
 Claim claim_structural_identity_rule(ConstantsCtx& x, const ClaimUses&) {
-  return claim_structural_identity(x.p, x.xbar().hi(), x.yb.hi());
+  return identity_rule(x, kStructural);
 }
 
 Claim claim_barrier_derivatives_rule(ConstantsCtx& x, const ClaimUses&) {
-  return claim_barrier_derivatives(x.p);
+  return identity_rule(x, kBarrierDerivatives);
 }
 
 Claim claim_levelsetscompact(ConstantsCtx& x, const ClaimUses& u) {
@@ -499,6 +544,12 @@ Certificate certify_constants(const Scenario& s) {
   c.proof = "constants";
   c.scenario = s;
   c.claims = run_claims(constants_rules(!s.is_box()), x);
+  // An identity's time is its own, not that of the batch its first rule ran.
+  for (Claim& cl : c.claims) {
+    for (const Claim& own : x.identities) {
+      if (cl.id == own.id) cl.seconds = own.seconds;
+    }
+  }
   c.constants = constant_list(x);
   add_constants_findings(x, c);
   return c;

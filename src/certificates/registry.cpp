@@ -15,6 +15,11 @@ namespace ovm {
 
 namespace {
 void no_options(const Scenario&) {}
+
+std::vector<Certificate> run_stochastic_with_barrier(const Scenario& s) {
+  StochasticParts r = check_stochastic_with_barrier(s, stochastic_options(s));
+  return {std::move(r.stochastic), std::move(r.barrier)};
+}
 }  // namespace
 
 const std::vector<RegisteredProof>& registered_proofs() {
@@ -26,9 +31,13 @@ const std::vector<RegisteredProof>& registered_proofs() {
        write_certificate},
       {"flow", "certify-flow", [](const Scenario& s) { return certify_flow(s); }, no_options,
        write_flow},
-      {"stochastic", "check-stochastic", check_stochastic_default,
+      {"stochastic",
+       "check-stochastic",
+       check_stochastic_default,
        [](const Scenario& s) { validate_stochastic_options(stochastic_options(s)); },
-       write_stochastic},
+       write_stochastic,
+       {"barrier"},
+       run_stochastic_with_barrier},
   };
   return proofs;
 }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -23,6 +24,8 @@
 #include "ovm/io/figure.hpp"
 #include "ovm/io/progress.hpp"
 #include "ovm/model/model.hpp"
+#include "ovm/provers/parallel.hpp"
+#include "ovm/simulation/path_share.hpp"
 #include "ovm/simulation/stats.hpp"
 
 namespace ovm {
@@ -182,10 +185,13 @@ void validate_stochastic_options(const StochasticOptions& o) {
 
 namespace {
 
-// A progress line on stderr (paths done, rate, time left) for runs longer than a second.
+// A progress line on stderr (paths done, rate, time left) for runs longer than a second:
+// simulation i counts its finished paths in done[i], each of steps[i] steps.
 class ProgressLine {
  public:
-  ProgressLine(bool on, double total_steps) : on_(on), total_(total_steps) {
+  ProgressLine(bool on, double total_steps, const std::vector<std::atomic<std::uint64_t>>& done,
+               const std::vector<double>& steps)
+      : on_(on), total_(total_steps), done_(done), steps_(steps) {
     if (on_) thread_ = std::thread([this] { loop(); });
   }
   ~ProgressLine() {
@@ -198,23 +204,8 @@ class ProgressLine {
     thread_.join();
     progress_done();
   }
-  // A simulation of paths of `steps` steps each starts; `done` counts its finished paths.
-  void begin(std::atomic<std::uint64_t>* done, std::int64_t steps) {
-    std::lock_guard<std::mutex> g(m_);
-    finish_locked();
-    done_ = done;
-    steps_ = static_cast<double>(steps);
-  }
-  void end() {
-    std::lock_guard<std::mutex> g(m_);
-    finish_locked();
-  }
 
  private:
-  void finish_locked() {
-    if (done_) base_ += static_cast<double>(done_->load()) * steps_;
-    done_ = nullptr;
-  }
   void loop() {
     const auto start = std::chrono::steady_clock::now();
     std::unique_lock<std::mutex> lk(m_);
@@ -222,7 +213,10 @@ class ProgressLine {
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (secs < 1.0) continue;
-      const double steps = base_ + (done_ ? static_cast<double>(done_->load()) * steps_ : 0.0);
+      double steps = 0;
+      for (std::size_t i = 0; i < done_.size(); ++i) {
+        steps += static_cast<double>(done_[i].load()) * steps_[i];
+      }
       const double rate = steps / secs;
       const double left = rate > 0 ? (total_ - steps) / rate : 0.0;
       char line[160];
@@ -234,8 +228,8 @@ class ProgressLine {
   }
   bool on_;
   double total_;
-  double base_ = 0, steps_ = 0;
-  std::atomic<std::uint64_t>* done_ = nullptr;
+  const std::vector<std::atomic<std::uint64_t>>& done_;
+  const std::vector<double>& steps_;
   bool stop_ = false;
   std::mutex m_;
   std::condition_variable cv_;
@@ -357,6 +351,48 @@ struct FloorStats {
       }
     }
   }
+  // The statistics of the paths of both (min ignores nothing here: neither holds a NaN).
+  void merge(const FloorStats& o) {
+    paths += o.paths;
+    violations += o.violations;
+    finaleq_violations += o.finaleq_violations;
+    min_slack = std::min(min_slack, o.min_slack);
+    min_x = std::min(min_x, o.min_x);
+  }
+};
+
+// The paths' first hitting counts before step N: of H, of D first (before H), of D at all,
+// of r and of a collision.
+struct CellCounts {
+  std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
+};
+CellCounts count_before(const std::vector<sde::PathResult>& res, std::int64_t N) {
+  CellCounts k;
+  for (const sde::PathResult& r : res) {
+    k.nH += sde::before(r.n_H, N);
+    k.nDany += sde::before(r.n_D, N);
+    k.nR += sde::before(r.n_r, N);
+    k.nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
+    k.nC += sde::before(r.n_collision, N);
+  }
+  return k;
+}
+
+// One simulation of the scenario start (one eps): the floor statistics of its paths and their
+// counts before each L of L_sorted.
+struct ScenarioCell {
+  double eps = 0;
+  FloorStats floor;
+  std::vector<CellCounts> counts;
+};
+
+// One simulation of the stress start: its grid, scheme and eps, and what its row reports.
+struct StressCell {
+  double dts = 0, eps = 0;
+  std::int64_t steps = 0;
+  Scheme scheme = Scheme::xu;
+  std::uint64_t collisions = 0, bad_floor = 0;
+  FloorStats floor;
 };
 
 // What the claims, findings and tables of the part share: the options, the constants of the
@@ -381,6 +417,9 @@ struct StochCtx {
   Params<double> ps;  // the stress start for the side-by-side of the schemes
   std::uint64_t stress_paths = 0, cons_paths = 0;
   std::string start;
+  std::vector<ScenarioCell> cells;  // the simulations (simulate_all), made rows afterwards
+  std::vector<StressCell> stress;
+  std::vector<sde::Trajectory> tp, tm, tx;  // P:consistency: B^(delta+), B^(delta-), default
   std::vector<Row> rows, stress_rows;
   FloorStats floor, floor_stress, floor_naive, all_floor;
   double eps_c = 0, dplus = 0, dminus = 0;  // P:consistency
@@ -405,7 +444,10 @@ void barrier_K(StochCtx& x) {
   const Params<double>& p = x.p;
   x.K = barrier_K_estimates(p);
   const BarrierK& K = x.K;
+  const auto start = std::chrono::steady_clock::now();
   x.barrier = certify_barrier(s);
+  x.barrier.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Certificate& barrier = x.barrier;
   bool k_certified = false;
   for (const Claim& cl : barrier.claims) {
@@ -437,7 +479,6 @@ StochCtx stochastic_context(const Scenario& s, const StochasticOptions& o) {
   x.ybar_hi = ybar(pe).hi();
   x.phil_lo = phi_lower(pe).lo();
   x.xdag_hi = x_dagger(pe).hi();
-  barrier_K(x);
   // The sharper bounds of small_noise.hpp (derived in the report), at the threshold tau^D
   // counts (the double phi_lower/2 of the simulation) and the exact phi_lower/2 together.
   x.snk = small_noise_constants(pe);
@@ -474,23 +515,6 @@ double total_path_steps(const StochCtx& x) {
   return total;
 }
 
-// The paths' first hitting counts before step N: of H, of D first (before H), of D at all,
-// of r and of a collision.
-struct CellCounts {
-  std::uint64_t nH = 0, nD = 0, nC = 0, nR = 0, nDany = 0;
-};
-CellCounts count_before(const std::vector<sde::PathResult>& res, std::int64_t N) {
-  CellCounts k;
-  for (const sde::PathResult& r : res) {
-    k.nH += sde::before(r.n_H, N);
-    k.nDany += sde::before(r.n_D, N);
-    k.nR += sde::before(r.n_r, N);
-    k.nD += sde::before(r.n_D, N) && (r.n_H < 0 || r.n_D <= r.n_H);
-    k.nC += sde::before(r.n_collision, N);
-  }
-  return k;
-}
-
 // The sharper bounds beside the paper's (hb, db), on the same counts.
 void add_sharper_rows(StochCtx& x, double eps, double L, const CellCounts& k,
                       const std::optional<double>& hb, double db) {
@@ -524,12 +548,13 @@ void add_sharper_rows(StochCtx& x, double eps, double L, const CellCounts& k,
 }
 
 // The rows of one eps of the scenario-start simulation, for every L.
-void add_cell_rows(StochCtx& x, double eps, const std::vector<sde::PathResult>& res) {
+void add_cell_rows(StochCtx& x, const ScenarioCell& cell) {
   const StochasticOptions& o = x.o;
   const std::string& start = x.start;
-  const double level = x.level;
-  for (double L : x.L_sorted) {
-    const CellCounts k = count_before(res, sde::steps_for(L, o.dt));
+  const double level = x.level, eps = cell.eps;
+  for (std::size_t j = 0; j < x.L_sorted.size(); ++j) {
+    const double L = x.L_sorted[j];
+    const CellCounts& k = cell.counts[j];
     const std::optional<double> hb = x.hbound(eps, L);
     x.rows.push_back(
         make_row("T:Hbounded", "check", start, o.scheme, eps, L, o.dt, o.paths, k.nH, level, hb,
@@ -545,85 +570,91 @@ void add_cell_rows(StochCtx& x, double eps, const std::vector<sde::PathResult>& 
   }
 }
 
-void simulate_scenario(StochCtx& x, ProgressLine& progress) {
+// The scenario start's simulation at eps: floor statistics and counts (no rows yet: their
+// bounds need the barrier certificate's K).
+void simulate_scenario_cell(const StochCtx& x, ScenarioCell& cell, int threads,
+                            std::atomic<std::uint64_t>* done) {
   const StochasticOptions& o = x.o;
-  const std::int64_t steps = x.steps;
-  for (double eps : x.eps_sorted) {
-    const sde::Config c = base_config(x.p, o, o.scheme, eps, o.dt, steps);
-    std::atomic<std::uint64_t> done{0};
-    progress.begin(&done, steps);
-    const std::vector<sde::PathResult> res = sde::simulate(c, o.paths, o.threads, &done);
-    progress.end();
-    if (o.scheme == Scheme::xu) x.floor.add(res, true);
-    add_cell_rows(x, eps, res);
+  const sde::Config c = base_config(x.p, o, o.scheme, cell.eps, o.dt, x.steps);
+  const std::vector<sde::PathResult> res = sde::simulate(c, o.paths, threads, done);
+  if (o.scheme == Scheme::xu) cell.floor.add(res, true);
+  for (double L : x.L_sorted) cell.counts.push_back(count_before(res, sde::steps_for(L, o.dt)));
+}
+
+void scenario_rows(StochCtx& x) {
+  for (const ScenarioCell& cell : x.cells) {
+    x.floor.merge(cell.floor);
+    add_cell_rows(x, cell);
   }
 }
 
-// Side by side: the default scheme's zero and the naive scheme's false collisions.
-void simulate_stress(StochCtx& x, ProgressLine& progress) {
-  const StochasticOptions& o = x.o;
-  const Params<double>& ps = x.ps;
-  const std::uint64_t stress_paths = x.stress_paths;
-  const double level = x.level, L_max = x.L_max;
-  const std::vector<double>& eps_sorted = x.eps_sorted;
-  const std::vector<double>& stress_dts = x.stress_dts;
-  std::vector<Row>& stress_rows = x.stress_rows;
-  FloorStats &floor_stress = x.floor_stress, &floor_naive = x.floor_naive;
-  const std::string stress_start = "stress (x0 = 0.1, y0 = -10)";
-  for (double dts : stress_dts) {
-    const std::int64_t st = sde::steps_for(L_max, dts);
+// Side by side: the default scheme's zero and the naive scheme's false collisions; the cells
+// in the order of their rows.
+std::vector<StressCell> stress_cells(const StochCtx& x) {
+  std::vector<StressCell> cells;
+  for (double dts : x.stress_dts) {
     for (Scheme sch : {Scheme::xu, Scheme::naive}) {
-      for (double eps : eps_sorted) {
-        const sde::Config c = base_config(ps, o, sch, eps, dts, st);
-        std::atomic<std::uint64_t> done{0};
-        progress.begin(&done, st);
-        const std::vector<sde::PathResult> res = sde::simulate(c, stress_paths, o.threads, &done);
-        progress.end();
-        std::uint64_t nC = 0, bad_floor = 0;
-        for (const sde::PathResult& r : res) {
-          nC += r.n_collision >= 1;
-          bad_floor += !r.floor_ok;
-        }
-        (sch == Scheme::xu ? floor_stress : floor_naive).add(res, false);
-        Row r = make_row("T:main", sch == Scheme::xu ? "check" : "baseline", stress_start, sch, eps,
-                         static_cast<double>(st) * dts, dts, stress_paths, nC, level, 0.0,
-                         "(exact: the structural identity)");
-        r.more["floor_violations"] = bad_floor;
-        stress_rows.push_back(r);
+      for (double eps : x.eps_sorted) {
+        StressCell c;
+        c.dts = dts;
+        c.steps = sde::steps_for(x.L_max, dts);
+        c.scheme = sch;
+        c.eps = eps;
+        cells.push_back(c);
       }
     }
+  }
+  return cells;
+}
+
+void simulate_stress_cell(const StochCtx& x, StressCell& cell, int threads,
+                          std::atomic<std::uint64_t>* done) {
+  const sde::Config c = base_config(x.ps, x.o, cell.scheme, cell.eps, cell.dts, cell.steps);
+  const std::vector<sde::PathResult> res = sde::simulate(c, x.stress_paths, threads, done);
+  for (const sde::PathResult& r : res) {
+    cell.collisions += r.n_collision >= 1;
+    cell.bad_floor += !r.floor_ok;
+  }
+  cell.floor.add(res, false);
+}
+
+void stress_rows(StochCtx& x) {
+  const std::string stress_start = "stress (x0 = 0.1, y0 = -10)";
+  for (const StressCell& c : x.stress) {
+    (c.scheme == Scheme::xu ? x.floor_stress : x.floor_naive).merge(c.floor);
+    Row r = make_row("T:main", c.scheme == Scheme::xu ? "check" : "baseline", stress_start,
+                     c.scheme, c.eps, static_cast<double>(c.steps) * c.dts, c.dts, x.stress_paths,
+                     c.collisions, x.level, 0.0, "(exact: the structural identity)");
+    r.more["floor_violations"] = c.bad_floor;
+    x.stress_rows.push_back(r);
   }
 }
 
 // P:consistency on paths: B^(delta+) and B^(delta-) driven by the same noise agree (bit for
 // bit) up to the discrete tau^{eps,delta+}; the default scheme agrees up to discretisation.
-void simulate_consistency(StochCtx& x, ProgressLine& progress) {
+// The three configurations: B^(delta+), B^(delta-) and the default scheme.
+std::array<sde::Config, 3> consistency_configs(StochCtx& x) {
   const StochasticOptions& o = x.o;
-  const Params<double>& p = x.p;
-  const std::int64_t steps = x.steps;
-  const std::uint64_t cons_paths = x.cons_paths;
   x.eps_c = x.eps_sorted.front();
-  x.dplus = delta_bar(p);
+  x.dplus = delta_bar(x.p);
   x.dminus = x.dplus / 2.0;
-  const double eps_c = x.eps_c, dplus = x.dplus, dminus = x.dminus;
-  sde::Config cp = base_config(p, o, Scheme::regularised, eps_c, o.dt, steps);
-  cp.delta = dplus;
-  cp.levels.agree_delta = dplus;
+  sde::Config cp = base_config(x.p, o, Scheme::regularised, x.eps_c, o.dt, x.steps);
+  cp.delta = x.dplus;
+  cp.levels.agree_delta = x.dplus;
   sde::Config cm = cp;
-  cm.delta = dminus;
-  cm.levels.agree_delta = dminus;
-  sde::Config cx = base_config(p, o, Scheme::xu, eps_c, o.dt, steps);
-  cx.levels.agree_delta = dplus;
-  std::atomic<std::uint64_t> cons_done{0};
-  progress.begin(&cons_done, 3 * steps);
-  const std::vector<sde::Trajectory> tp = sde::trajectories(cp, 0, cons_paths);
-  const std::vector<sde::Trajectory> tm = sde::trajectories(cm, 0, cons_paths);
-  const std::vector<sde::Trajectory> tx = sde::trajectories(cx, 0, cons_paths);
-  cons_done = cons_paths;
-  progress.end();
+  cm.delta = x.dminus;
+  cm.levels.agree_delta = x.dminus;
+  sde::Config cx = base_config(x.p, o, Scheme::xu, x.eps_c, o.dt, x.steps);
+  cx.levels.agree_delta = x.dplus;
+  return {cp, cm, cx};
+}
+
+void compare_consistency(StochCtx& x) {
+  const std::int64_t steps = x.steps;
+  const std::vector<sde::Trajectory>&tp = x.tp, &tm = x.tm, &tx = x.tx;
   std::uint64_t &mismatch = x.mismatch, &order_bad = x.order_bad, &exits = x.exits;
   double& max_dev = x.max_dev;
-  for (std::uint64_t i = 0; i < cons_paths; ++i) {
+  for (std::uint64_t i = 0; i < x.cons_paths; ++i) {
     const std::int64_t np = tp[i].result.n_agree, nm = tm[i].result.n_agree;
     const std::int64_t upto = np < 0 ? steps : np;
     exits += np >= 1;
@@ -639,6 +670,41 @@ void simulate_consistency(StochCtx& x, ProgressLine& progress) {
                          std::fabs(tp[i].x[n] - tx[i].x[n]) + std::fabs(tp[i].y[n] - tx[i].y[n]));
     }
   }
+}
+
+// Up to this many paths a cell, the simulations run side by side, each on one thread (their
+// results in memory together); beyond, and under a path share (whose collectives come in one
+// order), one after another, each on o.threads threads. The results are the same.
+constexpr std::uint64_t kSideBySidePaths = 1000000;
+
+// Every simulation of the part and the barrier certificate, as tasks (the largest first):
+// the scenario cells, the barrier, the stress cells, the three consistency runs.
+void simulate_all(StochCtx& x) {
+  const StochasticOptions& o = x.o;
+  for (double eps : x.eps_sorted) x.cells.push_back(ScenarioCell{eps, {}, {}});
+  x.stress = stress_cells(x);
+  const std::array<sde::Config, 3> cons = consistency_configs(x);
+  const int n_cells = static_cast<int>(x.cells.size()),
+            n_stress = static_cast<int>(x.stress.size());
+  const int n = n_cells + 1 + n_stress + 3;
+  std::vector<std::atomic<std::uint64_t>> done(static_cast<std::size_t>(n));
+  std::vector<double> steps(static_cast<std::size_t>(n), static_cast<double>(x.steps));
+  for (int i = 0; i < n_stress; ++i)
+    steps[n_cells + 1 + i] = static_cast<double>(x.stress[i].steps);
+  const bool side_by_side = sde::path_share() == nullptr && o.paths <= kSideBySidePaths;
+  const int sim_threads = side_by_side ? 1 : o.threads;
+  ProgressLine progress(o.progress, total_path_steps(x), done, steps);
+  std::vector<sde::Trajectory>* traj[3] = {&x.tp, &x.tm, &x.tx};
+  parallel_for(n, side_by_side ? o.threads : 1, [&](int i) {
+    if (i < n_cells) return simulate_scenario_cell(x, x.cells[i], sim_threads, &done[i]);
+    if (i == n_cells) return barrier_K(x);
+    if (i < n_cells + 1 + n_stress) {
+      return simulate_stress_cell(x, x.stress[i - n_cells - 1], sim_threads, &done[i]);
+    }
+    const int k = i - n_cells - 1 - n_stress;
+    *traj[k] = sde::trajectories(cons[k], 0, x.cons_paths);
+    done[i] = x.cons_paths;
+  });
 }
 
 // The pathwise floor over the default scheme's paths of both starts.
@@ -1127,14 +1193,16 @@ std::vector<ClaimDecl> stochastic_claim_decls() {
 }
 
 Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
+  return check_stochastic_with_barrier(s, o).stochastic;
+}
+
+StochasticParts check_stochastic_with_barrier(const Scenario& s, const StochasticOptions& o) {
   validate_stochastic_options(o);
   StochCtx x = stochastic_context(s, o);
-  {
-    ProgressLine progress(o.progress, total_path_steps(x));
-    simulate_scenario(x, progress);
-    simulate_stress(x, progress);
-    simulate_consistency(x, progress);
-  }
+  simulate_all(x);
+  scenario_rows(x);
+  stress_rows(x);
+  compare_consistency(x);
   merge_floor(x);
   Certificate cert;
   cert.proof = "stochastic";
@@ -1144,7 +1212,7 @@ Certificate check_stochastic(const Scenario& s, const StochasticOptions& o) {
   cert.markdown_extra = md_rows(x) + md_stress(x) + md_ito_derivation() +
                         md_longcollision_constants(x) + md_consistency_and_method(x);
   add_extra(x, cert);
-  return cert;
+  return {cert, x.barrier};
 }
 
 Certificate check_stochastic_default(const Scenario& s) {

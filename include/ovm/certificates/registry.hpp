@@ -20,6 +20,11 @@ struct RegisteredProof {
   std::function<void(const Scenario&)> validate;
   // Writes the certificate and whatever goes with it (figures, data).
   std::function<void(const Certificate&, const std::filesystem::path&)> write;
+  // A part that computes the certificates of other parts on its way (the stochastic part runs
+  // the barrier certificate for its K) names them in `held`; `run_held` returns its own
+  // certificate, then those in that order, and the driver does not run them again.
+  std::vector<std::string> held = {};
+  std::function<std::vector<Certificate>(const Scenario&)> run_held = {};
 };
 
 const std::vector<RegisteredProof>& registered_proofs();

@@ -52,6 +52,12 @@ BarrierK barrier_K_estimates(const Params<double>& p);
 // declarations (with "X<r", which a run has only with r > 0).
 std::vector<ClaimDecl> stochastic_claim_decls();
 Certificate check_stochastic(const Scenario& s, const StochasticOptions& o);
+// The same, with the barrier certificate the part runs for its K (beside its simulations), so
+// that certify-all need not run that one again.
+struct StochasticParts {
+  Certificate stochastic, barrier;
+};
+StochasticParts check_stochastic_with_barrier(const Scenario& s, const StochasticOptions& o);
 // The default grid with the scenario's keys (the driver's entry).
 Certificate check_stochastic_default(const Scenario& s);
 
