@@ -80,11 +80,13 @@ std::vector<ovm::Certificate> run_parts(const ovm::Scenario& s, int threads) {
   return parts;
 }
 
-// The parts' files side by side (each writes its own; their figures are drawn concurrently).
+// The parts' files side by side, a thread each (each writes its own; the figures are drawn
+// by child processes that mostly wait), unless --threads 1.
 void write_all(const std::vector<ovm::Certificate>& parts, const ovm::Certificate& report,
                const std::filesystem::path& out, const std::string& tex_prefix, int threads) {
   const auto& proofs = ovm::registered_proofs();
-  ovm::parallel_for(static_cast<int>(parts.size()), threads, [&](int i) {
+  const int n = static_cast<int>(parts.size());
+  ovm::parallel_for(n, threads == 1 ? 1 : n, [&](int i) {
     proofs[static_cast<std::size_t>(i)].write(parts[static_cast<std::size_t>(i)], out);
   });
   ovm::write_certificate(report, out);

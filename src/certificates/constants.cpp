@@ -333,22 +333,23 @@ Claim claim_explicit_formula_rule(ConstantsCtx& x, const ClaimUses&) {
 // constants_rules). They take most of the part's time and read only the parameters, xbar and
 // ybar: the first of their rules computes all five at once, in parallel (each into its own
 // slot, so the claims do not depend on the threads), each timed by itself.
-enum Identity { kPotential, kClosedForm, kEnergy, kStructural, kBarrierDerivatives, kIdentities };
+// Largest first (see parallel.hpp).
+enum Identity { kEnergy, kStructural, kBarrierDerivatives, kPotential, kClosedForm, kIdentities };
 
 Claim identity_claim(const ConstantsCtx& x, int i) {
   const Params<Interval>& p = x.p;
   const double x_hi = x.xbar().hi(), y_hi = x.yb.hi();
   switch (i) {
-    case kPotential:
-      return claim_potential_derivative(p, x_hi);
-    case kClosedForm:
-      return claim_barrier_closed_form(p);
     case kEnergy:
       return claim_energy_level(p, x_hi, y_hi);
     case kStructural:
       return claim_structural_identity(p, x_hi, y_hi);
-    default:
+    case kBarrierDerivatives:
       return claim_barrier_derivatives(p);
+    case kPotential:
+      return claim_potential_derivative(p, x_hi);
+    default:
+      return claim_barrier_closed_form(p);
   }
 }
 

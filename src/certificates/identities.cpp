@@ -8,6 +8,7 @@
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
+#include "ovm/provers/parallel.hpp"
 
 namespace ovm {
 
@@ -216,8 +217,11 @@ Claim claim_barrier_derivatives(const Params<Interval>& p) {
       "tails t < 2^-8 and t > 1 - 2^-8 the certificate bounds rho, rho', rho'' by rho_tail and "
       "the formula is the product rule, argued";
   try {
-    CoverResult r1 = barrier_derivatives_cover(p, 1, barrier_derivative_formula(1));
-    const CoverResult r2 = barrier_derivatives_cover(p, 2, barrier_derivative_formula(2));
+    CoverResult r[2];  // both lines side by side (parallel.hpp: the first error by line)
+    parallel_for(2, 0, [&](int k) {
+      r[k] = barrier_derivatives_cover(p, k + 1, barrier_derivative_formula(k + 1));
+    });
+    const CoverResult &r1 = r[0], &r2 = r[1];
     Claim c = cover_claim(cl, r1.complete ? r2 : r1, "t in [2^-8, 1 - 2^-8]");
     c.details["boxes"] = r1.boxes + r2.boxes;
     c.details["max_abs_residual"] = std::max(r1.worst, r2.worst);

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "ovm/arithmetic/jet.hpp"
+#include "ovm/arithmetic/simd.hpp"
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/claim_graph.hpp"
 #include "ovm/certificates/small_noise.hpp"
@@ -395,6 +396,13 @@ struct StressCell {
   FloorStats floor;
 };
 
+// P:consistency on the paths [first, first + count): the comparison's counts.
+struct ConsistencyChunk {
+  std::uint64_t first = 0, count = 0;
+  std::uint64_t mismatch = 0, order_bad = 0, exits = 0;
+  double max_dev = 0;
+};
+
 // What the claims, findings and tables of the part share: the options, the constants of the
 // bounds (with the barrier certificate the part runs for its K) and the simulations' counts.
 struct StochCtx {
@@ -419,7 +427,7 @@ struct StochCtx {
   std::string start;
   std::vector<ScenarioCell> cells;  // the simulations (simulate_all), made rows afterwards
   std::vector<StressCell> stress;
-  std::vector<sde::Trajectory> tp, tm, tx;  // P:consistency: B^(delta+), B^(delta-), default
+  std::vector<ConsistencyChunk> cons_chunks;
   std::vector<Row> rows, stress_rows;
   FloorStats floor, floor_stress, floor_naive, all_floor;
   double eps_c = 0, dplus = 0, dminus = 0;  // P:consistency
@@ -649,26 +657,49 @@ std::array<sde::Config, 3> consistency_configs(StochCtx& x) {
   return {cp, cm, cx};
 }
 
-void compare_consistency(StochCtx& x) {
+// B^(delta+) against B^(delta-) (bit for bit up to tau^{eps,delta+}) and against the default
+// scheme, on one chunk of paths (a packet of the kernel: little memory at a time).
+void check_consistency_chunk(const StochCtx& x, const std::array<sde::Config, 3>& cons,
+                             ConsistencyChunk& ch) {
   const std::int64_t steps = x.steps;
-  const std::vector<sde::Trajectory>&tp = x.tp, &tm = x.tm, &tx = x.tx;
-  std::uint64_t &mismatch = x.mismatch, &order_bad = x.order_bad, &exits = x.exits;
-  double& max_dev = x.max_dev;
-  for (std::uint64_t i = 0; i < x.cons_paths; ++i) {
+  const std::vector<sde::Trajectory> tp = sde::trajectories(cons[0], ch.first, ch.count),
+                                     tm = sde::trajectories(cons[1], ch.first, ch.count),
+                                     tx = sde::trajectories(cons[2], ch.first, ch.count);
+  for (std::uint64_t i = 0; i < ch.count; ++i) {
     const std::int64_t np = tp[i].result.n_agree, nm = tm[i].result.n_agree;
     const std::int64_t upto = np < 0 ? steps : np;
-    exits += np >= 1;
+    ch.exits += np >= 1;
     for (std::int64_t n = 0; n <= upto; ++n) {
-      mismatch +=
+      ch.mismatch +=
           std::bit_cast<std::uint64_t>(tp[i].x[n]) != std::bit_cast<std::uint64_t>(tm[i].x[n]) ||
           std::bit_cast<std::uint64_t>(tp[i].y[n]) != std::bit_cast<std::uint64_t>(tm[i].y[n]);
     }
-    if (np >= 1 && nm >= 1 && nm < np) ++order_bad;
-    if (np < 0 && nm >= 1) ++order_bad;
+    if (np >= 1 && nm >= 1 && nm < np) ++ch.order_bad;
+    if (np < 0 && nm >= 1) ++ch.order_bad;
     for (std::int64_t n = 0; n < upto; ++n) {
-      max_dev = std::max(max_dev,
-                         std::fabs(tp[i].x[n] - tx[i].x[n]) + std::fabs(tp[i].y[n] - tx[i].y[n]));
+      ch.max_dev = std::max(
+          ch.max_dev, std::fabs(tp[i].x[n] - tx[i].x[n]) + std::fabs(tp[i].y[n] - tx[i].y[n]));
     }
+  }
+}
+
+std::vector<ConsistencyChunk> consistency_chunks(const StochCtx& x) {
+  std::vector<ConsistencyChunk> chunks;
+  for (std::uint64_t first = 0; first < x.cons_paths; first += simd::kLanes) {
+    ConsistencyChunk ch;
+    ch.first = first;
+    ch.count = std::min<std::uint64_t>(simd::kLanes, x.cons_paths - first);
+    chunks.push_back(ch);
+  }
+  return chunks;
+}
+
+void merge_consistency(StochCtx& x) {
+  for (const ConsistencyChunk& ch : x.cons_chunks) {
+    x.mismatch += ch.mismatch;
+    x.order_bad += ch.order_bad;
+    x.exits += ch.exits;
+    x.max_dev = std::max(x.max_dev, ch.max_dev);
   }
 }
 
@@ -677,33 +708,34 @@ void compare_consistency(StochCtx& x) {
 // order), one after another, each on o.threads threads. The results are the same.
 constexpr std::uint64_t kSideBySidePaths = 1000000;
 
-// Every simulation of the part and the barrier certificate, as tasks (the largest first):
-// the scenario cells, the barrier, the stress cells, the three consistency runs.
+// Every simulation of the part and the barrier certificate, as tasks (about the largest
+// first): the scenario cells, the barrier, the stress cells, the consistency chunks.
 void simulate_all(StochCtx& x) {
   const StochasticOptions& o = x.o;
   for (double eps : x.eps_sorted) x.cells.push_back(ScenarioCell{eps, {}, {}});
   x.stress = stress_cells(x);
+  x.cons_chunks = consistency_chunks(x);
   const std::array<sde::Config, 3> cons = consistency_configs(x);
   const int n_cells = static_cast<int>(x.cells.size()),
             n_stress = static_cast<int>(x.stress.size());
-  const int n = n_cells + 1 + n_stress + 3;
+  const int n = n_cells + 1 + n_stress + static_cast<int>(x.cons_chunks.size());
   std::vector<std::atomic<std::uint64_t>> done(static_cast<std::size_t>(n));
   std::vector<double> steps(static_cast<std::size_t>(n), static_cast<double>(x.steps));
   for (int i = 0; i < n_stress; ++i)
     steps[n_cells + 1 + i] = static_cast<double>(x.stress[i].steps);
+  for (int i = n_cells + 1 + n_stress; i < n; ++i) steps[i] = 3.0 * static_cast<double>(x.steps);
   const bool side_by_side = sde::path_share() == nullptr && o.paths <= kSideBySidePaths;
   const int sim_threads = side_by_side ? 1 : o.threads;
   ProgressLine progress(o.progress, total_path_steps(x), done, steps);
-  std::vector<sde::Trajectory>* traj[3] = {&x.tp, &x.tm, &x.tx};
   parallel_for(n, side_by_side ? o.threads : 1, [&](int i) {
     if (i < n_cells) return simulate_scenario_cell(x, x.cells[i], sim_threads, &done[i]);
     if (i == n_cells) return barrier_K(x);
     if (i < n_cells + 1 + n_stress) {
       return simulate_stress_cell(x, x.stress[i - n_cells - 1], sim_threads, &done[i]);
     }
-    const int k = i - n_cells - 1 - n_stress;
-    *traj[k] = sde::trajectories(cons[k], 0, x.cons_paths);
-    done[i] = x.cons_paths;
+    ConsistencyChunk& ch = x.cons_chunks[i - n_cells - 1 - n_stress];
+    check_consistency_chunk(x, cons, ch);
+    done[i] = ch.count;
   });
 }
 
@@ -1202,7 +1234,7 @@ StochasticParts check_stochastic_with_barrier(const Scenario& s, const Stochasti
   simulate_all(x);
   scenario_rows(x);
   stress_rows(x);
-  compare_consistency(x);
+  merge_consistency(x);
   merge_floor(x);
   Certificate cert;
   cert.proof = "stochastic";

@@ -6,7 +6,8 @@
 // starting its own, so certify-all's parts and the tasks inside each part (the simulations of
 // the stochastic part, the covers of the constants) are one pool of `threads` threads. A
 // thread whose call waits for tasks that other threads run meanwhile runs tasks of any call
-// (its own first, then the newest), so no thread idles while a task is left.
+// (its own first, then the oldest call's), so no thread idles while a task is left. List each
+// call's tasks largest first: the last to start decide how long the run takes.
 #pragma once
 
 #include <algorithm>
@@ -61,11 +62,12 @@ class Pool {
   }
 
  private:
-  // Runs one unclaimed task (of `preferred` if it has one, else of the newest job that has);
-  // false when there is none.
+  // Runs one unclaimed task (of `preferred` if it has one, else of the oldest job that has, so
+  // that the outer calls' tasks start early and the small inner ones come last); false when
+  // there is none.
   bool run_one(std::unique_lock<std::mutex>& lk, Job* preferred) {
     Job* job = preferred != nullptr && preferred->next < preferred->n ? preferred : nullptr;
-    for (auto it = jobs_.rbegin(); job == nullptr && it != jobs_.rend(); ++it) {
+    for (auto it = jobs_.begin(); job == nullptr && it != jobs_.end(); ++it) {
       if ((*it)->next < (*it)->n) job = *it;
     }
     if (job == nullptr) return false;
