@@ -48,6 +48,7 @@ using J2 = CoverJet2;
 // Taylor orders of the 2-D covers: the residuals are polynomials of degree <= 2 in y, so the
 // y remainder of order 3 is 0 (computed, not assumed) and y needs no splitting; order 10 in x.
 constexpr int kOrderX = kCover2dOrderX, kOrderY = kCover2dOrderY;
+static_assert(kOrderX == 10 && kOrderY == 3, "the claims' methods name these orders");
 
 // The variables x and y as the covers' jets.
 J2 var_x(const Interval& x0, int nx, int ny) {
@@ -112,7 +113,7 @@ Claim claim_energy_level(const Params<Interval>& p, double x_hi, double y_hi) {
       "dH/dt = grad H . B = -(alpha + beta/x^2) y^2 (E:energyLevel) for every (x, y) of (0, "
       "xbar] x [-ybar, ybar], checked as x^2 (grad H . B + (alpha + beta/x^2) y^2)";
   cl.method =
-      "adaptive cover; on each box the bivariate Taylor form (orders 6 in x, 3 in y) of the "
+      "adaptive cover; on each box the bivariate Taylor form (orders 10 in x, 3 in y) of the "
       "residual from jets of jets: grad H from the model's H (the explicit P), B and dH_dt the "
       "model's; the residual is a polynomial of degree 2 in y, whose computed y remainder is 0; "
       "x < xbar 2^-20 is argued: the residual is y (P_formula' - P') + y^2 (-(alpha + beta/x^2) + "
@@ -153,7 +154,7 @@ Claim claim_structural_identity(const Params<Interval>& p, double x_hi, double y
       "alpha x + beta/x (MATH.md, the (x, U) field B_xU) for every (x, y) of (0, xbar] x [-ybar, "
       "ybar], checked as x^2 (grad U . B + P'(x)) and x (B_xU_1(x, U) - y)";
   cl.method =
-      "adaptive cover; on each box the bivariate Taylor forms (orders 6 in x, 3 in y) of both "
+      "adaptive cover; on each box the bivariate Taylor forms (orders 10 in x, 3 in y) of both "
       "residuals from jets of jets of the model's U_of, B, B_xU and potential_prime; the "
       "residuals are affine in y (computed y remainder 0); x < xbar 2^-20 is argued: the "
       "residuals are y (-beta/x^2 + beta/x^2) and (beta/x - beta/x) there";
