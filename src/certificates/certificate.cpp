@@ -64,7 +64,9 @@ nlohmann::json interval_json(const Interval& x) {
 nlohmann::json provenance() {
   char created[32];
   const std::time_t now = std::time(nullptr);
-  std::strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  std::tm utc{};
+  gmtime_r(&now, &utc);  // certify-all writes its parts side by side: not std::gmtime's buffer
+  std::strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &utc);
   return {{"version", build_info::version},       {"git", build_info::git},
           {"compiler", build_info::compiler},     {"flags", build_info::flags},
           {"build_type", build_info::build_type}, {"boost", BOOST_LIB_VERSION},
