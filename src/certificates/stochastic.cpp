@@ -703,10 +703,11 @@ void merge_consistency(StochCtx& x) {
   }
 }
 
-// Up to this many paths a cell, the simulations run side by side, each on one thread (their
-// results in memory together); beyond, and under a path share (whose collectives come in one
+// Up to this many paths a cell, the simulations run side by side, each on one thread (a
+// cell's results, about 25 MB at most, in memory once per thread); beyond, where each cell
+// keeps the threads busy by itself, and under a path share (whose collectives come in one
 // order), one after another, each on o.threads threads. The results are the same.
-constexpr std::uint64_t kSideBySidePaths = 1000000;
+constexpr std::uint64_t kSideBySidePaths = 250000;
 
 // Every simulation of the part and the barrier certificate, as tasks (about the largest
 // first): the scenario cells, the barrier, the stress cells, the consistency chunks.
