@@ -8,6 +8,7 @@
 #include "ovm/model/barrier_model.hpp"
 #include "ovm/model/flow_model.hpp"
 #include "ovm/model/model.hpp"
+#include "ovm/provers/parallel.hpp"
 
 namespace ovm {
 
@@ -42,11 +43,20 @@ Claim cover_claim_2d(Claim cl, const CoverResult2d& r, const std::string& domain
   return cl;
 }
 
-using J2 = Jet2<Interval>;
+using J2 = CoverJet2;
 
 // Taylor orders of the 2-D covers: the residuals are polynomials of degree <= 2 in y, so the
-// y remainder of order 3 is 0 (computed, not assumed) and y needs no splitting; order 6 in x.
-constexpr int kOrderX = 10, kOrderY = 3;
+// y remainder of order 3 is 0 (computed, not assumed) and y needs no splitting; order 10 in x.
+constexpr int kOrderX = kCover2dOrderX, kOrderY = kCover2dOrderY;
+static_assert(kOrderX == 10 && kOrderY == 3, "the claims' methods name these orders");
+
+// The variables x and y as the covers' jets.
+J2 var_x(const Interval& x0, int nx, int ny) {
+  return jet2_x<Interval, kOrderX + 1, kOrderY + 1>(x0, nx, ny);
+}
+J2 var_y(const Interval& y0, int nx, int ny) {
+  return jet2_y<Interval, kOrderX + 1, kOrderY + 1>(y0, nx, ny);
+}
 // The tolerance, relative to the size (alpha x^2 + beta) y^2 of the scaled terms that cancel.
 constexpr double kRelTol2d = 1e-9;
 // The covers in x start at x_hi 2^-20: boxes are needed per octave of x only (the residual
@@ -84,8 +94,8 @@ Claim guarded_2d(const Params<Interval>& p, Claim cl, double x_hi, double y_hi, 
 CoverResult2d energy_level_cover(const Params<Interval>& p, const Interval& X, const Interval& Y,
                                  const Formula2& dissipation, double tol) {
   auto jet = [&](const Interval& X1, const Interval& Y1, int nx, int ny) {
-    const J2 h = H(p, jet2_x(X1, nx + 1, ny + 1), jet2_y(Y1, nx + 1, ny + 1));
-    const J2 x = jet2_x(X1, nx, ny), y = jet2_y(Y1, nx, ny);
+    const J2 h = H(p, var_x(X1, nx + 1, ny + 1), var_y(Y1, nx + 1, ny + 1));
+    const J2 x = var_x(X1, nx, ny), y = var_y(Y1, nx, ny);
     const auto b = B(p, x, y);
     return sqr(x) * (d_dx(h, nx, ny) * b[0] + d_dy(h, nx, ny) * b[1] - dissipation(x, y));
   };
@@ -103,7 +113,7 @@ Claim claim_energy_level(const Params<Interval>& p, double x_hi, double y_hi) {
       "dH/dt = grad H . B = -(alpha + beta/x^2) y^2 (E:energyLevel) for every (x, y) of (0, "
       "xbar] x [-ybar, ybar], checked as x^2 (grad H . B + (alpha + beta/x^2) y^2)";
   cl.method =
-      "adaptive cover; on each box the bivariate Taylor form (orders 6 in x, 3 in y) of the "
+      "adaptive cover; on each box the bivariate Taylor form (orders 10 in x, 3 in y) of the "
       "residual from jets of jets: grad H from the model's H (the explicit P), B and dH_dt the "
       "model's; the residual is a polynomial of degree 2 in y, whose computed y remainder is 0; "
       "x < xbar 2^-20 is argued: the residual is y (P_formula' - P') + y^2 (-(alpha + beta/x^2) + "
@@ -117,13 +127,13 @@ Claim claim_energy_level(const Params<Interval>& p, double x_hi, double y_hi) {
 CoverResult2d structural_cover(const Params<Interval>& p, const Interval& X, const Interval& Y,
                                const Formula2& drift, double tol) {
   auto jet_U = [&](const Interval& X1, const Interval& Y1, int nx, int ny) {
-    const J2 u = U_of(p, jet2_x(X1, nx + 1, ny + 1), jet2_y(Y1, nx + 1, ny + 1));
-    const J2 x = jet2_x(X1, nx, ny), y = jet2_y(Y1, nx, ny);
+    const J2 u = U_of(p, var_x(X1, nx + 1, ny + 1), var_y(Y1, nx + 1, ny + 1));
+    const J2 x = var_x(X1, nx, ny), y = var_y(Y1, nx, ny);
     const auto b = B(p, x, y);
     return sqr(x) * (d_dx(u, nx, ny) * b[0] + d_dy(u, nx, ny) * b[1] - drift(x, y));
   };
   auto jet_x = [&](const Interval& X1, const Interval& Y1, int nx, int ny) {
-    const J2 x = jet2_x(X1, nx, ny), y = jet2_y(Y1, nx, ny);
+    const J2 x = var_x(X1, nx, ny), y = var_y(Y1, nx, ny);
     return x * (B_xU(p, x, U_of(p, x, y))[0] - B(p, x, y)[0]);
   };
   return cover_bound_2d(
@@ -144,7 +154,7 @@ Claim claim_structural_identity(const Params<Interval>& p, double x_hi, double y
       "alpha x + beta/x (MATH.md, the (x, U) field B_xU) for every (x, y) of (0, xbar] x [-ybar, "
       "ybar], checked as x^2 (grad U . B + P'(x)) and x (B_xU_1(x, U) - y)";
   cl.method =
-      "adaptive cover; on each box the bivariate Taylor forms (orders 6 in x, 3 in y) of both "
+      "adaptive cover; on each box the bivariate Taylor forms (orders 10 in x, 3 in y) of both "
       "residuals from jets of jets of the model's U_of, B, B_xU and potential_prime; the "
       "residuals are affine in y (computed y remainder 0); x < xbar 2^-20 is argued: the "
       "residuals are y (-beta/x^2 + beta/x^2) and (beta/x - beta/x) there";
@@ -168,10 +178,10 @@ BarrierFormula barrier_derivative_formula(int k) {
 
 CoverResult barrier_derivatives_cover(const Params<Interval>& p, int k,
                                       const BarrierFormula& formula) {
-  using J = Jet<Interval>;
+  using J = BarrierJet;
   const BarrierConstants<Interval> bc = barrier_constants(p);
   const Interval scale = k == 1 ? bc.varpi : sqr(bc.varpi);
-  constexpr int kOrder = 6;
+  constexpr int kOrder = kBarrierCoverOrder;
   auto jet = [&](const Interval& T, int n) {
     const J t2 = J::variable(T, n + 2), t = J::variable(T, n);
     const J r2 = rho_interior(t2);
@@ -208,8 +218,11 @@ Claim claim_barrier_derivatives(const Params<Interval>& p) {
       "tails t < 2^-8 and t > 1 - 2^-8 the certificate bounds rho, rho', rho'' by rho_tail and "
       "the formula is the product rule, argued";
   try {
-    CoverResult r1 = barrier_derivatives_cover(p, 1, barrier_derivative_formula(1));
-    const CoverResult r2 = barrier_derivatives_cover(p, 2, barrier_derivative_formula(2));
+    CoverResult r[2];  // both lines side by side (parallel.hpp: the first error by line)
+    parallel_for(2, 0, [&](int k) {
+      r[k] = barrier_derivatives_cover(p, k + 1, barrier_derivative_formula(k + 1));
+    });
+    const CoverResult &r1 = r[0], &r2 = r[1];
     Claim c = cover_claim(cl, r1.complete ? r2 : r1, "t in [2^-8, 1 - 2^-8]");
     c.details["boxes"] = r1.boxes + r2.boxes;
     c.details["max_abs_residual"] = std::max(r1.worst, r2.worst);
@@ -236,7 +249,7 @@ Claim claim_potential_derivative(const Params<Interval>& p, double x_hi) {
       "jets (order 3 of the model's potential, order 2 of potential_prime), plain and "
       "second-order Taylor enclosures intersected";
   auto residual = [&](const Interval& X) {
-    using J = Jet<Interval>;
+    using J = Jet<Interval, 3>;
     const J P3 = potential(p, J::variable(X, 3));
     const J Q2 = potential_prime(p, J::variable(X, 2));
     return ResidualDerivs{P3[1] - Q2[0], 2.0 * P3[2] - Q2[1], 6.0 * P3[3] - 2.0 * Q2[2]};
@@ -269,7 +282,7 @@ Claim claim_barrier_closed_form(const Params<Interval>& p) {
   try {
     const BarrierConstants<Interval> b = barrier_constants(p);
     auto residual = [&](const Interval& Y) {
-      using J = Jet<Interval>;
+      using J = Jet<Interval, 3>;
       const J phi3 = phi_dagger(p, b.K0, J::variable(Y, 3));
       const J F2 = f(p, phi_dagger(p, b.K0, J::variable(Y, 2)));
       return ResidualDerivs{phi3[1] - F2[0], 2.0 * phi3[2] - F2[1], 6.0 * phi3[3] - 2.0 * F2[2]};
