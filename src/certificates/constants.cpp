@@ -77,11 +77,13 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
   Claim c;
   c.id = "R:Pstructure";
   c.method =
-      "Krawczyk box X around the unique zero of P' = alpha (V(x/d) - v0); no zero of P' on "
-      "(0, X.lo] or [X.hi, inf) (bisection), signs from one point each; P(x_inf) enclosed; "
-      "inf of P' over [X.hi + d, inf) > 0 gives P -> inf";
+      "P' = alpha g with g(x) = V(x/d) - v0 and alpha > 0, so P' has the zeros and signs of g "
+      "(g carries no factor alpha, so a box in alpha does not widen the test): Krawczyk box X "
+      "around the unique zero of g; no zero of g on (0, X.lo] or [X.hi, inf) (bisection), signs "
+      "from one point each; P(x_inf) enclosed; inf of P' over [X.hi + d, inf) > 0 gives P -> inf";
+  auto g = [&](const auto& x) { return V(p, x / p.d) - p.v0; };
   auto dP = [&](const auto& x) { return potential_prime(p, x); };
-  const KrawczykResult k = krawczyk(dP, xi.mid());
+  const KrawczykResult k = krawczyk(g, xi.mid());
   c.statement =
       "P' < 0 on (0, x_inf), P' > 0 on (x_inf, inf), so P decreases, then increases, with "
       "minimum P(x_inf) = 0, and P(x) -> inf";
@@ -90,9 +92,10 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
     c.details = {{"why", k.why}};
     return c;
   }
-  const auto [left, right] = exclude_outside(dP, 0.0, k.box);
-  const bool neg_left = dP(Interval(k.box.lo())).hi() < 0;
-  const bool pos_right = dP(Interval(k.box.hi())).lo() > 0;
+  const auto [left, right] = exclude_outside(g, 0.0, k.box);
+  const bool alpha_positive = p.alpha.lo() > 0;
+  const bool neg_left = g(Interval(k.box.lo())).hi() < 0;
+  const bool pos_right = g(Interval(k.box.hi())).lo() > 0;
   const Interval p_at_min = potential(p, xi);
   const double x1 = (Interval(k.box.hi()) + p.d.hi()).hi();
   const Interval slope_far = dP(Interval(x1, kInf));
@@ -101,8 +104,8 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
                {"P_at_x_inf", interval_pair(p_at_min)},
                {"inf_Pprime_beyond", x1},
                {"Pprime_beyond", interval_pair(slope_far)}};
-  const bool ok = left.proved && right.proved && neg_left && pos_right && p_at_min.contains(0.0) &&
-                  slope_far.lo() > 0;
+  const bool ok = alpha_positive && left.proved && right.proved && neg_left && pos_right &&
+                  p_at_min.contains(0.0) && slope_far.lo() > 0;
   c.verdict = ok ? Verdict::proved : Verdict::inconclusive;
   return c;
 }

@@ -97,6 +97,27 @@ TEST(BoxScenario, EnclosuresHoldAtCornersAndCentre) {
   }
 }
 
+// A box 20% wide in alpha: R:Pstructure's sign test runs on V(x/d) - v0, which has the zeros
+// of P' = alpha (V(x/d) - v0) without its factor alpha (with it, the Krawczyk test failed
+// here); the zero it encloses must hold x_inf at every corner.
+TEST(BoxScenario, PotentialStructureHoldsOnABoxWideInAlpha) {
+  const Strings lo = {"0.5", "0.5", "0.5", "0.5", "0.5", "-2"};
+  const Strings hi = {"0.6", "0.6", "0.6", "0.6", "0.6", "-1.9"};
+  const ovm::Certificate c = ovm::certify_constants(scenario("wide-alpha", lo, hi));
+  const auto it = std::find_if(c.claims.begin(), c.claims.end(),
+                               [](const ovm::Claim& cl) { return cl.id == "R:Pstructure"; });
+  ASSERT_NE(it, c.claims.end());
+  ASSERT_EQ(ovm::to_string(it->verdict), "proved") << it->details.dump();
+  const auto& zero = it->details.at("zero_of_Pprime");
+  const ovm::Interval root(zero.at(0).get<double>(), zero.at(1).get<double>());
+  for (int corner = 0; corner < 64; ++corner) {
+    Strings s;
+    for (int i = 0; i < 6; ++i) s[i] = (corner >> i) & 1 ? hi[i] : lo[i];
+    const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
+    EXPECT_TRUE(ref::inside(m.x_inf(), root)) << "corner " << corner;
+  }
+}
+
 TEST(FalseClaims, AreNeverProved) {
   const ovm::Certificate c = ovm::certify_constants(ovm::default_scenario());
   const ref::Model m("1", "1", "1", "1", "1", "-1");
