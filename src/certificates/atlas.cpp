@@ -386,15 +386,19 @@ std::string fate(const Atlas& a, const std::string& path) {
 
 namespace {
 
-std::vector<std::string> parts_to_run(const Atlas& a, const std::string& path) {
-  if (path.empty()) return part_names();
-  const auto st = part_states(a, parent_of(path));
+// The parts not proved on node `path` nor on an ancestor: those its children run.
+std::vector<std::string> open_parts(const Atlas& a, const std::string& path) {
+  const auto st = part_states(a, path);
   std::vector<std::string> out;
   for (const std::string& part : part_names()) {
     const auto it = st.find(part);
     if (it == st.end() || it->second != "proved") out.push_back(part);
   }
   return out;
+}
+
+std::vector<std::string> parts_to_run(const Atlas& a, const std::string& path) {
+  return path.empty() ? part_names() : open_parts(a, parent_of(path));
 }
 
 nlohmann::json checkpoint_key(const Atlas& a) {
@@ -716,7 +720,7 @@ class AtlasRun {
         continue;
       }
       if (fate(a_, p) != "split") continue;
-      n.split_param = split_choice(a_.root, n.box, &n.split_at);
+      n.split_param = split_for(a_.root, n.box, open_parts(a_, p), &n.split_at);
       const auto [l, r] = split_box(n.box, n.split_param, n.split_at);
       a_.nodes[p + "0"] = Node{l, std::nullopt, -1, 0};
       a_.nodes[p + "1"] = Node{r, std::nullopt, -1, 0};

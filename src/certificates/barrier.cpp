@@ -36,12 +36,20 @@ std::string fmt_ratio(const Interval& a, const Interval& b) {
                     : std::string("undefined (0 in the denominator's enclosure)");
 }
 
+bool is_box(const Params<Interval>& p) {
+  return !p.alpha.is_point() || !p.beta.is_point() || !p.x0.is_point() || !p.y0.is_point() ||
+         !p.v0.is_point() || !p.d.is_point();
+}
+
 // sup of phi_dagger'' = f'(phi) f(phi) >= 0 over the values phi in [lo, hi] of phi_dagger;
 // the lower end is evaluated at a point of [inner_lo, inner_hi], a range phi_dagger attains.
+// Over a (wide) parameter box the bounds keep the box's width: values are split down to 2^-12 of
+// the range only (else the search runs to its budget, most of a piece's time in the atlas).
 Interval sup_second_over_values(const Params<Interval>& p, double lo, double hi, double inner_lo,
                                 double inner_hi, double* argmax) {
   auto g = [&](const auto& x) { return phi_dagger_second(p, x); };
-  const MaximumResult m = maximize(g, Interval(lo, hi), 1e-15, 100000);
+  const double min_width = is_wide(p) ? (hi - lo) * 0x1p-12 : 0.0;
+  const MaximumResult m = maximize(g, Interval(lo, hi), 1e-15, 100000, min_width);
   double at = std::fmin(std::fmax(m.argmax, inner_lo), inner_hi);
   double lb = 0.0;
   if (inner_lo <= inner_hi) {
@@ -198,9 +206,7 @@ SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Inter
     return g;
   };
   // Over a parameter box the enclosures keep the width of the box: stop splitting at 2^-14.
-  const bool box = !p.alpha.is_point() || !p.beta.is_point() || !p.x0.is_point() ||
-                   !p.y0.is_point() || !p.v0.is_point() || !p.d.is_point();
-  return sup_abs(enclose, 0.0, t_max, lb_max, rel_tol, 200000, box ? 0x1p-14 : 0.0);
+  return sup_abs(enclose, 0.0, t_max, lb_max, rel_tol, 200000, is_box(p) ? 0x1p-14 : 0.0);
 }
 
 namespace {

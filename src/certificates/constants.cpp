@@ -40,14 +40,30 @@ double xbar_guess(const Params<double>& p, double target) {
   return x;
 }
 
+// The zero of g(x) = V(x/d) - v0 about the closed form's enclosure xi of d V^-1(v0): the
+// Krawczyk test, or where it fails (over a wide parameter box the zeros spread too far for its
+// contraction) the monotone bracket xi widened by 2^-20: g' = V'(x/d)/d > 0, and V increasing
+// gives g < 0 at the bracket's lower end and g > 0 at its upper end for every parameter.
+template <class G>
+KrawczykResult zero_of_g(G& g, const Interval& xi) {
+  const KrawczykResult k = krawczyk(g, xi.mid());
+  if (k.proved) return k;
+  const double pad = std::fmax(xi.mag(), 1.0) * 0x1p-20;
+  const KrawczykResult b =
+      monotone_bracket(g, Interval((Interval(xi.lo()) - pad).lo(), (Interval(xi.hi()) + pad).hi()));
+  return b.proved ? b : k;
+}
+
 Claim claim_equil(const Params<Interval>& p, const Interval& xi_closed) {
   Claim c;
   c.id = "E:equil";
   c.method =
-      "Krawczyk test on g(x) = V(x/d) - v0 (the model's V); zero exclusion by bisection with "
-      "monotone endpoint tests on [0, X.lo] and [X.hi, inf]";
+      "Krawczyk test on g(x) = V(x/d) - v0 (the model's V), or where it fails (a wide "
+      "parameter box) a monotone bracket X: g' > 0 on X and g < 0 < g at its ends for every "
+      "parameter; zero exclusion by bisection with monotone endpoint tests on [0, X.lo] and "
+      "[X.hi, inf]";
   auto g = [&](const auto& x) { return V(p, x / p.d) - p.v0; };
-  const KrawczykResult k = krawczyk(g, xi_closed.mid());
+  const KrawczykResult k = zero_of_g(g, xi_closed);
   if (!k.proved) {
     c.statement = "V(x/d) = v0 has a unique solution x_inf in (0, inf)";
     c.verdict = Verdict::inconclusive;
@@ -79,11 +95,12 @@ Claim claim_pstructure(const Params<Interval>& p, const Interval& xi) {
   c.method =
       "P' = alpha g with g(x) = V(x/d) - v0 and alpha > 0, so P' has the zeros and signs of g "
       "(g carries no factor alpha, so a box in alpha does not widen the test): Krawczyk box X "
-      "around the unique zero of g; no zero of g on (0, X.lo] or [X.hi, inf) (bisection), signs "
-      "from one point each; P(x_inf) enclosed; inf of P' over [X.hi + d, inf) > 0 gives P -> inf";
+      "around the unique zero of g (or, where Krawczyk fails, the monotone bracket of E:equil); "
+      "no zero of g on (0, X.lo] or [X.hi, inf) (bisection), signs from one point each; "
+      "P(x_inf) enclosed; inf of P' over [X.hi + d, inf) > 0 gives P -> inf";
   auto g = [&](const auto& x) { return V(p, x / p.d) - p.v0; };
   auto dP = [&](const auto& x) { return potential_prime(p, x); };
-  const KrawczykResult k = krawczyk(g, xi.mid());
+  const KrawczykResult k = zero_of_g(g, xi);
   c.statement =
       "P' < 0 on (0, x_inf), P' > 0 on (x_inf, inf), so P decreases, then increases, with "
       "minimum P(x_inf) = 0, and P(x) -> inf";
@@ -206,17 +223,88 @@ Claim claim_explicit_formula(const Params<Interval>& p, const Interval& xi,
 
 }  // namespace
 
+namespace {
+
+// The last point of (a, b] where `ok` holds, by bisection from a, which is taken as valid
+// (every point returned other than a was tested).
+template <class Ok>
+double last_ok(double a, double b, Ok&& ok) {
+  for (int i = 0; i < 60; ++i) {
+    const double m = a + (b - a) / 2;
+    if (!(m > a && m < b)) break;
+    (ok(m) ? a : b) = m;
+  }
+  return a;
+}
+
+// xbar over a parameter box where the Krawczyk test or its exclusions fail (the roots spread,
+// and for some parameters the left root of P = h0 + 1 lies in the exclusion range): for every
+// parameter P' = alpha g changes sign once, at x_inf, and P -> inf (R:Pstructure's test), and
+// P(x_inf) = 0 < h0 + 1, so P = h0 + 1 has exactly one root xbar on (x_inf, inf), a simple one.
+// Upper end U: P(x) >= P(x_inf.hi) + sum over pieces of [x_inf.hi, x] of width * inf P' >=
+// that sum (P >= 0), which exceeds h0 + 1 at U, beyond every x_inf. Lower end L: P(L) < h0 + 1
+// (left of x_inf, L < x_inf < xbar; right of it, P increasing), or L = x_inf.lo.
+XbarResult xbar_bracket(const Params<Interval>& p, const Interval& target, XbarResult r) {
+  const Interval xi = x_inf(p);
+  if (!(target.lo() > 0) || claim_pstructure(p, xi).verdict != Verdict::proved) return r;
+  double U = xi.hi();
+  Interval rise(0.0);
+  for (int i = 0; i < 4096 && !(rise.lo() > target.hi()); ++i) {
+    const double next = (Interval(U) + std::fmax(p.d.lo() / 4, (U - xi.hi()) / 8)).hi();
+    rise = rise + (Interval(next) - Interval(U)) * potential_prime(p, Interval(U, next)).lo();
+    U = next;
+  }
+  if (!(rise.lo() > target.hi())) return r;
+  const double L = last_ok(xi.lo(), U, [&](double x) {
+    try {
+      return (potential_tight(p, Interval(x)) - target).hi() < 0;
+    } catch (const DomainError&) {
+      return false;
+    }
+  });
+  r.krawczyk.proved = r.left.proved = r.right.proved = r.bracket = true;
+  r.krawczyk.root = r.krawczyk.box = Interval(L, U);
+  return r;
+}
+
+}  // namespace
+
 XbarResult certify_xbar(const Params<Interval>& p) {
   XbarResult r;
   const Interval target = h0(p) + 1.0;
   auto g = [&](const auto& x) { return potential(p, x) - target; };
   r.krawczyk = krawczyk(g, xbar_guess(midpoint(p), target.mid()));
-  if (!r.krawczyk.proved) return r;
-  std::tie(r.left, r.right) = exclude_outside(g, x_inf(p).lo(), r.krawczyk.box);
-  return r;
+  if (r.krawczyk.proved) {
+    std::tie(r.left, r.right) = exclude_outside(g, x_inf(p).lo(), r.krawczyk.box);
+  }
+  return r.proved() ? r : xbar_bracket(p, target, r);
 }
 
+namespace {
+
+// f' and the paper's bound scale alike in alpha and beta: f(y) = -y^2/(alpha y^2 + beta) gives
+// f'_{alpha,beta}(y) = f'_{1,1}(u)/sqrt(alpha beta) with u = y sqrt(alpha/beta), and
+// fprime_bound_paper = fprime_bound_paper_{1,1}/sqrt(alpha beta). Over a box in alpha or beta
+// the sup and E:fprimebound are computed at alpha = beta = 1 and scaled, so that their width
+// does not grow with the box (test_constants checks the law on the model).
+bool ab_box(const Params<Interval>& p) {
+  return p.alpha.width() > 0x1p-30 * p.alpha.mag() || p.beta.width() > 0x1p-30 * p.beta.mag();
+}
+Params<Interval> unit_ab(Params<Interval> p) {
+  p.alpha = p.beta = Interval(1.0);
+  return p;
+}
+MaximumResult scaled_from_unit(const MaximumResult& unit, const Params<Interval>& p) {
+  MaximumResult m = unit;
+  m.value = unit.value / sqrt(p.alpha * p.beta);
+  m.argmax = (unit.argmax * sqrt(p.beta / p.alpha)).mid();
+  return m;
+}
+
+}  // namespace
+
 MaximumResult certify_fprime_sup(const Params<Interval>& p) {
+  if (ab_box(p)) return scaled_from_unit(certify_fprime_sup(unit_ab(p)), p);
   // sup |f'| = sqrt(sup f'^2) over [-Y, Y], and for |y| >= Y the tail bound
   // |f'(y)| = 2 beta |y| / (alpha y^2 + beta)^2 <= 2 beta / (alpha^2 |y|^3).
   const double Y = (sqrt(p.beta / p.alpha) * 0x1p20).hi();
@@ -307,6 +395,13 @@ Claim claim_xbar(ConstantsCtx& x, const ClaimUses&) {
     cl.statement += "; xbar in " + fmt_interval(xb.krawczyk.root);
     cl.details = {{"krawczyk_box", interval_pair(xb.krawczyk.box)},
                   {"exclusion_boxes", xb.left.boxes + xb.right.boxes}};
+    if (xb.bracket) {
+      cl.details["bracket"] =
+          "over the box the Krawczyk test or its exclusions fail; for every parameter P' = "
+          "alpha (V(x/d) - v0) changes sign once, at x_inf, and P -> inf (R:Pstructure's "
+          "test), P(x_inf) = 0 < h0 + 1, so the root on (x_inf, inf) is unique; it lies in the "
+          "box since P < h0 + 1 at its lower and P > h0 + 1 at its upper end (> x_inf)";
+    }
   } else {
     cl.details = {{"why", xb.krawczyk.why}};
   }
@@ -359,7 +454,8 @@ Claim claim_levelsetscompact(ConstantsCtx& x, const ClaimUses& u) {
       "(x_inf, inf) crossing h0 + 1 only at xbar (E:xbar) gives x <= xbar; x_inf < xbar";
   const bool structure = u.proved("R:Pstructure");
   const Interval ybar_check = sqr(yb) / 2.0 - (h + 1.0);
-  const bool ordered = xb.krawczyk.proved && xi.hi() < xbar.lo();
+  // The bracket puts xbar in (x_inf, inf) for every parameter by construction.
+  const bool ordered = xb.krawczyk.proved && (xb.bracket || xi.hi() < xbar.lo());
   cl.margin = xbar - xi;
   cl.details = {{"ybar_sq_half_minus_h0_plus_1", interval_pair(ybar_check)}};
   cl.verdict = structure && xb.proved() && ordered && ybar_check.contains(0.0)
@@ -392,16 +488,22 @@ Claim claim_fprimebound(ConstantsCtx& x, const ClaimUses&) {
   const Params<Interval>& p = x.p;
   const Interval& fpb = x.fpb;
   MaximumResult& fps = x.fps;
-  fps = certify_fprime_sup(p);
+  // Over a box in alpha or beta: the comparison at alpha = beta = 1, which the scaling law
+  // (certify_fprime_sup) makes the claim for every parameter.
+  const bool scaled = ab_box(p);
+  const MaximumResult unit = certify_fprime_sup(scaled ? unit_ab(p) : p);
+  const Interval unit_bound = scaled ? fprime_bound_paper(unit_ab(p)) : fpb;
+  fps = scaled ? scaled_from_unit(unit, p) : unit;
   Claim cl;
   cl.id = "E:fprimebound";
   cl.statement = "|f'(y)| <= 1/sqrt(alpha beta) + (alpha/8) sqrt(27/(alpha^3 beta)) for all y";
   cl.method =
       "branch and bound on f'^2 (mean-value form with order-1 jets of the model's f') "
-      "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); " +
+      "over [-Y, Y], Y = 2^20 sqrt(beta/alpha), and the tail bound 2 beta/(alpha^2 Y^3); over a "
+      "box in alpha or beta at alpha = beta = 1, scaled by 1/sqrt(alpha beta) like the bound; " +
       std::to_string(fps.boxes) + " boxes";
-  cl.verdict = verdict_le(fps.value, fpb);
-  cl.margin = fpb - fps.value;
+  cl.verdict = verdict_le(unit.value, unit_bound);
+  cl.margin = scaled ? (unit_bound - unit.value) / sqrt(p.alpha * p.beta) : fpb - fps.value;
   cl.details = {{"sup_fprime", interval_pair(fps.value)},
                 {"argmax", fps.argmax},
                 {"ratio_paper_to_sharp", interval_pair(fpb / fps.value)}};

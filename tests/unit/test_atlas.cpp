@@ -61,6 +61,31 @@ TEST(Atlas, SplitsTheWidestSideRelativeToTheRoot) {
   EXPECT_EQ(atlas::split_choice(point, point, &at), -1);
 }
 
+// The tree's split: the side whose halving narrows the open parts' driving closed forms most,
+// not the side widest relative to the root. Here y0 in [-0.5, 0] is relatively the widest
+// (a quarter of the root's [-2, 0]) but moves y0^2/2, hence ybar, hardly at all: the
+// constants (alpha, beta, x_inf, ybar) halve alpha, the barrier (its constants, varpi_dagger
+// most) halves beta.
+TEST(Atlas, SplitsTheSideTheOpenPartsDependOnMost) {
+  const atlas::Box root = {Interval(0.5, 2),   Interval(0.5, 2), Interval(0.5, 2),
+                           Interval(0.5, 1.5), Interval(0.5, 2), Interval(-2, 0)};
+  atlas::Box b = {Interval(1, 1.2), Interval(1, 1.2), Interval(1, 1.1),
+                  Interval(1, 1.1), Interval(1, 1.1), Interval(-0.5, 0)};
+  double at = 0;
+  EXPECT_EQ(atlas::split_choice(root, b, &at), 5);
+  EXPECT_EQ(atlas::split_for(root, b, {"constants"}, &at), 0);
+  EXPECT_EQ(at, 1.1);
+  EXPECT_EQ(atlas::split_for(root, b, {"barrier", "flow"}, &at), 1);
+  // beta enters no driver of the constants but itself: its score is its relative width.
+  EXPECT_NEAR(atlas::split_scores(b, {"constants"})[1], 0.2 / 1.1, 1e-12);
+  // A side that is a point scores nothing and is never chosen; with no open part the rule is
+  // the widest relative to the root.
+  b[1] = Interval(1.1);
+  EXPECT_EQ(atlas::split_scores(b, {"barrier"})[1], 0.0);
+  EXPECT_NE(atlas::split_for(root, b, {"barrier"}, &at), 1);
+  EXPECT_EQ(atlas::split_for(root, b, {}, &at), 5);
+}
+
 // The symmetry behind --reduce-d, checked on the model in double at random-ish points: the
 // constants transform as claimed and digamma is invariant, so each claim of the image is the
 // claim of the original.

@@ -8,6 +8,7 @@
 
 #include "mpfr_ref.hpp"
 #include "ovm/certificates/constants.hpp"
+#include "ovm/model/model.hpp"
 
 namespace {
 
@@ -115,6 +116,55 @@ TEST(BoxScenario, PotentialStructureHoldsOnABoxWideInAlpha) {
     for (int i = 0; i < 6; ++i) s[i] = (corner >> i) & 1 ? hi[i] : lo[i];
     const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
     EXPECT_TRUE(ref::inside(m.x_inf(), root)) << "corner " << corner;
+  }
+}
+
+// The six-dimensional box of issue 9 (scenarios/atlas-box-6d.json) as one piece: over it the
+// Krawczyk tests of E:equil, R:Pstructure and E:xbar fail (the zeros spread too far), and the
+// sharp sup |f'| and the paper's bound overlap as hulls. The monotone bracket of g = V(x/d) -
+// v0, the bracket of xbar (P increasing beyond x_inf for every parameter) and the scaling of
+// f' in alpha, beta prove them for every parameter; each enclosure holds the MPFR value at
+// every corner and the centre.
+TEST(BoxScenario, WholeSixDimensionalBoxByBracketsAndScaling) {
+  const Strings lo = {"0.5", "0.5", "0.5", "0.5", "0.5", "-2"};
+  const Strings hi = {"2", "2", "2", "1.5", "2", "0"};
+  const Strings mid = {"1.25", "1.25", "1.25", "1", "1.25", "-1"};
+  const ovm::Certificate c = ovm::certify_constants(scenario("six", lo, hi));
+  for (const ovm::Claim& cl : c.claims) {
+    EXPECT_EQ(ovm::to_string(cl.verdict), "proved") << cl.id << ": " << cl.details.dump();
+    if (cl.id == "E:xbar") {
+      EXPECT_TRUE(cl.details.contains("bracket")) << cl.details.dump();
+    }
+    if (cl.id == "E:fprimebound") {
+      EXPECT_GT(cl.margin->lo(), 0.0);
+    }
+  }
+  for (int corner = 0; corner <= 64; ++corner) {
+    Strings s;
+    for (int i = 0; i < 6; ++i) s[i] = corner == 64 ? mid[i] : ((corner >> i) & 1 ? hi[i] : lo[i]);
+    const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
+    for (const ovm::Constant& k : c.constants) {
+      EXPECT_TRUE(ref::inside(reference(m, k.name), k.value))
+          << k.name << " at corner " << corner << " = " << ref::str(reference(m, k.name))
+          << " not in " << ovm::fmt_interval(k.value);
+    }
+  }
+}
+
+// The law behind E:fprimebound over a box: f'_{alpha,beta}(y) = f'_{1,1}(u)/sqrt(alpha beta)
+// with u = y sqrt(alpha/beta), and the paper's bound scales alike, on the model in double.
+TEST(BoxScenario, FPrimeAndItsPaperBoundScaleAlikeInAlphaAndBeta) {
+  const ovm::Params<double> unit = ovm::make_params(1.0, 1.0, 1.3, 0.8, 1.1, -0.4);
+  for (double a : {0.5, 0.9, 2.0, 7.0}) {
+    for (double b : {0.3, 1.0, 2.0}) {
+      const ovm::Params<double> p = ovm::make_params(a, b, 1.3, 0.8, 1.1, -0.4);
+      for (double y : {-3.0, -0.4, 0.1, 0.7, 5.0}) {
+        const double want = ovm::f_prime(unit, y * std::sqrt(a / b)) / std::sqrt(a * b);
+        EXPECT_NEAR(ovm::f_prime(p, y), want, 1e-14 * (1 + std::fabs(want))) << a << " " << b;
+      }
+      EXPECT_NEAR(ovm::fprime_bound_paper(p), ovm::fprime_bound_paper(unit) / std::sqrt(a * b),
+                  1e-14 * ovm::fprime_bound_paper(p));
+    }
   }
 }
 

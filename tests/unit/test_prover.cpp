@@ -99,6 +99,33 @@ TEST(Krawczyk, ParameterBoxEnclosesEveryRoot) {
   }
 }
 
+// x^2 = c for every c in [1, 4]: the roots spread over [1, 2], too far for Krawczyk's
+// contraction about one point, but the bracket [0.9, 2.1] holds exactly one for each c. Without
+// a sign of g' (a double root, two roots) or a sign change at both ends it is refused.
+TEST(MonotoneBracket, ProvesARootForEveryParameterOfAWideBox) {
+  const Interval c(1.0, 4.0);
+  const auto g = [&](const auto& x) { return sqr(x) - c; };
+  EXPECT_FALSE(ovm::krawczyk(g, 1.5).proved);
+  const auto r = ovm::monotone_bracket(g, Interval(0.9, 2.1));
+  ASSERT_TRUE(r.proved) << r.why;
+  EXPECT_EQ(r.root.lo(), 0.9);
+  EXPECT_EQ(r.box.hi(), 2.1);
+  // Decreasing functions too.
+  EXPECT_TRUE(
+      ovm::monotone_bracket([&](const auto& x) { return c - sqr(x); }, Interval(0.9, 2.1)).proved);
+  // The root for c = 4 is not inside [0.9, 1.9]: g(1.9) < 0 for some c.
+  EXPECT_FALSE(ovm::monotone_bracket(g, Interval(0.9, 1.9)).proved);
+  // Two roots of x^2 - c on [-2.1, 2.1], and a double root of (x - 1)^2: g' has no sign.
+  EXPECT_FALSE(ovm::monotone_bracket(g, Interval(-2.1, 2.1)).proved);
+  const auto double_root = [](const auto& x) { return sqr(x - 1.0); };
+  EXPECT_FALSE(ovm::monotone_bracket(double_root, Interval(0.5, 1.5)).proved);
+  // No root: x^2 + 1 on [0.5, 2].
+  const auto r2 =
+      ovm::monotone_bracket([](const auto& x) { return sqr(x) + 1.0; }, Interval(0.5, 2.0));
+  EXPECT_FALSE(r2.proved);
+  EXPECT_FALSE(r2.why.empty());
+}
+
 TEST(Krawczyk, RefusesWithoutASimpleRoot) {
   const auto no_root = [](const auto& x) { return sqr(x) + 1.0; };
   const auto almost = [](const auto& x) { return sqr(x) + 1e-20; };

@@ -112,6 +112,15 @@ std::string fate(const Atlas& a, const std::string& path);
 std::pair<Box, Box> split_box(const Box& b, int k, double m);
 // The parameter to split (widest relative to the root) and where, or -1 when none can be.
 int split_choice(const Box& root, const Box& b, double* at);
+// The split the tree makes (atlas_split.cpp): the side k that maximizes split_scores, the
+// summed relative width, over the box with only side k kept (the other sides at their
+// midpoints), of the closed forms that the open parts' enclosures are built from (alpha,
+// beta, x_inf, ybar, x_dagger, phi_lower, varpi_dagger, per part); so a side that the failing
+// claims hardly depend on is not halved for nothing. split_choice where no score is positive;
+// -1 when no side can be split. Depends on the box and the open parts alone.
+std::array<double, 6> split_scores(const Box& b, const std::vector<std::string>& open_parts);
+int split_for(const Box& root, const Box& b, const std::vector<std::string>& open_parts,
+              double* at);
 
 struct RunControl {
   std::filesystem::path checkpoint;         // empty: none

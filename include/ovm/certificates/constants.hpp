@@ -15,10 +15,14 @@
 
 namespace ovm {
 
-// The root of P(x) = h0 + 1 on (x_inf, inf), after E:hcircdef, with its proof.
+// The root of P(x) = h0 + 1 on (x_inf, inf), after E:hcircdef, with its proof: the Krawczyk
+// test and zero exclusion, or over a parameter box where they fail the bracket (`bracket`):
+// P increasing beyond x_inf for every parameter (R:Pstructure's test), krawczyk.root = [L, U]
+// with P(L) < h0 + 1 < P(U), U > x_inf, so xbar > x_inf by construction.
 struct XbarResult {
   KrawczykResult krawczyk;
   ExclusionResult left, right;  // no root on (x_inf, X.lo] and on [X.hi, inf)
+  bool bracket = false;
   bool proved() const { return krawczyk.proved && left.proved && right.proved; }
 };
 XbarResult certify_xbar(const Params<Interval>& p);

@@ -25,6 +25,15 @@ inline Params<double> midpoint(const Params<Interval>& p) {
   return make_params(p.alpha.mid(), p.beta.mid(), p.d.mid(), p.v0.mid(), p.x0.mid(), p.y0.mid());
 }
 
+// Whether some parameter is wider than `rel` relative to its magnitude: a parameter box, not
+// a point scenario whose decimals (0.1, 1e-8) are enclosed in an interval one ulp wide.
+inline bool is_wide(const Params<Interval>& p, double rel = 0x1p-30) {
+  for (const Interval* x : {&p.alpha, &p.beta, &p.d, &p.v0, &p.x0, &p.y0}) {
+    if (x->width() > rel * x->mag()) return true;
+  }
+  return false;
+}
+
 // Splits a parameter box in two across its relatively widest parameter (for provers that
 // subdivide the parameter space); returns false when the box is a point.
 inline bool bisect_widest(const Params<Interval>& p, Params<Interval>& left,

@@ -108,6 +108,28 @@ KrawczykResult krawczyk(G&& g, double guess, int max_attempts = 80) {
   return r;
 }
 
+// For every parameter of the box that g is evaluated over, a unique zero in X: g' has a sign on
+// X (so each g is strictly monotone there) and g has opposite signs at X's two ends. Where the
+// zeros spread over a wide parameter box, Krawczyk's contraction fails but this needs none.
+// root = box = X when proved.
+template <class G>
+KrawczykResult monotone_bracket(G&& g, const Interval& X) {
+  KrawczykResult r;
+  r.attempts = 1;
+  r.root = r.box = X;
+  try {
+    const Interval slope = value_and_slope(g, X).second;
+    const Interval at_lo = g(Interval(X.lo())), at_hi = g(Interval(X.hi()));
+    const bool up = slope.lo() > 0 && at_lo.hi() < 0 && at_hi.lo() > 0;
+    const bool down = slope.hi() < 0 && at_lo.lo() > 0 && at_hi.hi() < 0;
+    r.proved = up || down;
+    if (!r.proved) r.why = "g' has no sign on the bracket or g no opposite signs at its ends";
+  } catch (const DomainError& e) {
+    r.why = e.what();
+  }
+  return r;
+}
+
 struct ExclusionResult {
   bool proved = false;  // g has no zero anywhere in the domain
   long boxes = 0;
@@ -261,10 +283,11 @@ MaximumResult branch_and_bound(Upper&& upper, Lower&& lower, const Interval& dom
 }
 
 // sup g over a compact domain with the mean-value form g(X) in g(m) + g'(X)(X - m),
-// intersected with the natural enclosure.
+// intersected with the natural enclosure; boxes no wider than min_width are not split (over a
+// parameter box, where the bounds keep the box's width and never meet the attained values).
 template <class G>
 MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
-                       long max_boxes = 200000) {
+                       long max_boxes = 200000, double min_width = 0.0) {
   auto upper = [&](const Interval& X) {
     const auto [gx, slope] = value_and_slope(g, X);
     const double m = X.mid();
@@ -272,7 +295,7 @@ MaximumResult maximize(G&& g, const Interval& domain, double rel_tol = 1e-13,
     return std::fmin(gx.hi(), mv.hi());
   };
   auto lower = [&](double m) { return g(Interval(m)).lo(); };
-  return branch_and_bound(upper, lower, domain, rel_tol, max_boxes);
+  return branch_and_bound(upper, lower, domain, rel_tol, max_boxes, min_width);
 }
 
 }  // namespace ovm
