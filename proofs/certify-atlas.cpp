@@ -78,6 +78,9 @@ struct AtlasCli {
 
   void add_options(CLI::App& app) {
     app.add_option("--max-depth", o.max_depth, "pieces at this depth are not split (default 16)");
+    app.add_option("--min-depth", o.min_depth,
+                   "pieces above this depth are split even where every claim is proved, and "
+                   "run every part: maps and constant ranges at that resolution (default 0)");
     app.add_option("--max-pieces", o.max_pieces,
                    "evaluate at most this many pieces, the first in breadth-first order "
                    "(default 1000000)");
@@ -98,6 +101,10 @@ struct AtlasCli {
   void validate() const {
     if (o.max_depth < 0 || o.max_depth > 60) {
       throw ovm::BadInput("--max-depth must be in [0, 60], got " + std::to_string(o.max_depth));
+    }
+    if (o.min_depth < 0 || o.min_depth > o.max_depth) {
+      throw ovm::BadInput("--min-depth must be in [0, --max-depth], got " +
+                          std::to_string(o.min_depth));
     }
     if (o.max_pieces < 1) throw ovm::BadInput("--max-pieces must be at least 1");
     if (!(o.time_limit >= 0)) throw ovm::BadInput("--time-limit must be >= 0");

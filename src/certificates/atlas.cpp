@@ -74,18 +74,45 @@ Certificate region_certificate(const Region2dMaximum& m) {
   return c;
 }
 
+// Where the search leaves it undecided (a wide piece), the bound without search of
+// structural_digamma_max (region.hpp), whose record has no cover: check-atlas re-runs it.
 Certificate region_part(const Box& b, const Options& o) {
   DigammaCover cover;
-  const Region2dMaximum m = certify_digamma_max(params_of(b), o.region_boxes, 0, &cover);
-  Certificate c = region_certificate(m);
-  if (c.claims.front().verdict == Verdict::proved) c.extra["cover"] = cover_json(cover);
-  return c;
+  std::optional<Certificate> c;
+  try {
+    c = region_certificate(certify_digamma_max(params_of(b), o.region_boxes, 0, &cover));
+    if (c->claims.front().verdict == Verdict::proved) c->extra["cover"] = cover_json(cover);
+    if (c->claims.front().verdict != Verdict::inconclusive) return *c;
+  } catch (const DomainError&) {  // an enclosure too wide for the search's formulas
+  }
+  Certificate s = region_certificate(structural_digamma_max(params_of(b)));
+  return s.claims.front().verdict == Verdict::proved || !c ? s : *c;
+}
+
+bool all_proved(const FlowLemmas& l) {
+  return l.upperinvariant.verdict == Verdict::proved && l.yinc.verdict == Verdict::proved &&
+         l.xi_prime.verdict == Verdict::proved;
 }
 
 // The flow lemmas that are parameter statements (flow_lemmas.hpp); the trajectory claims of
-// the flow part are about one initial point each, not the atlas's business.
+// the flow part are about one initial point each, not the atlas's business. Where they are not
+// all proved on a piece wide in d, they are taken from the piece's image under the d-scaling
+// (reduce_d), which contains the images of all its parameters: they are sign statements that
+// the scaling keeps (dy/dt and xi' are multiplied by d, x_-/2 divided by it: test_atlas), so
+// the image's proofs are the piece's, with the margins divided by d. (Over a wide d the
+// model's V(x/d) at x = x_-/2 loses the tie between x_- and d that the image has built in.)
 Certificate flow_part(const Box& b) {
-  const FlowLemmas l = flow_parameter_lemmas(params_of(b));
+  FlowLemmas l = flow_parameter_lemmas(params_of(b));
+  if (!all_proved(l) && !b[2].is_point()) {
+    FlowLemmas r = flow_parameter_lemmas(params_of(reduce_d(b)));
+    if (all_proved(r)) {
+      for (Claim* c : {&r.upperinvariant, &r.yinc, &r.xi_prime}) {
+        if (c->margin) c->margin = *c->margin / b[2];
+      }
+      r.m_upper = r.m_upper / b[2];
+      l = r;
+    }
+  }
   Certificate c;
   c.proof = "flow";
   c.claims = {l.upperinvariant, l.yinc, l.xi_prime};
@@ -214,6 +241,7 @@ std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann
 
 nlohmann::json Options::to_json() const {
   return {{"max_depth", max_depth},
+          {"min_depth", min_depth},
           {"max_pieces", max_pieces},
           {"region_boxes", region_boxes},
           {"reduce_d", reduce_d}};
@@ -316,14 +344,14 @@ std::string parent_of(const std::string& path) {
 }
 
 // Per part of node `path`: "proved" (every claim, here or at an ancestor), "refuted", or
-// "open"; and the parts its children must run.
+// "open"; and the parts its children must run. A node's own evaluation of a part (every part
+// down to --min-depth) decides for it, as it does for check-atlas.
 std::map<std::string, std::string> part_states(const Atlas& a, const std::string& path) {
   std::map<std::string, std::string> st;
   if (!path.empty()) st = part_states(a, parent_of(path));
   const Node& n = a.nodes.at(path);
   if (!n.result) return st;
   for (const std::string& part : part_names()) {
-    if (st[part] == "proved") continue;
     const nlohmann::json& parts = (*n.result)["parts"];
     if (!parts.contains(part)) continue;
     const nlohmann::json& r = parts[part];
@@ -375,12 +403,11 @@ std::string fate(const Atlas& a, const std::string& path) {
     if (it->second == "refuted") return "refuted";
     all = all && it->second == "proved";
   }
-  if (all) return "proved";
   double at = 0;
-  if (static_cast<int>(path.size()) < a.options.max_depth &&
-      split_choice(a.root, n.box, &at) >= 0) {
-    return "split";
-  }
+  const int depth = static_cast<int>(path.size());
+  const bool splittable = depth < a.options.max_depth && split_choice(a.root, n.box, &at) >= 0;
+  if (all && !(depth < a.options.min_depth && splittable)) return "proved";
+  if (splittable) return "split";
   return "inconclusive";
 }
 
@@ -397,16 +424,16 @@ std::vector<std::string> open_parts(const Atlas& a, const std::string& path) {
   return out;
 }
 
+// Down to --min-depth every part; below, the parts still open.
 std::vector<std::string> parts_to_run(const Atlas& a, const std::string& path) {
-  return path.empty() ? part_names() : open_parts(a, parent_of(path));
+  if (static_cast<int>(path.size()) <= a.options.min_depth) return part_names();
+  return open_parts(a, parent_of(path));
 }
 
 nlohmann::json checkpoint_key(const Atlas& a) {
-  return {{"root", box_json(a.root)},
-          {"region_boxes", a.options.region_boxes},
-          {"reduce_d", a.options.reduce_d},
-          {"samples", a.options.samples},
-          {"git", build_info::git}};
+  return {{"root", box_json(a.root)},       {"region_boxes", a.options.region_boxes},
+          {"reduce_d", a.options.reduce_d}, {"min_depth", a.options.min_depth},
+          {"samples", a.options.samples},   {"git", build_info::git}};
 }
 
 struct Task {

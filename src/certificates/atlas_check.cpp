@@ -343,6 +343,7 @@ Atlas recorded_atlas(const nlohmann::json& file, const Scenario& s, const Cover&
   a.root = box_from_json(at.at("root"));
   const nlohmann::json& o = at.at("options");
   a.options.max_depth = o.at("max_depth").get<int>();
+  a.options.min_depth = o.value("min_depth", 0);
   a.options.max_pieces = o.at("max_pieces").get<long>();
   a.options.region_boxes = o.at("region_boxes").get<long>();
   a.options.reduce_d = o.at("reduce_d").get<bool>();

@@ -1,5 +1,6 @@
 #include "ovm/certificates/barrier.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -78,6 +79,22 @@ std::vector<Interval> pieces_of(const Interval& x, int split) {
   return out;
 }
 
+// x > 0 cut into pieces no wider than `rel` relative to their lower end (geometrically), which
+// meet end to end and cover x; at most 4096.
+std::vector<Interval> geometric_pieces(const Interval& x, double rel) {
+  const double ratio = x.hi() / x.lo();
+  const int n =
+      static_cast<int>(std::clamp(std::ceil(std::log(ratio) / std::log1p(rel)), 1.0, 4096.0));
+  std::vector<Interval> out;
+  double lo = x.lo();
+  for (int i = 1; i <= n; ++i) {
+    const double hi = i == n ? x.hi() : std::fmax(lo, x.lo() * std::pow(ratio, double(i) / n));
+    out.emplace_back(lo, hi);
+    lo = hi;
+  }
+  return out;
+}
+
 // E:stochasticbarrier in s = y + ybar: phi' = f(phi) (E:barrierODE), phi(0) = x_dagger,
 // with the model's f evaluated on the parameters (alpha, beta) carried as states.
 ode::Integrator<3> barrier_integrator(const Params<Interval>& p, const ode::Options& options) {
@@ -139,12 +156,14 @@ Interval enclose_piece(const Params<Interval>& p, const BarrierConstants<Interva
 }  // namespace
 
 BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierConstants<Interval>& b,
-                                    int split, const ode::Options& options) {
+                                    int split, const ode::Options& options, double max_rel) {
   BarrierEnclosure e;
   const ode::Integrator<3> integ = barrier_integrator(p, options);
   e.closed_at_ybar = phi_dagger(p, b.K1, 2.0 * b.ybar);
   bool first = true;
-  for (const Interval& x0 : pieces_of(b.x_dagger, split)) {
+  const bool geometric = max_rel > 0 && b.x_dagger.lo() > 0;
+  for (const Interval& x0 :
+       geometric ? geometric_pieces(b.x_dagger, max_rel) : pieces_of(b.x_dagger, split)) {
     for (const Interval& a : pieces_of(p.alpha, split)) {
       for (const Interval& be : pieces_of(p.beta, split)) {
         const Interval at = enclose_piece(p, b, integ, {x0, a, be}, e);
@@ -211,6 +230,40 @@ SupResult sup_transition(const Params<Interval>& p, const BarrierConstants<Inter
 
 namespace {
 
+// Over a wide parameter box phi_dagger is integrated where its ODE has no parameters: with
+// phi = c psi, c = sqrt(beta/alpha), and s = r s', r = sqrt(alpha beta), phi' = f(phi) is
+// psi' = -psi^2/(1 + psi^2), the model's f at alpha = beta = 1 (test_barrier checks the law),
+// from psi(0) = x_dagger/c up to s' = 2 ybar/r, with the closed form psi - 1/psi = K1/r - s'.
+// Lohner's method then carries one state over an interval of initial values instead of three
+// over a box (which broke down on wide boxes: phi <= 0 in a step's enclosure). The signs the
+// claims read off the steps (psi > 0, f < 0, G' < 0) and the intersection with the closed form
+// are the same in both variables. A point scenario (or one whose decimals are ulp-wide
+// intervals) keeps the certificate in phi and s.
+struct Unit {
+  bool on = false;
+  Params<Interval> p;            // alpha = beta = 1 when on
+  BarrierConstants<Interval> b;  // x_dagger, ybar, phi_lower, varpi, K1, K0, phi_varpi scaled
+  Interval c{1.0};               // phi = c psi
+};
+Unit unit_scaling(const Params<Interval>& p, const BarrierConstants<Interval>& b) {
+  Unit u{false, p, b, Interval(1.0)};
+  if (!is_wide(p)) return u;
+  u.on = true;
+  u.c = sqrt(p.beta / p.alpha);
+  const Interval r = sqrt(p.alpha * p.beta);
+  u.p.alpha = u.p.beta = Interval(1.0);
+  u.b.x_dagger = b.x_dagger / u.c;
+  u.b.ybar = b.ybar / r;
+  u.b.phi_lower = b.phi_lower / u.c;
+  u.b.varpi = b.varpi / r;
+  u.b.phi_varpi = b.phi_varpi / u.c;
+  // psi - 1/psi increases in psi > 0: its range over the initial values, from their ends.
+  auto k = [](double x) { return Interval(x) - 1.0 / Interval(x); };
+  u.b.K1 = Interval::hull(k(u.b.x_dagger.lo()), k(u.b.x_dagger.hi()));
+  u.b.K0 = u.b.K1 - u.b.ybar;
+  return u;
+}
+
 // What the claims of the barrier certificate share: the parameter box, the constants, the
 // enclosure of phi_dagger (E:stochasticbarrier computes it) and the values derived from it.
 struct BarrierCtx {
@@ -218,7 +271,8 @@ struct BarrierCtx {
   BarrierConstants<Interval> b;
   ode::Options options;
   std::string constants_why;  // why the constants were not enclosed, if they were not
-  BarrierEnclosure e;         // not ok unless E:stochasticbarrier encloses phi_dagger
+  Unit u;                     // the variables of the integration (unit_scaling)
+  BarrierEnclosure e;         // in u's variables; not ok unless E:stochasticbarrier encloses it
   Interval phi_at_0, fpb, K0p, K1p, K2p;
   // L:phiprops: rho' <= 0 on a cover of [0, 1]; phi(ybar).
   bool rho_nonincreasing = true, flat_inside = false;
@@ -229,26 +283,33 @@ struct BarrierCtx {
   Interval K1phi = Interval::whole(), K2phi = Interval::whole(), K2left;
   double argleft = 0;
 
-  // phi_dagger(ybar), the minimum on [-ybar, ybar]: both enclosures are valid.
-  Interval phi_min() const {
+  // phi_dagger(ybar), the minimum on [-ybar, ybar]: both enclosures are valid (in u's
+  // variables, so times c).
+  Interval psi_min() const {
     Interval m = e.closed_at_ybar;
     if (e.ok && e.at_ybar.overlaps(e.closed_at_ybar)) m = intersect(e.at_ybar, m);
     return m;
   }
+  Interval to_phi(const Interval& psi) const { return u.on ? u.c * psi : psi; }
+  Interval phi_min() const { return to_phi(psi_min()); }
   // E:barrierbounds: K_phi_dagger_0 = x_dagger (decreasing, positive), K_phi_dagger_1 =
   // abs(f(x_dagger)) (|f| increasing on (0, inf)), K_phi_dagger_2 by branch and bound over
   // values (computed once, after the enclosure of phi_dagger).
   Interval K0d() const { return b.x_dagger; }
   Interval K1d() const { return -f(p, b.x_dagger); }
-  const Interval& K2d() {
+  // Over a wide box in u's variables, where f' f = (f' f)_{1,1}(psi)/(alpha sqrt(alpha beta))
+  // and the paper's fprime_bound_paper/alpha scales alike: K2d_unit against fpb_unit is the
+  // comparison for every parameter (E:barrierbounds).
+  const Interval& K2d_unit() {
     if (!K2d_) {
-      const Interval m = phi_min();
-      K2d_ = enclosure_or_whole([&] {
-        return sup_second_over_values(p, m.lo(), b.x_dagger.hi(), m.hi(), b.x_dagger.lo(), &arg2);
-      });
+      const Interval m = psi_min();
+      const Interval& xd = u.b.x_dagger;
+      K2d_ = enclosure_or_whole(
+          [&] { return sup_second_over_values(u.p, m.lo(), xd.hi(), m.hi(), xd.lo(), &arg2); });
     }
     return *K2d_;
   }
+  Interval K2d() { return u.on ? K2d_unit() / (p.alpha * sqrt(p.alpha * p.beta)) : K2d_unit(); }
   double arg2 = 0;
 
  private:
@@ -267,6 +328,7 @@ BarrierCtx barrier_context(const Scenario& s, const ode::Options& options) {
             .value_or(BarrierConstants<Interval>{
                 Interval::whole(), Interval::whole(), Interval::whole(), Interval::whole(),
                 Interval::whole(), Interval::whole(), Interval::whole()});
+  x.u = unit_scaling(x.p, x.b);
   x.e.ok = false;
   x.e.diagnostic = "phi_dagger was not enclosed";
   x.e.at_ybar = x.e.closed_at_ybar = Interval(0.0, kInf);
@@ -290,7 +352,9 @@ BarrierCtx barrier_context(const Scenario& s, const ode::Options& options) {
 }
 
 Claim claim_integrator_vs_closed_form(BarrierCtx& x, const ClaimUses&) {
-  const BarrierEnclosure& e = x.e = enclose_phi_dagger(x.p, x.b, 4, x.options);
+  // In u's variables one state: its initial values cut into pieces 2^-7 wide, relatively.
+  const BarrierEnclosure& e = x.e =
+      enclose_phi_dagger(x.u.p, x.u.b, 4, x.options, x.u.on ? 0x1p-7 : 0.0);
   Claim cl;
   cl.id = "E:stochasticbarrier";
   cl.method =
@@ -298,7 +362,9 @@ Claim claim_integrator_vs_closed_form(BarrierCtx& x, const ClaimUses&) {
       std::to_string(x.options.effective_order()) +
       ", high-order a-priori enclosure, Lohner QR) of phi' = f(phi), phi(-ybar) = x_dagger, "
       "in s = y + ybar, driven by the model's f; independently the closed form "
-      "((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) on every step";
+      "((K0 - y) + sqrt((K0 - y)^2 + 4 alpha beta))/(2 alpha) on every step. Over a wide "
+      "parameter box in psi = phi sqrt(alpha/beta), s' = s/sqrt(alpha beta), where the ODE is "
+      "the model's at alpha = beta = 1 (one state over an interval of initial values)";
   cl.statement =
       "the integrator's enclosure of phi_dagger and the closed form intersect on every step "
       "of [-ybar, ybar] (over the step and at its end)";
@@ -333,7 +399,7 @@ Claim claim_defined_decreasing(BarrierCtx& x, const ClaimUses&) {
   double sup_f = -kInf;
   double inf_phi = kInf;
   for (const auto& st : x.e.steps) {
-    sup_f = std::fmax(sup_f, f(p, st.enclosure).hi());
+    sup_f = std::fmax(sup_f, f(x.u.p, st.enclosure).hi());
     inf_phi = std::fmin(inf_phi, st.enclosure.lo());
   }
   ok = ok && sup_f < 0 && inf_phi > 0;
@@ -344,7 +410,6 @@ Claim claim_defined_decreasing(BarrierCtx& x, const ClaimUses&) {
 }
 
 Claim claim_lowerbarrier(BarrierCtx& x, const ClaimUses& u) {
-  const Params<Interval>& p = x.p;
   Claim cl;
   cl.id = "E:lowerbarrier";
   cl.statement =
@@ -358,11 +423,13 @@ Claim claim_lowerbarrier(BarrierCtx& x, const ClaimUses& u) {
   double sup_g = -kInf;
   double min_gap = kInf;
   bool refuted = false;
+  // In u's variables (the same signs; the bound is the same in psi = phi/c, s' = s/r).
+  const Params<Interval>& q = x.u.p;
   for (const auto& st : x.e.steps) {
     const Interval ph = st.enclosure;
-    const Interval gp = -p.alpha * sqr(ph) / (p.beta * (p.alpha * sqr(ph) + p.beta));
+    const Interval gp = -q.alpha * sqr(ph) / (q.beta * (q.alpha * sqr(ph) + q.beta));
     sup_g = std::fmax(sup_g, gp.hi());
-    const Interval bound = 1.0 / (1.0 / x.b.x_dagger + Interval(st.s.hi()) / p.beta);
+    const Interval bound = 1.0 / (1.0 / x.u.b.x_dagger + Interval(st.s.hi()) / q.beta);
     const Interval end = st.end.overlaps(st.closed_end) ? intersect(st.end, st.closed_end) : st.end;
     const Interval gap = end - bound;
     min_gap = std::fmin(min_gap, gap.lo());
@@ -385,10 +452,10 @@ Claim claim_philowerbound(BarrierCtx& x, const ClaimUses& u) {
       "or E:lowerbarrier at y = ybar, whose right-hand side is exactly phi_lower (this holds "
       "for every parameter of a box)";
   cl.margin = x.phi_min() - x.b.phi_lower;
-  cl.details = {{"phi_dagger_at_ybar_integrator", interval_pair(x.e.at_ybar)},
-                {"phi_dagger_at_ybar_closed_form", interval_pair(x.e.closed_at_ybar)},
+  cl.details = {{"phi_dagger_at_ybar_integrator", interval_pair(x.to_phi(x.e.at_ybar))},
+                {"phi_dagger_at_ybar_closed_form", interval_pair(x.to_phi(x.e.closed_at_ybar))},
                 {"phi_lower", interval_pair(x.b.phi_lower)}};
-  const Verdict direct = verdict_inf_phi_dagger_ge(x.p, x.e, x.b.phi_lower);
+  const Verdict direct = verdict_inf_phi_dagger_ge(x.u.p, x.e, x.u.b.phi_lower);
   const bool via_barrier = u.proved("E:lowerbarrier");
   cl.verdict = direct == Verdict::refuted ? direct
                : (u.proved("L:stochasticbarrier") && (direct == Verdict::proved || via_barrier))
@@ -418,9 +485,17 @@ Claim claim_barrierbounds(BarrierCtx& x, const ClaimUses& u) {
   const Interval range(x.phi_min().lo(), x.b.x_dagger.hi());
   const Interval slope = 2.0 * p.beta * range / sqr(p.alpha * sqr(range) + p.beta);
   const bool mono = slope.lo() > 0;
-  const Verdict v0 = verdict_le(K0d, x.K0p), v1 = verdict_le(K1d, x.K1p),
-                v2 = verdict_le(K2d, x.K2p);
-  cl.margin = x.K2p - K2d;
+  // Over a wide box each bound against the paper's for every parameter: K0p - K0d = 2 ybar/
+  // alpha; K1d/K1p = abs(f_{1,1}(psi0)) (f = f_{1,1}(psi)/alpha), increasing in psi0 (mono),
+  // so at most its value at the upper end of psi0 = x_dagger/c; K2d/K2p in u's variables.
+  const bool on = x.u.on;
+  const Interval fpb_unit = fprime_bound_paper(x.u.p);
+  const Interval K1d_unit = -f(x.u.p, Interval(x.u.b.x_dagger.hi()));
+  const Verdict v0 = on ? verdict_le(Interval(0.0), 2.0 * x.b.ybar / p.alpha)
+                        : verdict_le(K0d, x.K0p),
+                v1 = on ? verdict_le(K1d_unit, Interval(1.0)) : verdict_le(K1d, x.K1p),
+                v2 = on ? verdict_le(x.K2d_unit(), fpb_unit) : verdict_le(K2d, x.K2p);
+  cl.margin = on ? (fpb_unit - x.K2d_unit()) / (p.alpha * sqrt(p.alpha * p.beta)) : x.K2p - K2d;
   cl.details = {{"K_paper", {interval_pair(x.K0p), interval_pair(x.K1p), interval_pair(x.K2p)}},
                 {"ratio_paper_to_certified",
                  {ratio_pair(x.K0p, K0d), ratio_pair(x.K1p, K1d), ratio_pair(x.K2p, K2d)}},
@@ -460,7 +535,6 @@ Claim claim_phiprops(BarrierCtx& x, const ClaimUses& u) {
 }
 
 Claim claim_phibarder(BarrierCtx& x, const ClaimUses& u) {
-  const Params<Interval>& p = x.p;
   Claim cl;
   cl.id = "E:phibarder";
   cl.statement = std::string("phi'(y) = -1/(alpha + beta/phi(y)^2) on [-ybar, 0] and ") +
@@ -472,10 +546,11 @@ Claim claim_phibarder(BarrierCtx& x, const ClaimUses& u) {
       "(L:stochasticbarrier), and phi = phi_dagger(varpi) on [varpi, inf); checked: both sides "
       "of the formula intersect on every validated step of [-ybar, 0]";
   bool ok = u.proved("L:stochasticbarrier");
+  const Params<Interval>& q = x.u.p;
   for (const auto& st : x.e.steps) {
-    if (st.s.lo() > x.b.ybar.hi()) continue;  // s = y + ybar > ybar: y > 0
+    if (st.s.lo() > x.u.b.ybar.hi()) continue;  // s = y + ybar > ybar: y > 0
     const Interval ph = st.enclosure;
-    ok = ok && f(p, ph).overlaps(-1.0 / (p.alpha + p.beta / sqr(ph)));
+    ok = ok && f(q, ph).overlaps(-1.0 / (q.alpha + q.beta / sqr(ph)));
   }
   const Derivs left = rho_enclosure(Interval(-1.0, 0.0));
   const Derivs right = rho_enclosure(Interval(1.0, 2.0));
@@ -584,7 +659,11 @@ void add_integrator_steps(const BarrierCtx& x, Certificate& c) {
      << e.steps.size() << " steps over s = y + ybar in [0, 2 ybar] (" << e.pieces
      << " piece(s) of the parameter box); largest width at a step end: integrator "
      << fmt_short(e.max_width_ode) << ", closed form " << fmt_short(e.max_width_closed)
-     << "; every step's enclosures intersect: " << (e.overlap ? "yes" : "**no**") << ".\n\n";
+     << "; every step's enclosures intersect: " << (e.overlap ? "yes" : "**no**") << "."
+     << (x.u.on ? " Over this wide parameter box the steps are in s' = s/sqrt(alpha beta) and "
+                  "psi = phi sqrt(alpha/beta), where the ODE has no parameters."
+                : "")
+     << "\n\n";
   md << "| y at step end | integrator | closed form |\n|---|---|---|\n";
   for (const auto& st : e.steps) {
     if (st.piece != 0) break;
@@ -592,8 +671,8 @@ void add_integrator_steps(const BarrierCtx& x, Certificate& c) {
                      {"enclosure", interval_pair(st.enclosure)},
                      {"end", interval_pair(st.end)},
                      {"closed_form_end", interval_pair(st.closed_end)}});
-    md << "| " << fmt_short((Interval(st.s.hi()) - x.b.ybar).mid()) << " | " << fmt_interval(st.end)
-       << " | " << fmt_interval(st.closed_end) << " |\n";
+    md << "| " << fmt_short((Interval(st.s.hi()) - x.u.b.ybar).mid()) << " | "
+       << fmt_interval(st.end) << " | " << fmt_interval(st.closed_end) << " |\n";
   }
   md << "\n";
   c.extra["integrator_steps"] = steps;

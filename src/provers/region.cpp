@@ -336,6 +336,58 @@ Region2dMaximum merge_parts(const std::vector<Region2dMaximum>& parts,
 
 }  // namespace
 
+namespace {
+
+// The transition's margin: min over t of K rho(t) (1 - t) + varpi t (K, varpi >= 0), on
+// kStructuralPieces pieces of [0, 1]: rho and 1 - t decrease, so on a piece the first term is
+// at least its value at the upper end, the second at the lower end.
+constexpr int kStructuralPieces = 1024;
+double transition_margin(const Interval& K, const Interval& varpi, double* at) {
+  const Interval k(std::fmax(K.lo(), 0.0)), w(std::fmax(varpi.lo(), 0.0));
+  double out = kInf;
+  for (int i = 0; i < kStructuralPieces; ++i) {
+    const double lo = static_cast<double>(i) / kStructuralPieces;
+    const double hi = static_cast<double>(i + 1) / kStructuralPieces;
+    const Interval g = rho_enclosure(Interval(hi)).value * (1.0 - Interval(hi));
+    const double m = (k * Interval(std::fmax(g.lo(), 0.0)) + w * lo).lo();
+    if (m < out) {
+      out = m;
+      *at = lo;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Region2dMaximum structural_digamma_max(const Params<Interval>& p) {
+  const BarrierConstants<Interval> b = barrier_constants(p);
+  const Danger r{p, b, 0.5 * b.phi_lower};
+  Region2dMaximum out = flat_part(r);
+  const Interval half_v0 = p.v0 / 2.0;
+  const Interval phi_0 = phi_dagger(p, b.K0, Interval(0.0));
+  const double left = (half_v0 * p.alpha / (p.alpha + p.beta / sqr(phi_0))).lo();
+  double t_at = 0;
+  const double transition =
+      transition_margin(half_v0 * p.alpha / (p.alpha + p.beta / sqr(b.phi_varpi)), b.varpi, &t_at);
+  const double margin = std::fmin(std::fmin(left, transition), b.varpi.lo());
+  out.value = Interval(std::fmin(out.attained, -margin), -margin);
+  out.boxes = kStructuralPieces;
+  out.converged = false;
+  if (margin == left) {
+    out.worst_x_lo = phi_0.lo();
+    out.worst_x_hi = b.x_dagger.hi();
+    out.worst_y_lo = -b.ybar.hi();
+    out.worst_y_hi = 0.0;
+  } else if (margin == transition) {
+    out.worst_x_lo = r.x_min.lo();
+    out.worst_x_hi = b.x_dagger.hi();
+    out.worst_y_lo = (b.varpi * t_at).lo();
+    out.worst_y_hi = (b.varpi * (t_at + 1.0 / kStructuralPieces)).hi();
+  }
+  return out;
+}
+
 Region2dMaximum certify_digamma_max(const Params<Interval>& p, const DangerShape& shape,
                                     long max_boxes, int threads, DigammaCover* cover) {
   if (!(shape.c.lo() > 0)) throw DomainError("the cut factor c must be > 0");

@@ -173,6 +173,26 @@ TEST(Atlas, FlowLemmasAndTheLongcollisionFactorOnAPiece) {
 // encloses the factor at sampled points of the piece, computed independently in double from
 // the floating-point barrier of check-stochastic (sup |phi'|, sup |phi''| on a fine grid of
 // [-ybar, ybar], lower estimates of the sups), and it is narrower than the root's.
+// Over a piece wide in d the flow lemmas are read off its image under the d-scaling (where
+// x_-/2d and d are tied as V(x/d) at x = x_-/2 needs): proved on issue 9's box, with the
+// margin inf dy/dt = -P'(x_-/2) of the piece itself, which holds every corner's value.
+TEST(Atlas, FlowLemmasOnAWideBoxComeFromItsImageUnderTheDScaling) {
+  const atlas::Box b = {Interval(0.5, 2),   Interval(0.5, 2), Interval(0.5, 2),
+                        Interval(0.5, 1.5), Interval(0.5, 2), Interval(-2, 0)};
+  const nlohmann::json r = atlas::evaluate_piece(b, {"flow"}, atlas::Options{});
+  const nlohmann::json& flow = r["parts"]["flow"];
+  for (const auto& c : flow["claims"]) EXPECT_EQ(c["verdict"], "proved") << c["id"];
+  const nlohmann::json& m = flow["constants"]["upperinvariant_margin"];
+  for (int corner = 0; corner < 64; ++corner) {
+    double v[6];
+    for (int i = 0; i < 6; ++i) v[i] = (corner >> i) & 1 ? b[i].hi() : b[i].lo();
+    const Params<double> p = make_params(v[0], v[1], v[2], v[3], v[4], v[5]);
+    const double margin = -potential_prime(p, x_minus(p) / 2);
+    EXPECT_GE(margin, m["lo"].get<double>()) << corner;
+    EXPECT_LE(margin, m["hi"].get<double>()) << corner;
+  }
+}
+
 TEST(Atlas, EachPieceEnclosesTheLongcollisionFactorOnItsOwnBox) {
   atlas::Box root = atlas::box_of(default_scenario().enclosure());
   root[1] = Interval(0.7, 1.4);
@@ -264,7 +284,8 @@ class AtlasCli : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    // beta in [0.7, 1.4]: some claims need a split (a tree of five nodes).
+    // beta in [0.7, 1.4]: every claim is proved on the whole box; --min-depth 1 splits it
+    // once and runs every part on both halves, the tree the checks below tamper with.
     scenario_ = (dir_ / "box.json").string();
     std::ofstream(scenario_) << R"({"name": "narrow", "alpha": "1", "beta": ["0.7", "1.4"],
       "d": "1", "v0": "1", "x0": "1", "y0": "-1"})";
@@ -275,7 +296,7 @@ class AtlasCli : public ::testing::Test {
   }
   std::string certify(const std::string& out, const std::string& extra = "") const {
     return exe("certify-atlas") + " --box " + scenario_ + " --out " + (dir_ / out).string() +
-           " --max-depth 4 --region-boxes 300 --samples 1 -q " + extra;
+           " --max-depth 4 --min-depth 1 --region-boxes 300 --samples 1 -q " + extra;
   }
   int check(const nlohmann::json& atlas, const std::string& scenario = "") const {
     const fs::path f = dir_ / "atlas-under-test.json";
@@ -492,12 +513,17 @@ TEST_F(AtlasCli, ProvesANarrowBoxAndTheCheckerRejectsEachTampering) {
 }
 
 TEST_F(AtlasCli, ResumesFromTheCheckpointAndDoesNotDependOnThreadsOrRanks) {
-  // Stopped after one piece (deterministically: the first in breadth-first order).
+  // Stopped after one piece (deterministically: the first in breadth-first order). The root
+  // proves every claim, so the box is proved (exit 0), but the halves that --min-depth asks
+  // for are pending: the checkpoint is kept.
   auto r = run(certify("b", "--max-pieces 1"));
-  ASSERT_EQ(r.status, 1) << r.output;
+  ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir_ / "b.checkpoint"));
-  EXPECT_EQ(read("b/atlas.json")["verdict"], "inconclusive");
-  const nlohmann::json root = read("b/atlas.json")["atlas"]["nodes"][0]["result"];
+  const nlohmann::json stopped = read("b/atlas.json");
+  EXPECT_EQ(stopped["verdict"], "proved");
+  EXPECT_EQ(stopped["atlas"]["nodes"].size(), 3u);
+  EXPECT_TRUE(stopped["atlas"]["nodes"][1]["result"].is_null());
+  const nlohmann::json root = stopped["atlas"]["nodes"][0]["result"];
   // Continued without the limit: the finished root is taken from the checkpoint (its time
   // too), not evaluated again.
   r = run(certify("b", "--threads 2"));
@@ -521,17 +547,42 @@ TEST_F(AtlasCli, ResumesFromTheCheckpointAndDoesNotDependOnThreadsOrRanks) {
 #endif
 }
 
+// Issue 9's six-dimensional box (scenarios/atlas-box-6d.json) is proved as one piece: the
+// brackets and the alpha, beta scaling of the constants, the barrier integrated where its ODE
+// has no parameters, E:digammaclaim without search, the flow lemmas on the image under the
+// d-scaling. check-atlas re-runs the piece and still rejects a changed verdict.
+TEST_F(AtlasCli, ProvesTheSixDimensionalBoxInOnePiece) {
+  const std::string six = (fs::path(OVM_SOURCE_DIR) / "scenarios" / "atlas-box-6d.json").string();
+  const auto r = run(exe("certify-atlas") + " --box " + six + " --out " + (dir_ / "six").string() +
+                     " --max-depth 0 --region-boxes 300 --samples 0 -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json a = read("six/atlas.json");
+  ASSERT_EQ(a["atlas"]["nodes"].size(), 1u);
+  for (const auto& c : a["claims"]) EXPECT_EQ(c["verdict"], "proved") << c["id"];
+  // E:digammaclaim rests on the bound without search (no cover), which the checker re-runs.
+  const nlohmann::json& region = a["atlas"]["nodes"][0]["result"]["parts"]["region"];
+  EXPECT_FALSE(region.contains("cover"));
+  EXPECT_LT(region["constants"]["digamma_max"]["hi"].get<double>(), 0.0);
+  EXPECT_EQ(check(a, six), 0);
+  nlohmann::json t = a;
+  t["atlas"]["nodes"][0]["result"]["parts"]["flow"]["claims"][0]["verdict"] = "inconclusive";
+  EXPECT_EQ(check(t, six), 1);
+  EXPECT_EQ(witness("atlas:pieces").rfind("refuted", 0), 0u) << witness("atlas:pieces");
+}
+
 TEST_F(AtlasCli, RefusesToProveWhatItCannot) {
-  // Too wide for one piece and no splitting allowed: nothing is proved of E:digammaclaim.
+  // Too wide for one piece and no splitting allowed: v0 down to 1e-3 leaves the margin of
+  // L:upperinvariant, alpha (v0 - V(x_-/2d)), below the width of its enclosure (d is a point,
+  // so the d-scaling does not apply): nothing is proved of it.
   const std::string wide = (dir_ / "wide.json").string();
-  std::ofstream(wide) << R"({"name": "wide", "alpha": ["0.5", "2"], "beta": "1", "d": "1",
-    "v0": "1", "x0": "1", "y0": "-1"})";
+  std::ofstream(wide) << R"({"name": "wide", "alpha": "1", "beta": "1", "d": "1",
+    "v0": ["0.001", "1.5"], "x0": "1", "y0": "-1"})";
   const auto r = run(exe("certify-atlas") + " --box " + wide + " --out " + (dir_ / "w").string() +
                      " --max-depth 0 --region-boxes 300 --samples 0 -q");
   ASSERT_EQ(r.status, 1) << r.output;
   const nlohmann::json w = read("w/atlas.json");
   for (const auto& c : w["claims"]) {
-    if (c["id"] == "E:digammaclaim") {
+    if (c["id"] == "L:upperinvariant") {
       EXPECT_EQ(c["verdict"], "inconclusive");
       EXPECT_EQ(c["details"]["fraction_proved"], 0.0);
       EXPECT_FALSE(c["witness"]["box"].is_null());  // the undecided piece with its bounds

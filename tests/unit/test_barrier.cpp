@@ -194,6 +194,69 @@ TEST(Barrier, ParameterBoxIsProvedForEveryParameter) {
   }
 }
 
+// The law behind the integration over a wide box: phi_dagger for (alpha, beta) is c psi(s/r)
+// with c = sqrt(beta/alpha), r = sqrt(alpha beta) and psi the barrier at alpha = beta = 1 from
+// x_dagger/c (the closed forms in double); f and f' f scale by 1/alpha and 1/(alpha r).
+TEST(Barrier, PhiDaggerScalesToTheParameterFreeBarrier) {
+  for (double a : {0.3, 1.0, 2.5}) {
+    for (double be : {0.4, 1.7}) {
+      const auto p = ovm::make_params(a, be, 1.2, 0.9, 0.8, -0.6);
+      const auto unit = ovm::make_params(1.0, 1.0, 1.2, 0.9, 0.8, -0.6);
+      const ovm::BarrierConstants<double> b = ovm::barrier_constants(p);
+      const double c = std::sqrt(be / a), r = std::sqrt(a * be), psi0 = b.x_dagger / c;
+      for (double s : {0.0, 0.3, 1.1, 2 * b.ybar}) {
+        const double want = ovm::phi_dagger(p, b.K1, s);
+        const double psi = ovm::phi_dagger(unit, psi0 - 1.0 / psi0, s / r);
+        EXPECT_NEAR(c * psi, want, 1e-12 * want) << a << " " << be << " " << s;
+        EXPECT_NEAR(ovm::f(p, want), ovm::f(unit, psi) / a, 1e-12);
+        EXPECT_NEAR(ovm::phi_dagger_second(p, want), ovm::phi_dagger_second(unit, psi) / (a * r),
+                    1e-12);
+      }
+    }
+  }
+}
+
+// Issue 9's six-dimensional box in one certificate: every claim proved (the integration in
+// the parameter-free variables, the bounds against the paper's for every parameter), and at
+// every corner and the centre phi_dagger(ybar) in phi_dagger_min, |f(x_dagger)| in
+// K_phi_dagger_1 and the sup of |phi_dagger''| (sampled in double) below K_phi_dagger_2.
+TEST(Barrier, SixDimensionalBoxIsProvedForEveryParameter) {
+  ovm::Scenario s = ovm::default_scenario();
+  s.name = "six";
+  s.alpha = s.beta = s.d = s.x0 = {"0.5", "2"};
+  s.v0 = {"0.5", "1.5"};
+  s.y0 = {"-2", "0"};
+  const ovm::Certificate c = ovm::certify_barrier(s);
+  for (const auto& cl : c.claims) EXPECT_EQ(ovm::to_string(cl.verdict), "proved") << cl.id;
+  const char* lo[6] = {"0.5", "0.5", "0.5", "0.5", "0.5", "-2"};
+  const char* hi[6] = {"2", "2", "2", "1.5", "2", "0"};
+  for (int corner = 0; corner <= 64; ++corner) {
+    std::string v[6];
+    for (int i = 0; i < 6; ++i) {
+      v[i] = corner == 64 ? (i == 3   ? "1"
+                             : i == 5 ? "-1"
+                                      : "1.25")
+                          : ((corner >> i) & 1 ? hi[i] : lo[i]);
+    }
+    const ref::Model m(v[0], v[1], v[2], v[3], v[4], v[5]);
+    const Big K1 = m.alpha * m.x_dagger() - m.beta / m.x_dagger();
+    const Big w = K1 - Big(2.0) * m.ybar();
+    const Big at_ybar = (w + ref::sqrt(w * w + Big(4.0) * m.alpha * m.beta)) / (Big(2.0) * m.alpha);
+    EXPECT_TRUE(ref::inside(at_ybar, c.constant("phi_dagger_min")->value)) << corner;
+    const Big xd = m.x_dagger();
+    EXPECT_TRUE(
+        ref::inside(xd * xd / (m.alpha * xd * xd + m.beta), c.constant("K_phi_dagger_1")->value))
+        << corner;
+    const auto p = ovm::make_params(m.alpha.to_double(), m.beta.to_double(), m.d.to_double(),
+                                    m.v0.to_double(), m.x0.to_double(), m.y0.to_double());
+    const double K2 = c.constant("K_phi_dagger_2")->value.hi();
+    for (int i = 0; i <= 400; ++i) {
+      const double phi = at_ybar.to_double() + (xd.to_double() - at_ybar.to_double()) * i / 400;
+      EXPECT_LE(std::fabs(ovm::phi_dagger_second(p, phi)), K2) << corner << " " << phi;
+    }
+  }
+}
+
 TEST(Barrier, WriterMakesCertificateAndFigureFiles) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("ovm-barrier-test-" + std::to_string(::getpid()));

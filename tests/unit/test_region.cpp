@@ -42,6 +42,38 @@ TEST(Region, DefaultScenarioDigammaIsNegativeAndTheSupIsEnclosed) {
   EXPECT_GE(m.argmax_x, b.phi_lower / 2);
 }
 
+// The bound without search (structural_digamma_max) against the search and against digamma
+// sampled in double over the region, at random parameters of issue 9's box: never below either
+// (a wrong sign or factor in one of its three margins would put it below the sup), within 15%
+// of the search's sup, and below 0 for the whole box at once.
+TEST(Region, StructuralBoundHoldsAtEveryPointAndForTheWholeBox) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double lo[6] = {0.5, 0.5, 0.5, 0.5, 0.5, -2}, hi[6] = {2, 2, 2, 1.5, 2, 0};
+  for (int k = 0; k < 12; ++k) {
+    double v[6];
+    for (int i = 0; i < 6; ++i) v[i] = lo[i] + (hi[i] - lo[i]) * u(rng);
+    const auto pi = ovm::make_params(ovm::Interval(v[0]), ovm::Interval(v[1]), ovm::Interval(v[2]),
+                                     ovm::Interval(v[3]), ovm::Interval(v[4]), ovm::Interval(v[5]));
+    const ovm::Region2dMaximum s = ovm::structural_digamma_max(pi);
+    const ovm::Region2dMaximum m = ovm::certify_digamma_max(pi, 3000, 1);
+    EXPECT_LT(s.value.hi(), 0.0);
+    EXPECT_GE(s.value.hi(), m.value.lo()) << k;
+    EXPECT_LE(s.value.hi(), 0.85 * m.value.hi()) << k;
+    const auto p = ovm::midpoint(pi);
+    const auto b = ovm::barrier_constants(p);
+    for (int i = 0; i < 20000; ++i) {
+      const double y = -b.ybar + 2 * b.ybar * u(rng);
+      const double x = b.phi_lower / 2 + (ovm::phi(p, b, y) - b.phi_lower / 2) * u(rng);
+      EXPECT_LE(ovm::digamma(p, b, x, y), s.value.hi()) << "x = " << x << ", y = " << y;
+    }
+  }
+  const auto box =
+      ovm::make_params(ovm::Interval(0.5, 2), ovm::Interval(0.5, 2), ovm::Interval(0.5, 2),
+                       ovm::Interval(0.5, 1.5), ovm::Interval(0.5, 2), ovm::Interval(-2, 0));
+  EXPECT_LT(ovm::structural_digamma_max(box).value.hi(), 0.0);
+}
+
 TEST(Region, FalseBoundsAreNotProved) {
   const ovm::Region2dMaximum& m = default_max();
   // digamma at a point of the region is a lower bound of the sup: a bound below it is false.

@@ -55,7 +55,10 @@ const std::string& factor_part();
 std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann::json& nodes);
 
 struct Options {
-  int max_depth = 16;         // nodes at this depth are not split
+  int max_depth = 16;  // nodes at this depth are not split
+  // Nodes above this depth are split even where every claim is proved, and every node down
+  // to it runs every part: the maps and the constants' ranges at that resolution at least.
+  int min_depth = 0;
   long max_pieces = 1000000;  // evaluations (deterministic: first ones in breadth-first order)
   double time_limit = 0;      // seconds, 0: none (not reproducible: leaves pending nodes)
   long region_boxes = 1000;   // branch-and-bound boxes of E:digammaclaim per piece

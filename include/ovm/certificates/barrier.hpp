@@ -20,7 +20,8 @@ namespace ovm {
 // phi_dagger on [-ybar, ybar] from the integrator, in s = y + ybar in [0, 2 ybar], next to the
 // closed form on the same pieces. The state is (phi, alpha, beta) with alpha' = beta' = 0, so
 // that Lohner's method tracks the dependence on the parameters; a parameter box is split
-// into `split` pieces along each of x_dagger, alpha, beta that are not points.
+// into `split` pieces along each of x_dagger, alpha, beta that are not points, or with
+// max_rel > 0 x_dagger into pieces no wider than max_rel relatively (geometric).
 struct BarrierStep {
   int piece = 0;
   Interval s;                        // the step in s = y + ybar
@@ -38,7 +39,8 @@ struct BarrierEnclosure {
   double max_width_ode = 0, max_width_closed = 0;  // at the step ends
 };
 BarrierEnclosure enclose_phi_dagger(const Params<Interval>& p, const BarrierConstants<Interval>& b,
-                                    int split = 4, const ode::Options& options = {});
+                                    int split = 4, const ode::Options& options = {},
+                                    double max_rel = 0.0);
 
 // The verdict of inf_{abs(y) <= ybar} phi_dagger(y) >= bound: phi_dagger is decreasing where
 // every step enclosure has phi > 0 (f(phi) < 0), so the inf is phi_dagger(ybar), enclosed by

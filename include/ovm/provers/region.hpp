@@ -22,6 +22,22 @@ struct DigammaCover;
 Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 30000,
                                     int threads = 0, DigammaCover* cover = nullptr);
 
+// sup digamma over the danger region for every parameter of a box however wide, without
+// search: the inequalities for which varpi_dagger is chosen, each enclosed over the box.
+// y <= 0: d digamma/dx = -phi'(y) (P''(x) - 2 beta y/x^3) > 0, so the sup over a section is at
+// x = phi(y) = phi_dagger(y), where digamma = alpha (V(phi/d) - v0)/(alpha + beta/phi^2) (the
+// y terms cancel, phi' = f(phi)) <= -(v0/2) alpha/(alpha + beta/phi_dagger(0)^2), as phi <=
+// x_dagger <= d V^-1(v0/2). 0 <= y = varpi t <= varpi: x >= phi_lower/2 gives (alpha +
+// beta/x^2) y <= (alpha + 4 beta/phi_lower^2) varpi t = (alpha v0/2) t (E:varpidef), and
+// x <= phi(0) <= x_dagger gives P'(x) <= -alpha v0/2, so the bracket of digamma is <= -(alpha
+// v0/2)(1 - t) <= 0; with -phi' >= rho(t) |phi_dagger'(y)| >= rho(t)/(alpha +
+// beta/phi_dagger(varpi)^2) (phi' of E:barrierderivatives, rho' <= 0: L:phiprops), digamma <=
+// -(K rho(t) (1 - t) + varpi t) with K = (alpha v0/2)/(alpha + beta/phi_dagger(varpi)^2),
+// bounded below on 1024 pieces of t. y >= varpi: digamma = -y <= -varpi. value.hi is minus the
+// least of the three margins, value.lo the flat part's attained -varpi (or -inf); boxes = 1024.
+// The paper's shape only (varpi = varpi_dagger, the cut phi_lower/2).
+Region2dMaximum structural_digamma_max(const Params<Interval>& p);
+
 // The boxes on which certify_digamma_max bounded digamma, as the preorders of its bisection
 // trees (split_tree.hpp): the 64 slices of [-ybar, 0] on which digamma is increasing in x
 // ('l' a leaf, 's' a split), the 1-D tree over the values of phi there, and one tree over
