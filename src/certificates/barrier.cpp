@@ -345,16 +345,22 @@ BarrierCtx barrier_context(const Scenario& s, const ode::Options& options) {
     x.sup_rho_prime = std::fmax(x.sup_rho_prime, r.d1.hi());
     x.rho_nonincreasing = x.rho_nonincreasing && r.d1.hi() <= 0;
   }
-  x.flat_inside = b.varpi.hi() <= b.ybar.lo();
+  // varpi = (alpha v0/2)/(alpha + 4 beta/phi_lower^2) < v0/2 for every parameter, a bound
+  // that does not widen with the box as the quotient's enclosure does.
+  x.flat_inside = std::fmin(b.varpi.hi(), (p.v0 / 2.0).hi()) <= b.ybar.lo();
   x.inf_phi = x.flat_inside ? b.phi_varpi
                             : enclosure_or_whole([&] { return phi_enclosure(p, b, b.ybar).value; });
   return x;
 }
 
 Claim claim_integrator_vs_closed_form(BarrierCtx& x, const ClaimUses&) {
-  // In u's variables one state: its initial values cut into pieces 2^-7 wide, relatively.
+  // In u's variables one state: its initial values cut into pieces 2^-7 wide, relatively,
+  // and steps no longer than 1/2 (a longer one, to the lower end of a wide 2 ybar/r, left an
+  // end enclosure 4 times the set's width, from which the integration broke down).
+  ode::Options options = x.options;
+  if (x.u.on) options.h_max = std::fmin(options.h_max, 0.5);
   const BarrierEnclosure& e = x.e =
-      enclose_phi_dagger(x.u.p, x.u.b, 4, x.options, x.u.on ? 0x1p-7 : 0.0);
+      enclose_phi_dagger(x.u.p, x.u.b, 4, options, x.u.on ? 0x1p-7 : 0.0);
   Claim cl;
   cl.id = "E:stochasticbarrier";
   cl.method =

@@ -41,13 +41,17 @@ double xbar_guess(const Params<double>& p, double target) {
 }
 
 // The zero of g(x) = V(x/d) - v0 about the closed form's enclosure xi of d V^-1(v0): the
-// Krawczyk test, or where it fails (over a wide parameter box the zeros spread too far for its
-// contraction) the monotone bracket xi widened by 2^-20: g' = V'(x/d)/d > 0, and V increasing
-// gives g < 0 at the bracket's lower end and g > 0 at its upper end for every parameter.
+// Krawczyk test, or where it or the exclusion outside its box fails (over a wide parameter box
+// the zeros spread too far for its contraction) the monotone bracket xi widened by 2^-20: g' =
+// V'(x/d)/d > 0, and V increasing gives g < 0 at the bracket's lower end and g > 0 at its
+// upper end for every parameter.
 template <class G>
 KrawczykResult zero_of_g(G& g, const Interval& xi) {
   const KrawczykResult k = krawczyk(g, xi.mid());
-  if (k.proved) return k;
+  if (k.proved) {
+    const auto [left, right] = exclude_outside(g, 0.0, k.box);
+    if (left.proved && right.proved) return k;  // else the bracket, whose ends g excludes
+  }
   const double pad = std::fmax(xi.mag(), 1.0) * 0x1p-20;
   const KrawczykResult b =
       monotone_bracket(g, Interval((Interval(xi.lo()) - pad).lo(), (Interval(xi.hi()) + pad).hi()));
