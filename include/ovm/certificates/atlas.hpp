@@ -55,7 +55,10 @@ const std::string& factor_part();
 std::vector<std::pair<std::string, std::string>> atlas_claim_keys(const nlohmann::json& nodes);
 
 struct Options {
-  int max_depth = 16;         // nodes at this depth are not split
+  int max_depth = 16;  // nodes at this depth are not split
+  // Nodes above this depth are split even where every claim is proved, and every node down
+  // to it runs every part: the maps and the constants' ranges at that resolution at least.
+  int min_depth = 0;
   long max_pieces = 1000000;  // evaluations (deterministic: first ones in breadth-first order)
   double time_limit = 0;      // seconds, 0: none (not reproducible: leaves pending nodes)
   long region_boxes = 1000;   // branch-and-bound boxes of E:digammaclaim per piece
@@ -112,6 +115,15 @@ std::string fate(const Atlas& a, const std::string& path);
 std::pair<Box, Box> split_box(const Box& b, int k, double m);
 // The parameter to split (widest relative to the root) and where, or -1 when none can be.
 int split_choice(const Box& root, const Box& b, double* at);
+// The split the tree makes (atlas_split.cpp): the side k that maximizes split_scores, the
+// summed relative width, over the box with only side k kept (the other sides at their
+// midpoints), of the closed forms that the open parts' enclosures are built from (alpha,
+// beta, x_inf, ybar, x_dagger, phi_lower, varpi_dagger, per part); so a side that the failing
+// claims hardly depend on is not halved for nothing. split_choice where no score is positive;
+// -1 when no side can be split. Depends on the box and the open parts alone.
+std::array<double, 6> split_scores(const Box& b, const std::vector<std::string>& open_parts);
+int split_for(const Box& root, const Box& b, const std::vector<std::string>& open_parts,
+              double* at);
 
 struct RunControl {
   std::filesystem::path checkpoint;         // empty: none
