@@ -115,34 +115,41 @@ ode::Integrator<3> barrier_integrator(const Params<Interval>& p, const ode::Opti
       opt);
 }
 
-// One piece (x_dagger, alpha, beta) = start: its steps up to s = (2 ybar).lo, each compared
-// with the closed form, then on to (2 ybar).hi; returns the enclosure of phi_dagger(ybar).
+// One step of a piece, with the closed form phi_dagger(y) (in w = K0 - y = K1 - s) beside it.
+void add_step(const Params<Interval>& p, const BarrierConstants<Interval>& b, int piece,
+              const ode::Step<3>& st, BarrierEnclosure& e) {
+  BarrierStep bs{piece,
+                 st.t,
+                 st.enclosure[0],
+                 st.end[0],
+                 phi_dagger(p, b.K1, st.t),
+                 phi_dagger(p, b.K1, Interval(st.t.hi()))};
+  e.overlap = e.overlap && bs.enclosure.overlaps(bs.closed_over) && bs.end.overlaps(bs.closed_end);
+  e.max_width_ode = std::fmax(e.max_width_ode, bs.end.width());
+  e.max_width_closed = std::fmax(e.max_width_closed, bs.closed_end.width());
+  e.steps.push_back(bs);
+}
+
+// One piece (x_dagger, alpha, beta) = start: its steps up to s = (2 ybar).lo, then on to
+// (2 ybar).hi, every one in e.steps (the claims that scan the steps cover [0, (2 ybar).hi], so
+// the whole range of s for every parameter of the piece); returns the enclosure of
+// phi_dagger(ybar), the hull of the steps over [(2 ybar).lo, (2 ybar).hi].
 Interval enclose_piece(const Params<Interval>& p, const BarrierConstants<Interval>& b,
                        const ode::Integrator<3>& integ, const ode::Box<3>& start,
                        BarrierEnclosure& e) {
   const Interval two_ybar = 2.0 * b.ybar;
   const int piece = e.pieces++;
   const ode::Result<3> r = integ.integrate(start, 0.0, two_ybar.lo());
-  for (const auto& st : r.steps) {
-    // phi_dagger(y) = closed form in w = K0 - y = K1 - s.
-    BarrierStep bs{piece,
-                   st.t,
-                   st.enclosure[0],
-                   st.end[0],
-                   phi_dagger(p, b.K1, st.t),
-                   phi_dagger(p, b.K1, Interval(st.t.hi()))};
-    e.overlap =
-        e.overlap && bs.enclosure.overlaps(bs.closed_over) && bs.end.overlaps(bs.closed_end);
-    e.max_width_ode = std::fmax(e.max_width_ode, bs.end.width());
-    e.max_width_closed = std::fmax(e.max_width_closed, bs.closed_end.width());
-    e.steps.push_back(bs);
-  }
+  for (const auto& st : r.steps) add_step(p, b, piece, st, e);
   Interval at = r.end[0];
   bool ok = r.ok;
   std::string why = r.diagnostic;
   if (ok && two_ybar.hi() > two_ybar.lo()) {
     const ode::Result<3> rest = integ.integrate(r.end, two_ybar.lo(), two_ybar.hi());
-    for (const auto& st : rest.steps) at = Interval::hull(at, st.enclosure[0]);
+    for (const auto& st : rest.steps) {
+      at = Interval::hull(at, st.enclosure[0]);
+      add_step(p, b, piece, st, e);
+    }
     ok = rest.ok;
     why = rest.diagnostic;
   }

@@ -3,7 +3,9 @@
 // certificate's claims, and false claims that must not be proved.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <vector>
 
 #include "mpfr_ref.hpp"
 #include "ovm/certificates/barrier.hpp"
@@ -255,6 +257,27 @@ TEST(Barrier, SixDimensionalBoxIsProvedForEveryParameter) {
       EXPECT_LE(std::fabs(ovm::phi_dagger_second(p, phi)), K2) << corner << " " << phi;
     }
   }
+}
+
+// The claims that scan the steps (E:lowerbarrier's G' < 0, phi_dagger > 0) state them on
+// [0, 2 ybar] for every parameter, so over a box in y0 (ybar wide) each piece's steps must
+// reach (2 ybar).hi, not stop at (2 ybar).lo.
+TEST(Barrier, EveryPieceHasStepsUpToTheLargestTwoYbar) {
+  ovm::Scenario s = ovm::default_scenario();
+  s.name = "wide-ybar";
+  s.alpha = {"0.9", "1.1"};
+  s.y0 = {"-2", "0"};
+  const auto p = s.enclosure();
+  const auto b = ovm::barrier_constants(p);
+  const ovm::BarrierEnclosure e = ovm::enclose_phi_dagger(p, b);
+  ASSERT_TRUE(e.ok) << e.diagnostic;
+  const double top = (2.0 * b.ybar).hi();
+  ASSERT_GT(top, (2.0 * b.ybar).lo() * 1.01);
+  std::vector<double> reached(e.pieces, 0.0);
+  for (const ovm::BarrierStep& st : e.steps) {
+    reached[st.piece] = std::max(reached[st.piece], st.s.hi());
+  }
+  for (int k = 0; k < e.pieces; ++k) EXPECT_GE(reached[k], top) << "piece " << k;
 }
 
 TEST(Barrier, WriterMakesCertificateAndFigureFiles) {

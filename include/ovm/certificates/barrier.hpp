@@ -32,7 +32,7 @@ struct BarrierEnclosure {
   bool ok = true;          // every piece reached s = (2 ybar).hi
   std::string diagnostic;  // the first failure
   int pieces = 0;
-  std::vector<BarrierStep> steps;  // up to s = (2 ybar).lo, all pieces
+  std::vector<BarrierStep> steps;  // up to s = (2 ybar).hi, all pieces
   Interval at_ybar;                // phi_dagger(ybar): integrator, hull over the pieces
   Interval closed_at_ybar;         // phi_dagger(ybar) from the closed form
   bool overlap = true;             // every step: integrator and closed form intersect
