@@ -44,6 +44,22 @@ const Strings kSlowFollower = {"0.5", "2", "1.5", "0.3", "0.4", "2.5"};
 const Strings kFastLeader = {"3", "0.1", "0.7", "1.9", "5", "-0.3"};
 const Strings kCloseCall = {"1.7", "0.35", "2.2", "0.75", "0.15", "-4.2"};
 
+// Every constant of c holds the MPFR value at the 64 corners of [lo, hi] and at mid.
+void expect_constants_at_corners_and_centre(const ovm::Certificate& c, const Strings& lo,
+                                            const Strings& hi, const Strings& mid) {
+  for (int corner = 0; corner <= 64; ++corner) {
+    Strings s;
+    for (int i = 0; i < 6; ++i) s[i] = corner == 64 ? mid[i] : ((corner >> i) & 1 ? hi[i] : lo[i]);
+    const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
+    for (const ovm::Constant& k : c.constants) {
+      const ref::Big v = reference(m, k.name);
+      EXPECT_TRUE(ref::inside(v, k.value))
+          << k.name << " at corner " << corner << " = " << ref::str(v) << " not in "
+          << ovm::fmt_interval(k.value);
+    }
+  }
+}
+
 class PointScenario : public ::testing::TestWithParam<Strings> {};
 
 TEST_P(PointScenario, EnclosuresContainTheMpfrValuesAndAreTight) {
@@ -85,17 +101,7 @@ TEST(BoxScenario, EnclosuresHoldAtCornersAndCentre) {
   for (const ovm::Claim& cl : c.claims) {
     EXPECT_EQ(ovm::to_string(cl.verdict), "proved") << cl.id << ": " << cl.statement;
   }
-  for (int corner = 0; corner <= 64; ++corner) {
-    Strings s;
-    for (int i = 0; i < 6; ++i) s[i] = corner == 64 ? mid[i] : ((corner >> i) & 1 ? hi[i] : lo[i]);
-    const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
-    for (const ovm::Constant& k : c.constants) {
-      const ref::Big v = reference(m, k.name);
-      EXPECT_TRUE(ref::inside(v, k.value))
-          << k.name << " at corner " << corner << " = " << ref::str(v) << " not in "
-          << ovm::fmt_interval(k.value);
-    }
-  }
+  expect_constants_at_corners_and_centre(c, lo, hi, mid);
 }
 
 // A box 20% wide in alpha: R:Pstructure's sign test runs on V(x/d) - v0, which has the zeros
@@ -139,16 +145,7 @@ TEST(BoxScenario, WholeSixDimensionalBoxByBracketsAndScaling) {
       EXPECT_GT(cl.margin->lo(), 0.0);
     }
   }
-  for (int corner = 0; corner <= 64; ++corner) {
-    Strings s;
-    for (int i = 0; i < 6; ++i) s[i] = corner == 64 ? mid[i] : ((corner >> i) & 1 ? hi[i] : lo[i]);
-    const ref::Model m(s[0], s[1], s[2], s[3], s[4], s[5]);
-    for (const ovm::Constant& k : c.constants) {
-      EXPECT_TRUE(ref::inside(reference(m, k.name), k.value))
-          << k.name << " at corner " << corner << " = " << ref::str(reference(m, k.name))
-          << " not in " << ovm::fmt_interval(k.value);
-    }
-  }
+  expect_constants_at_corners_and_centre(c, lo, hi, mid);
 }
 
 // The law behind E:fprimebound over a box: f'_{alpha,beta}(y) = f'_{1,1}(u)/sqrt(alpha beta)
