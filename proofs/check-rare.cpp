@@ -9,7 +9,7 @@ namespace {
 
 // The options as given on the command line.
 struct RareArgs {
-  std::string eps, r, events, dt_study, dt_study_eps;
+  std::string eps, r, events, dt_study, dt_study_eps, coordinate;
   double L = 0, dt = 0, mc_eps_min = 0, time_weight = 0;
   long long particles = 0, replicas = 0, threads = 0, mc_paths = -1;
   std::string seed;
@@ -26,8 +26,13 @@ void add_rare_options(CLI::App& a, RareArgs& g) {
                "near-collision thresholds, comma-separated (default x0/2 and "
                "phi_lower/2)");
   a.add_option("--particles", g.particles, "AMS particles per replica (default 100)");
+  a.add_option("--coordinate", g.coordinate,
+               "AMS reaction coordinate: cost-to-go (-V, V the cost to go of the event by "
+               "dynamic programming) or simple (H + time weight * t; a Brownian estimate in U for "
+               "near collision) (default cost-to-go)");
   a.add_option("--time-weight", g.time_weight,
-               "exceedance: the AMS coordinate is H + this * t (default 0.3)");
+               "exceedance with --coordinate simple: the AMS coordinate is H + this * t (default "
+               "0.3)");
   a.add_option("--replicas", g.replicas, "independent AMS replicas per cell (default 32)");
   a.add_option("--mc-paths", g.mc_paths,
                "brute-force paths for the cells with eps >= --mc-eps-min (default 100000; 0: "
@@ -84,6 +89,12 @@ void apply_rare_options(const CLI::App& app, const RareArgs& g, ovm::RareOptions
   }
   if (app.count("--mc-eps-min")) o.mc_eps_min = g.mc_eps_min;
   if (app.count("--time-weight")) o.time_weight = g.time_weight;
+  if (app.count("--coordinate")) {
+    if (g.coordinate != "cost-to-go" && g.coordinate != "simple") {
+      throw ovm::BadInput("--coordinate " + g.coordinate + ": expected cost-to-go or simple");
+    }
+    o.cost_to_go = g.coordinate == "cost-to-go";
+  }
   if (app.count("--dt-study")) o.dt_study = ovm::parse_number_list(g.dt_study, "--dt-study");
   if (app.count("--dt-study-eps")) {
     o.dt_study_eps = ovm::parse_number_list(g.dt_study_eps, "--dt-study-eps");

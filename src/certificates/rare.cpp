@@ -4,6 +4,8 @@
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include "ovm/certificates/claim_graph.hpp"
@@ -11,6 +13,7 @@
 #include "ovm/io/progress.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/action.hpp"
+#include "ovm/simulation/cost_to_go.hpp"
 #include "ovm/simulation/sde.hpp"
 #include "ovm/simulation/stats.hpp"
 
@@ -38,6 +41,7 @@ struct Cell {
   std::string r_name;
   double eps = 0, dt = 0;
   std::uint64_t seed = 0;
+  std::shared_ptr<const ams::CostToGo> cost_to_go;  // the AMS coordinate (null: the simple one)
 };
 
 struct Outcome {
@@ -65,6 +69,7 @@ ams::Config ams_config(const Params<double>& p, const RareOptions& o, const Cell
   a.replicas = o.replicas;
   a.seed = c.seed;
   a.time_weight = o.time_weight;
+  a.cost_to_go = c.cost_to_go;
   return a;
 }
 
@@ -166,7 +171,8 @@ struct RateRow {
   std::string r_name;
   double lower = 0;
   ldp::ActionResult action;
-  std::string observed;  // eps: eps^2 log P of the AMS estimates
+  double cost_to_go = 0;  // V(0, x0, y0) of the dynamic programming (cost_to_go.hpp)
+  std::string observed;   // eps: eps^2 log P of the AMS estimates
 };
 
 // The state of the part: the parameters, the thresholds, the estimates and the rates.
@@ -181,11 +187,13 @@ struct RareCtx {
   std::vector<std::pair<Cell, Outcome>> done;      // the grid of cells
   std::vector<RateRow> rates;
   std::vector<std::pair<Cell, Outcome>> study;  // the time-step study
+  // The cost to go of each event (and threshold), built once for all eps and dt.
+  std::map<std::pair<ams::Event, double>, std::shared_ptr<const ams::CostToGo>> cost_to_go;
 };
 
 RareCtx rare_context(const Scenario& s, const RareOptions& o) {
   const Params<Interval> pe = s.enclosure();
-  RareCtx x{o, pe, midpoint(pe), small_noise_constants(pe), 0, 0, {}, {}, {}, {}};
+  RareCtx x{o, pe, midpoint(pe), small_noise_constants(pe), 0, 0, {}, {}, {}, {}, {}};
   x.z = boost::math::quantile(boost::math::normal(), 1.0 - (1.0 - o.level) / 2.0);
   x.r_D = sde::default_levels(x.p).x_danger;
   if (o.r.empty()) {
@@ -202,14 +210,23 @@ Interval r_interval(const RareCtx& x, double r) {
   return r == x.r_D ? Interval::hull(Interval(r), phi_lower(x.pe) / 2.0) : Interval(r);
 }
 
-Cell make_cell(const RareCtx& x, ams::Event e, std::size_t threshold, double eps, double dt,
+// The cost to go of the cell's event and threshold (its eps and dt play no part), built on
+// first use.
+std::shared_ptr<const ams::CostToGo> cost_to_go_of(RareCtx& x, const Cell& c) {
+  std::shared_ptr<const ams::CostToGo>& v = x.cost_to_go[{c.event, c.r}];
+  if (!v) v = std::make_shared<const ams::CostToGo>(ams_config(x.p, x.o, c), x.o.threads);
+  return v;
+}
+
+Cell make_cell(RareCtx& x, ams::Event e, std::size_t threshold, double eps, double dt,
                std::uint64_t seed) {
-  Cell c{e, 0, Interval(0.0), "", eps, dt, seed};
+  Cell c{e, 0, Interval(0.0), "", eps, dt, seed, nullptr};
   if (e == ams::Event::near_collision) {
     c.r = x.rs[threshold].first;
     c.r_bound = r_interval(x, c.r);
     c.r_name = x.rs[threshold].second;
   }
+  if (x.o.cost_to_go) c.cost_to_go = cost_to_go_of(x, c);
   return c;
 }
 
@@ -269,9 +286,10 @@ void run_rates(RareCtx& x) {
     }
   }
   for (const auto& [e, rr] : kinds) {
-    const Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed};
+    const Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed, nullptr};
     x.rates.push_back({e, c.r, rr.second, rate_lower_bracket(x, e, c.r),
-                       ldp::minimum_action(ams_config(x.p, o, c)), observed_rates(x, e, c.r)});
+                       ldp::minimum_action(ams_config(x.p, o, c)), cost_to_go_of(x, c)->at_start(),
+                       observed_rates(x, e, c.r)});
   }
 }
 
@@ -299,11 +317,13 @@ std::string ams_method(const RareOptions& o) {
   return "Adaptive multilevel splitting (generalized AMS, Brehier et al. 2016): " +
          std::to_string(o.particles) + " particles, kill every particle at the minimum level, " +
          std::to_string(o.replicas) + " independent replicas; " + num(o.level * 100, 3) +
-         "% Student t interval over the replica estimates; reaction coordinate H + " +
-         num(o.time_weight) +
-         " t (exceedance) or -(g* - g)|g* - g|/(L - t + dt) with g = -U (near collision); the "
-         "(X, U) scheme, dt = " +
-         num(o.dt) + ", L = " + num(o.L) +
+         "% Student t interval over the replica estimates; reaction coordinate " +
+         (o.cost_to_go ? std::string("-V(t, X, Y), V the cost to go of the event (dynamic "
+                                     "programming)")
+                       : "H + " + num(o.time_weight) +
+                             " t (exceedance) or -(g* - g)|g* - g|/(L - t + dt) with g = -U "
+                             "(near collision)") +
+         "; the (X, U) scheme, dt = " + num(o.dt) + ", L = " + num(o.L) +
          "; Philox streams keyed by (seed, replica, branch). Sampling never proves.";
 }
 
@@ -476,13 +496,17 @@ std::string md_rates(const RareCtx& x) {
         "0. The rigorous lower bracket of I_L is the limit of -eps^2 log(bound): 2 alpha "
         "(1 - 0) for exceedance (derivation (a)), (m - A_+ L)^2/(2 L) for near collision "
         "when m > A_+ L (derivation (b)). The minimum action is numerical (an upper "
-        "estimate of I_L up to discretisation), not a proof.\n\n"
+        "estimate of I_L up to discretisation), not a proof. V(0, x0, y0) is I_L again, by "
+        "dynamic programming on a grid (the cost to go of the Method section): a second "
+        "numerical estimate, which does not depend on a starting path; where the two differ "
+        "much, the minimum-action path is a local minimum.\n\n"
         "| event | r | lower bracket (rigorous) | I_L (minimum action) | hitting time | "
-        "eps: eps^2 log P (AMS) |\n|---|---|---|---|---|---|\n";
+        "V(0, x0, y0) (dynamic programming) | eps: eps^2 log P (AMS) |\n"
+        "|---|---|---|---|---|---|---|\n";
   for (const RateRow& r : x.rates) {
     md << "| " << ams::event_name(r.event) << " | " << r.r_name << " | " << fmt_lower(r.lower, 5)
-       << " | " << num(r.action.action, 5) << " | " << num(r.action.T, 3) << " | " << r.observed
-       << " |\n";
+       << " | " << num(r.action.action, 5) << " | " << num(r.action.T, 3) << " | "
+       << num(r.cost_to_go, 5) << " | " << r.observed << " |\n";
   }
   return md.str();
 }
@@ -499,11 +523,20 @@ std::string md_method() {
          "survivor's first grid point with xi above the level, continued with fresh noise. The "
          "run stops when every particle has seen the event (estimate: the weight) or all are "
          "killed at once (estimate 0).\n"
-         "- xi = H + kappa t for exceedance (kappa = --time-weight; tau^H with the "
-         "Brownian-bridge crossing between grid points, as in check-stochastic); for X < r, "
+         "- The reaction coordinate (--coordinate cost-to-go, the default): xi = -V(t, X, Y), V "
+         "the cost to go of the event, inf of (1/2) sum c_k^2 D over controls c replacing the "
+         "noise increments eps dW of steps of length D = L/100 of the same (X, U) scheme, "
+         "subject to reaching the event by L; computed backward by dynamic programming on a "
+         "121 x 121 grid of (x, y) (x nodes dense near the leader), each node's control by a "
+         "coarse search and golden section, V interpolated bilinearly in (x, y) and linearly "
+         "in t. The committor behaves like exp(-V/eps^2) as eps -> 0, so -V ranks states by "
+         "their chance to reach the event in the time left. With --coordinate simple: "
+         "xi = H + kappa t for exceedance (kappa = --time-weight); for X < r, "
          "xi = -(g* - g)|g* - g|/(L - t + dt) with g = -U and g* = beta/r - alpha r (X reaches r "
-         "only when U <= alpha r - beta/r), a Brownian large-deviation stand-in for the "
-         "log-committor. Any xi gives an unbiased estimate; xi only sets the variance.\n"
+         "only when U <= alpha r - beta/r). Exceedance is tau^H with the Brownian-bridge "
+         "crossing between grid points, as in check-stochastic. Any xi gives an unbiased "
+         "estimate; xi only sets the variance (the energy coordinate gave heavy-tailed replica "
+         "estimates: a few replicas carrying most of the mean).\n"
          "- Confidence: the replicas are independent and identically distributed with mean P, "
          "so the Student t interval over them is asymptotically exact in the number of "
          "replicas; the relative half-width is reported.\n"
@@ -528,6 +561,7 @@ json rates_json(const RareCtx& x) {
                      {"r", r.r},
                      {"rate_lower_bracket", r.lower},
                      {"minimum_action", a.action},
+                     {"cost_to_go_action", r.cost_to_go},
                      {"hitting_time", a.T},
                      {"end_violation", a.violation},
                      {"path", {{"t", a.t}, {"x", a.x}, {"y", a.y}}}});
@@ -546,6 +580,7 @@ void add_extra(const RareCtx& x, Certificate& cert) {
                            {"particles", o.particles},
                            {"replicas", o.replicas},
                            {"time_weight", o.time_weight},
+                           {"coordinate", o.cost_to_go ? "cost-to-go" : "simple"},
                            {"seed", o.seed},
                            {"threads", o.threads},
                            {"mc_paths", o.mc_paths},

@@ -12,6 +12,7 @@
 #include "ovm/arithmetic/simd_scalar.hpp"
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/model.hpp"
+#include "ovm/simulation/cost_to_go.hpp"
 #include "ovm/simulation/normals.hpp"
 #include "ovm/simulation/rng.hpp"
 #include "ovm/simulation/sde.hpp"
@@ -157,6 +158,7 @@ class Simulator {
   // log-committor; U is a Brownian motion with a bounded drift, where the smooth -X would tie
   // copies at its turning points and a time-blind -U would crowd the population at the end).
   double xi(const Record& r) const {
+    if (c_.cost_to_go) return -c_.cost_to_go->value(static_cast<double>(r.n) * c_.dt, r.x, r.y);
     if (c_.event == Event::exceedance)
       return r.h + c_.time_weight * static_cast<double>(r.n) * c_.dt;
     const double gap = u_star_ + r.u;

@@ -8,6 +8,7 @@
 #include "ovm/io/scenario.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/ams.hpp"
+#include "ovm/simulation/cost_to_go.hpp"
 #include "ovm/simulation/sde.hpp"
 #include "ovm/simulation/stats.hpp"
 
@@ -51,8 +52,15 @@ ovm::BinomialInterval brute_force(const ovm::ams::Config& a, std::uint64_t paths
   return ovm::clopper_pearson(*events, paths);
 }
 
-void expect_overlap(ovm::ams::Event e, double eps) {
-  const ovm::ams::Config c = config(e, eps, 2e-3, 2.5);
+// The configuration with the cost to go of its event as the reaction coordinate.
+ovm::ams::Config with_cost_to_go(ovm::ams::Config c) {
+  c.cost_to_go = std::make_shared<const ovm::ams::CostToGo>(c, 2);
+  return c;
+}
+
+void expect_overlap(ovm::ams::Event e, double eps, bool cost_to_go = false) {
+  const ovm::ams::Config c =
+      cost_to_go ? with_cost_to_go(config(e, eps, 2e-3, 2.5)) : config(e, eps, 2e-3, 2.5);
   const ovm::ams::Estimate a = ovm::ams::estimate(c, 2);
   std::uint64_t events = 0;
   const ovm::BinomialInterval b = brute_force(c, 60000, &events);
@@ -77,8 +85,27 @@ TEST(Ams, OverlapsBruteForceForNearCollision) {
   expect_overlap(ovm::ams::Event::near_collision, 0.6);
 }
 
-TEST(Ams, BitIdenticalForOneAndTwoThreads) {
+// The cost-to-go coordinate changes where particles split, never the mean: brute force agrees.
+TEST(Ams, OverlapsBruteForceWithTheCostToGoCoordinate) {
+  expect_overlap(ovm::ams::Event::exceedance, 0.7, true);
+  expect_overlap(ovm::ams::Event::near_collision, 0.6, true);
+}
+
+// At eps = 0.4 (P near 3e-11) the energy coordinate H + kappa t gave replica estimates with
+// one replica carrying a large share of the sum; the cost to go gives an interval of 20-40%
+// from 24 replicas of 50 particles, no replica above a quarter of the sum.
+TEST(Ams, CostToGoCoordinateHasNoHeavyTailAtSmallNoise) {
+  ovm::ams::Config c = with_cost_to_go(config(ovm::ams::Event::exceedance, 0.4, 2e-3, 2.5));
+  const ovm::ams::Estimate a = ovm::ams::estimate(c, 2);
+  EXPECT_GT(a.mean, 1e-12);
+  EXPECT_LT(a.mean, 1e-9);
+  EXPECT_LT(a.largest_share, 0.25);
+  EXPECT_LT(a.rel_halfwidth, 0.5);
+}
+
+void expect_same_for_one_and_two_threads(bool cost_to_go) {
   ovm::ams::Config c = config(ovm::ams::Event::exceedance, 0.5, 2e-3, 1.0);
+  if (cost_to_go) c = with_cost_to_go(c);
   c.replicas = 6;
   c.particles = 20;
   const ovm::ams::Estimate one = ovm::ams::estimate(c, 1), two = ovm::ams::estimate(c, 2);
@@ -95,6 +122,13 @@ TEST(Ams, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(ovm::ams::run_replica(c, 3).estimate, one.replicas[3].estimate);
   c.seed = 8;
   EXPECT_NE(ovm::ams::run_replica(c, 3).estimate, one.replicas[3].estimate);
+}
+
+TEST(Ams, BitIdenticalForOneAndTwoThreads) {
+  for (bool cost_to_go : {false, true}) {
+    SCOPED_TRACE(cost_to_go ? "cost to go" : "simple coordinate");
+    expect_same_for_one_and_two_threads(cost_to_go);
+  }
 }
 
 // The AMS step (one lane at a time, simd_scalar.hpp) gives a path the bits the packet kernel

@@ -53,6 +53,7 @@ TEST_F(CheckRare, BadOptionsExitTwoAndWriteNothing) {
                            "--r 1.5",
                            "--mc-paths -3",
                            "--time-weight -1",
+                           "--coordinate energy",
                            "--dt-study 0",
                            "--dt-study-eps -1",
                            "--mc-eps-min nan"}) {

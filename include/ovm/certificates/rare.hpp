@@ -20,7 +20,8 @@ struct RareOptions {
   double dt = 5e-4;
   std::vector<ams::Event> events = {ams::Event::exceedance, ams::Event::near_collision};
   std::vector<double> r;     // near-collision thresholds; empty: {0.5 x0, phi_lower/2}
-  double time_weight = 0.3;  // exceedance: AMS coordinate H + time_weight * t
+  double time_weight = 0.3;  // exceedance: AMS coordinate H + time_weight * t (simple only)
+  bool cost_to_go = true;    // AMS coordinate -V (cost_to_go.hpp); false: the simple ones
   int particles = 100;
   int replicas = 32;
   std::uint64_t seed = 20240601;

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,7 @@
 namespace ovm::ams {
 
 enum class Event { exceedance, near_collision };
+class CostToGo;                         // cost_to_go.hpp
 std::string event_name(Event e);        // "exceedance", "near-collision"
 Event parse_event(const std::string&);  // throws BadInput
 
@@ -42,6 +44,9 @@ struct Config {
   double r = 0;               // near collision: X < r
   bool bridge = true;         // exceedance: Brownian-bridge crossings between grid points
   double time_weight = 0.3;   // exceedance: the reaction coordinate is H + time_weight * t
+  // When set, the reaction coordinate of either event is -V, V this cost to go of the same
+  // event and horizon (the simple coordinates above otherwise).
+  std::shared_ptr<const CostToGo> cost_to_go;
   int particles = 100;
   int replicas = 32;
   std::uint64_t seed = 20240601;

@@ -1,0 +1,104 @@
+// The cost to go of the rare events (cost_to_go.hpp), the AMS reaction coordinate: zero on the
+// event's set and nowhere negative, nondecreasing in t (less time left never costs less), the
+// same for any thread count, and its V(0, x0, y0) between the rigorous lower brackets of the rate
+// and the action of the minimum-action path (action.hpp), an independent method.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "ovm/model/model.hpp"
+#include "ovm/simulation/action.hpp"
+#include "ovm/simulation/cost_to_go.hpp"
+#include "ovm/simulation/sde.hpp"
+
+namespace {
+
+ovm::ams::Config config(ovm::ams::Event e, double r) {
+  ovm::ams::Config c;
+  c.p = ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
+  c.event = e;
+  c.dt = 5e-4;
+  c.steps = ovm::sde::steps_for(2.5, c.dt);
+  c.h_exceed = ovm::h0(c.p) + 1.0;
+  c.r = r;
+  return c;
+}
+
+bool in_event(const ovm::ams::Config& c, double x, double y) {
+  return c.event == ovm::ams::Event::exceedance ? ovm::H(c.p, x, y) > c.h_exceed : x < c.r;
+}
+
+TEST(CostToGo, ZeroOnTheEventNonnegativeAndNondecreasingInTime) {
+  const ovm::ams::CostToGoGrid g{41, 41, 30};
+  for (const auto& c :
+       {config(ovm::ams::Event::exceedance, 0), config(ovm::ams::Event::near_collision, 0.3)}) {
+    const ovm::ams::CostToGo v(c, 2, g);
+    const double D = 2.5 / g.levels;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> ux(0.5 * v.x_lo(), 1.1 * v.x_hi()),
+        uy(-1.1 * v.y_hi(), 1.1 * v.y_hi());
+    int inside = 0;
+    for (int n = 0; n < 4000; ++n) {
+      const double x = ux(rng), y = uy(rng);
+      if (in_event(c, x, y)) {
+        EXPECT_EQ(v.value(1.0, x, y), 0.0) << x << ", " << y;
+        continue;
+      }
+      ++inside;
+      double last = 0;
+      for (int k = 0; k < g.levels; ++k) {
+        const double now = v.value(k * D, x, y);
+        EXPECT_GE(now, 0.0);
+        if (k > 0) {
+          EXPECT_LE(last, now + 1e-12) << "level " << k << " at " << x << ", " << y;
+        }
+        last = now;
+      }
+    }
+    EXPECT_GT(inside, 1000);
+  }
+}
+
+TEST(CostToGo, SameBitsForOneAndTwoThreads) {
+  const ovm::ams::CostToGoGrid g{31, 29, 20};
+  const auto c = config(ovm::ams::Event::exceedance, 0);
+  const ovm::ams::CostToGo one(c, 1, g), two(c, 2, g);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> ux(one.x_lo(), one.x_hi()), uy(-1, 1), ut(0, 2.5);
+  for (int n = 0; n < 1000; ++n) {
+    const double t = ut(rng), x = ux(rng), y = uy(rng);
+    EXPECT_EQ(one.value(t, x, y), two.value(t, x, y));
+  }
+}
+
+// The rate I_L lies above the rigorous brackets (derivations (a) and (b) of check-rare: 2 alpha
+// for exceedance, (m - A_+ L)^2/(2L) for X < r) and at or below the action of any path that
+// reaches the event, the minimum-action path's included; where that path is near optimal (the
+// first two cases) V(0) is within 20% of its action (the grid makes V(0) low, by 2-5% between
+// grids; the minimum-action method scans only four hitting times, which makes its action high:
+// 1.315 against about 1.15 for r = 0.5).
+TEST(CostToGo, RateLiesBetweenTheBracketsAndTheMinimumAction) {
+  struct Case {
+    ovm::ams::Event e;
+    double r, lower;
+    bool near_optimal;
+  };
+  const double A = std::tanh(2.0), m = -1.0 - (0.1 - 10.0);
+  for (const Case& k :
+       {Case{ovm::ams::Event::exceedance, 0, 2.0, true},
+        Case{ovm::ams::Event::near_collision, 0.5, 0.0, true},
+        Case{ovm::ams::Event::near_collision, 0.1, (m - A * 2.5) * (m - A * 2.5) / 5.0, false}}) {
+    const auto c = config(k.e, k.r);
+    const double V0 = ovm::ams::CostToGo(c, 2).at_start();
+    const double I = ovm::ldp::minimum_action(c).action;
+    SCOPED_TRACE(ovm::ams::event_name(k.e) + " r = " + std::to_string(k.r));
+    EXPECT_GE(V0, k.lower);
+    EXPECT_LE(V0, 1.02 * I);
+    if (k.near_optimal) {
+      EXPECT_GE(V0, 0.8 * I);
+    }
+  }
+}
+
+}  // namespace
