@@ -360,30 +360,37 @@ double transition_margin(const Interval& K, const Interval& varpi, double* at) {
 
 }  // namespace
 
+StructuralMargins structural_margins(const Params<Interval>& p) {
+  const BarrierConstants<Interval> b = barrier_constants(p);
+  StructuralMargins s;
+  const Interval half_v0 = p.v0 / 2.0;
+  const Interval phi_0 = phi_dagger(p, b.K0, Interval(0.0));
+  s.left = (half_v0 * p.alpha / (p.alpha + p.beta / sqr(phi_0))).lo();
+  s.K = half_v0 * p.alpha / (p.alpha + p.beta / sqr(b.phi_varpi));
+  s.transition = transition_margin(s.K, b.varpi, &s.t_at);
+  s.flat = b.varpi.lo();
+  return s;
+}
+
 Region2dMaximum structural_digamma_max(const Params<Interval>& p) {
   const BarrierConstants<Interval> b = barrier_constants(p);
   const Danger r{p, b, 0.5 * b.phi_lower};
+  const StructuralMargins s = structural_margins(p);
   Region2dMaximum out = flat_part(r);
-  const Interval half_v0 = p.v0 / 2.0;
-  const Interval phi_0 = phi_dagger(p, b.K0, Interval(0.0));
-  const double left = (half_v0 * p.alpha / (p.alpha + p.beta / sqr(phi_0))).lo();
-  double t_at = 0;
-  const double transition =
-      transition_margin(half_v0 * p.alpha / (p.alpha + p.beta / sqr(b.phi_varpi)), b.varpi, &t_at);
-  const double margin = std::fmin(std::fmin(left, transition), b.varpi.lo());
+  const double margin = std::fmin(std::fmin(s.left, s.transition), s.flat);
   out.value = Interval(std::fmin(out.attained, -margin), -margin);
   out.boxes = kStructuralPieces;
   out.converged = false;
-  if (margin == left) {
-    out.worst_x_lo = phi_0.lo();
+  if (margin == s.left) {
+    out.worst_x_lo = phi_dagger(p, b.K0, Interval(0.0)).lo();
     out.worst_x_hi = b.x_dagger.hi();
     out.worst_y_lo = -b.ybar.hi();
     out.worst_y_hi = 0.0;
-  } else if (margin == transition) {
+  } else if (margin == s.transition) {
     out.worst_x_lo = r.x_min.lo();
     out.worst_x_hi = b.x_dagger.hi();
-    out.worst_y_lo = (b.varpi * t_at).lo();
-    out.worst_y_hi = (b.varpi * (t_at + 1.0 / kStructuralPieces)).hi();
+    out.worst_y_lo = (b.varpi * s.t_at).lo();
+    out.worst_y_hi = (b.varpi * (s.t_at + 1.0 / kStructuralPieces)).hi();
   }
   return out;
 }

@@ -74,6 +74,107 @@ TEST(Region, StructuralBoundHoldsAtEveryPointAndForTheWholeBox) {
   EXPECT_LT(ovm::structural_digamma_max(box).value.hi(), 0.0);
 }
 
+// structural_digamma_max's three margins, each checked on its own part of the danger region
+// (the whole bound hides a wrong one behind the least of the three), at random points of
+// issue 9's box. min_minus_digamma samples -digamma on the part y_lo <= y <= y_hi on a grid
+// of ny x nx points, all in the region (y = y_hi and x = phi(y) included), so it is >= the
+// true min there; a margin above it is false.
+ovm::Params<ovm::Interval> random_point(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double lo[6] = {0.5, 0.5, 0.5, 0.5, 0.5, -2}, hi[6] = {2, 2, 2, 1.5, 2, 0};
+  double v[6];
+  for (int i = 0; i < 6; ++i) v[i] = lo[i] + (hi[i] - lo[i]) * u(rng);
+  return ovm::make_params(ovm::Interval(v[0]), ovm::Interval(v[1]), ovm::Interval(v[2]),
+                          ovm::Interval(v[3]), ovm::Interval(v[4]), ovm::Interval(v[5]));
+}
+double min_minus_digamma(const ovm::Params<double>& p, const ovm::BarrierConstants<double>& b,
+                         double y_lo, double y_hi, int ny, int nx) {
+  double out = 1e300;
+  for (int i = 0; i <= ny; ++i) {
+    const double y = y_lo + (y_hi - y_lo) * (static_cast<double>(i) / ny);
+    const double x_hi = ovm::phi(p, b, y);
+    for (int j = 0; j <= nx; ++j) {
+      const double x = j == nx ? x_hi : b.phi_lower / 2 + (x_hi - b.phi_lower / 2) * j / nx;
+      out = std::min(out, -ovm::digamma(p, b, x, y));
+    }
+  }
+  return out;
+}
+// min over t in [0, 1] of rho(t) (1 - t) + t, sampled (about 0.72, at t near 0.61).
+double least_rho_step() {
+  double out = 1e300;
+  for (int i = 0; i <= 1 << 16; ++i) {
+    const double t = i / 65536.0;
+    out = std::min(out, ovm::rho(t) * (1 - t) + t);
+  }
+  return out;
+}
+
+// Each margin at most the sampled min of -digamma on its part (sound), and within a factor
+// derived for it: left >= min/2, as the min is at most -digamma(phi_dagger(0), 0) = alpha
+// (v0 - V(phi_dagger(0)/d))/(alpha + beta/phi_dagger(0)^2) < 2 left; transition >= (c - 2^-10)
+// min with c = min_t rho(t) (1 - t) + t, as K >= varpi (phi_varpi >= phi_lower/2) and the min
+// is at most -digamma = varpi at y = varpi; flat = varpi, attained at y = varpi.
+TEST(Region, StructuralMarginsBoundMinusDigammaOnTheirParts) {
+  std::mt19937_64 rng(5);
+  const double c = least_rho_step();
+  for (int k = 0; k < 12; ++k) {
+    const auto pi = random_point(rng);
+    const ovm::StructuralMargins s = ovm::structural_margins(pi);
+    const auto p = ovm::midpoint(pi);
+    const auto b = ovm::barrier_constants(p);
+    const double left = min_minus_digamma(p, b, -b.ybar, 0.0, 2000, 100);
+    const double transition = min_minus_digamma(p, b, 0.0, b.varpi, 2000, 100);
+    const double flat = min_minus_digamma(p, b, b.varpi, b.ybar, 200, 20);
+    EXPECT_LE(s.left, left * (1 + 1e-12)) << k;
+    EXPECT_GE(s.left, left / 2 * (1 - 1e-12)) << k;
+    EXPECT_LE(s.transition, transition * (1 + 1e-12)) << k;
+    EXPECT_GE(s.transition, (c - 0x1p-10) * transition * (1 - 1e-9)) << k;
+    EXPECT_LE(s.flat, flat * (1 + 1e-12)) << k;
+    EXPECT_GE(s.flat, flat * (1 - 1e-12)) << k;
+  }
+}
+
+// The inequality that the transition margin is the least of, at every point of the strip:
+// -digamma(x, varpi t) >= K rho(t) (1 - t) + varpi t for phi_lower/2 <= x <= phi(varpi t).
+TEST(Region, StructuralTransitionBoundHoldsAtEveryPointOfTheStrip) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 12; ++k) {
+    const auto pi = random_point(rng);
+    const double K = ovm::structural_margins(pi).K.lo();
+    const auto p = ovm::midpoint(pi);
+    const auto b = ovm::barrier_constants(p);
+    for (int i = 0; i < 20000; ++i) {
+      const double t = i < 1000 ? u(rng) / 100 : u(rng);  // and near t = 0, where rho = 1
+      const double y = b.varpi * t;
+      const double x = b.phi_lower / 2 + (ovm::phi(p, b, y) - b.phi_lower / 2) * u(rng);
+      const double bound = K * ovm::rho(t) * (1 - t) + b.varpi * t;
+      ASSERT_GE(-ovm::digamma(p, b, x, y), bound * (1 - 1e-12))
+          << k << ": x = " << x << ", t = " << t;
+    }
+  }
+}
+
+// The transition margin is the least of that bound over t: at most its sampled min (the
+// pieces' lower ends are among the samples) and at least that less varpi/1024 (on a piece,
+// K rho (1 - t) is taken at the upper end and varpi t at the lower).
+TEST(Region, StructuralTransitionMarginIsTheLeastOfItsBound) {
+  std::mt19937_64 rng(9);
+  for (int k = 0; k < 12; ++k) {
+    const auto pi = random_point(rng);
+    const ovm::StructuralMargins s = ovm::structural_margins(pi);
+    const double K = s.K.lo(), varpi = ovm::barrier_constants(pi).varpi.lo();
+    double least = 1e300;
+    for (int i = 0; i <= 1 << 20; ++i) {
+      const double t = i / 1048576.0;
+      least = std::min(least, K * ovm::rho(t) * (1 - t) + varpi * t);
+    }
+    EXPECT_LE(s.transition, least * (1 + 1e-13)) << k;
+    EXPECT_GE(s.transition, least - varpi / 1024 * (1 + 1e-9)) << k;
+  }
+}
+
 TEST(Region, FalseBoundsAreNotProved) {
   const ovm::Region2dMaximum& m = default_max();
   // digamma at a point of the region is a lower bound of the sup: a bound below it is false.

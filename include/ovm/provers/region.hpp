@@ -38,6 +38,18 @@ Region2dMaximum certify_digamma_max(const Params<Interval>& p, long max_boxes = 
 // The paper's shape only (varpi = varpi_dagger, the cut phi_lower/2).
 Region2dMaximum structural_digamma_max(const Params<Interval>& p);
 
+// The three margins of structural_digamma_max, each a proved lower bound of -digamma on one
+// part of the danger region for every parameter of p: `left` on y <= 0; `transition` on
+// 0 <= y <= varpi, the least over t in [0, 1] of the bound -digamma >= K rho(t) (1 - t) +
+// varpi t at y = varpi t (K as above; its least piece [t_at, t_at + 1/1024]); `flat` on
+// y >= varpi (varpi.lo).
+struct StructuralMargins {
+  double left = 0, transition = 0, flat = 0;
+  Interval K;
+  double t_at = 0;
+};
+StructuralMargins structural_margins(const Params<Interval>& p);
+
 // The boxes on which certify_digamma_max bounded digamma, as the preorders of its bisection
 // trees (split_tree.hpp): the 64 slices of [-ybar, 0] on which digamma is increasing in x
 // ('l' a leaf, 's' a split), the 1-D tree over the values of phi there, and one tree over
