@@ -569,7 +569,11 @@ std::vector<ClaimRule<ConstantsCtx>> constants_rules(bool point) {
   std::vector<ClaimRule<ConstantsCtx>> rules = {
       {{"E:equil", {}, ""}, claim_equil_rule},
       {{"R:Pstructure", {"E:equil"}, ""}, claim_pstructure_rule},
-      {{"E:xbar", {}, ""}, claim_xbar},
+      {{"E:xbar",
+        {"R:Pstructure"},
+        "R:Pstructure: xbar is defined by it (E:hcircdef), and over a box where Krawczyk fails "
+        "the bracket rests on its test (P increasing beyond x_inf)"},
+       claim_xbar},
       {{"P:explicitformula", {}, ""}, claim_explicit_formula_rule},
       {{"P:explicitformula/derivative", {}, ""}, claim_potential_derivative_rule},
       {{"E:stochasticbarrier/closed-form", {}, ""}, claim_barrier_closed_form_rule},

@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "ovm/certificates/barrier.hpp"
 #include "ovm/certificates/blueprint.hpp"
@@ -222,6 +225,35 @@ TEST(ClaimGraph, ADependencyOfAnotherPartFailingDowngradesItsUsers) {
             std::string::npos);
   EXPECT_NE(dot.find("\"L:stochasticbarrier\" -> \"E:lowerbarrier\" [penwidth=2"),
             std::string::npos);  // declared in the code beyond the paper's uses
+}
+
+// E:xbar rests on R:Pstructure (the paper defines xbar by it, and over the 6-D box of issue 9
+// its bracket is R:Pstructure's test): declared, so that with R:Pstructure refuted or
+// inconclusive E:xbar is not proved (its own verdict kept), nor E:levelsetscompact after it.
+TEST(ClaimGraph, PStructureNotProvedDowngradesXbar) {
+  // The default scenario (E:xbar by Krawczyk) and the box (by the bracket).
+  for (const auto& [file, bracket] :
+       {std::pair{"default.json", false}, std::pair{"atlas-box-6d.json", true}}) {
+    const ovm::Certificate c = ovm::certify_constants(
+        ovm::load_scenario(std::string(OVM_SOURCE_DIR) + "/scenarios/" + file));
+    const auto honest = by_id(c.claims);
+    EXPECT_EQ(honest.at("E:xbar").uses, std::vector<std::string>{"R:Pstructure"}) << file;
+    EXPECT_EQ(honest.at("E:xbar").verdict, Verdict::proved) << file;
+    EXPECT_EQ(honest.at("E:xbar").details.contains("bracket"), bracket) << file;
+    for (const Verdict v : {Verdict::refuted, Verdict::inconclusive}) {
+      std::vector<ovm::Certificate> parts = {c};
+      for (Claim& cl : parts[0].claims) {
+        if (cl.id == "R:Pstructure") cl.verdict = v;
+      }
+      ovm::resolve_uses_across_parts(parts);
+      const auto out = by_id(parts[0].claims);
+      const Claim& xbar = out.at("E:xbar");
+      EXPECT_EQ(xbar.verdict, Verdict::inconclusive) << file;
+      EXPECT_EQ(xbar.details["why"], "it uses R:Pstructure, which is " + to_string(v)) << file;
+      EXPECT_EQ(xbar.details["verdict_before_uses"], "proved") << file;
+      EXPECT_EQ(out.at("E:levelsetscompact").verdict, Verdict::inconclusive) << file;
+    }
+  }
 }
 
 TEST(ClaimGraph, TheStochasticPartResolvesTheBarrierClaimsItHolds) {
