@@ -63,7 +63,8 @@ target_compile_options(ovm PUBLIC ${OVM_IEEE_FLAGS} PRIVATE ${OVM_WARNINGS})
 # template on those pairs is inlined (gnu::flatten; simd_dispatch.hpp), so no AVX2 pair crosses
 # a call compiled without AVX: GCC's ABI notes on those templates before inlining do not apply.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/simulation/sde.cpp
-  ${CMAKE_SOURCE_DIR}/src/arithmetic/simd_dispatch.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+  ${CMAKE_SOURCE_DIR}/src/simulation/normals.cpp ${CMAKE_SOURCE_DIR}/src/arithmetic/simd_dispatch.cpp
+  PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 target_link_libraries(ovm PUBLIC Boost::boost Eigen3::Eigen nlohmann_json::nlohmann_json
   CLI11::CLI11 PkgConfig::MPFR Threads::Threads)
 

@@ -1,12 +1,26 @@
+// GCC 12 reports its own AVX-512 intrinsics' undefined source operands as uninitialized
+// (GCC bug 105593) where they are inlined: silenced for the intrinsics headers' lines only,
+// which normals.hpp includes first (through Random123), as in rng.cpp.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include "ovm/simulation/normals.hpp"
+#pragma GCC diagnostic pop
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <numbers>
+
+#include "ovm/arithmetic/simd_math.hpp"
+#include "ovm/arithmetic/simd_pair.hpp"
 
 namespace ovm {
 
 namespace {
+
+constexpr int kAcross = Ziggurat::kAcross;
 
 long double f(long double x) {
   return std::exp(-x * x / 2);
@@ -26,6 +40,62 @@ bool closes_early(long double r) {
     x = std::sqrt(-2.0L * std::log(y));
   }
   return f(x) + v / x > 1;
+}
+
+// The draws of `rows` rows of words accepted at once (x < x_{i+1}), on pairs L: z[j][l] as
+// Ziggurat::sample gives it where bit l of rejected[j] is clear (x the layer table).
+template <class L>
+[[gnu::always_inline]] inline void accept_rows(const double* x, const std::uint64_t (*w)[kAcross],
+                                               int rows, double (*z)[kAcross],
+                                               std::uint32_t* rejected) {
+  using namespace simd;
+  constexpr int kW = kWidth<L>;
+  for (int j = 0; j < rows; ++j) {
+    std::uint32_t r = 0;
+#pragma GCC unroll 8
+    for (int l = 0; l < kAcross; l += kW) {
+      const L v = lanes_load_bits<L>(w[j] + l);
+      const L i = pi_and(v, 0xff);
+      // to_open_unit(w): 1 + k 2^-52 (k the top 52 bits of w) minus 1 plus 2^-53, all exact.
+      const L u = padd(psub(pi_or(pi_srl<12>(v), kOneBits), lanes<L>(1.0)), lanes<L>(0x1p-53));
+      const L xs = pmul(u, pgather(x, i));
+      const unsigned in = static_cast<unsigned>(pbits(plt(xs, pgather(x + 1, i))));
+      r |= (~in & ((1u << kW) - 1)) << l;
+      pstore(z[j] + l, por(xs, pi_sll<55>(pi_and(v, 0x100))));  // with_sign
+    }
+    rejected[j] = r;
+  }
+}
+
+using Accept = void (*)(const double*, const std::uint64_t (*)[kAcross], int, double (*)[kAcross],
+                        std::uint32_t*);
+void accept_generic(const double* x, const std::uint64_t (*w)[kAcross], int rows,
+                    double (*z)[kAcross], std::uint32_t* rejected) {
+  accept_rows<simd::Pair>(x, w, rows, z, rejected);
+}
+#if defined(OVM_SIMD_SSE2)
+[[gnu::flatten]] OVM_TARGET_AVX2 void accept_avx2(const double* x,
+                                                  const std::uint64_t (*w)[kAcross], int rows,
+                                                  double (*z)[kAcross], std::uint32_t* rejected) {
+  accept_rows<__m256d>(x, w, rows, z, rejected);
+}
+[[gnu::flatten]] OVM_TARGET_AVX512 void accept_avx512(const double* x,
+                                                      const std::uint64_t (*w)[kAcross], int rows,
+                                                      double (*z)[kAcross],
+                                                      std::uint32_t* rejected) {
+  accept_rows<__m512d>(x, w, rows, z, rejected);
+}
+#endif
+
+// The variant for isa (automatic: the widest the CPU has).
+Accept accept_for(simd::Isa isa) {
+  static const simd::Isa widest = simd::resolve_isa(simd::Isa::automatic);
+  isa = isa == simd::Isa::automatic ? widest : simd::resolve_isa(isa);
+#if defined(OVM_SIMD_SSE2)
+  if (isa == simd::Isa::avx512) return accept_avx512;
+  if (isa == simd::Isa::avx2) return accept_avx2;
+#endif
+  return accept_generic;
 }
 
 }  // namespace
@@ -82,6 +152,23 @@ double Ziggurat::rejected(int i, double x, std::uint64_t w, const PhiloxStream& 
     i = static_cast<int>(w & 0xff);
     x = PhiloxStream::to_open_unit(w) * x_[i];
     if (x < x_[i + 1]) return with_sign(x, w);
+  }
+}
+
+void Ziggurat::sample_across(const std::uint64_t (*words)[kAcross], int rows, double (*z)[kAcross],
+                             const PhiloxStream* s, std::uint64_t j0, simd::Isa isa) const {
+  const Accept accept = accept_for(isa);
+  constexpr int kChunk = 64;
+  std::uint32_t rejected[kChunk];
+  for (int j = 0; j < rows; j += kChunk) {
+    const int n = std::min(kChunk, rows - j);
+    accept(x_, words + j, n, z + j, rejected);
+    for (int k = 0; k < n; ++k) {
+      for (std::uint32_t m = rejected[k]; m; m &= m - 1) {
+        const int l = std::countr_zero(m);
+        z[j + k][l] = sample(words[j + k][l], s[l], j0 + static_cast<std::uint64_t>(j + k));
+      }
+    }
   }
 }
 

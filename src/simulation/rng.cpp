@@ -19,6 +19,42 @@ namespace ovm {
 
 namespace {
 
+constexpr int kAcross = PhiloxStream::kAcross;
+
+// The round keys of Philox4x32-10 for a key.
+struct RoundKeys {
+  std::uint32_t k0[10], k1[10];
+  RoundKeys(std::uint32_t key0, std::uint32_t key1) {
+    for (int r = 0; r < 10; ++r) {
+      k0[r] = key0, k1[r] = key1;
+      key0 += 0x9E3779B9u, key1 += 0xBB67AE85u;
+    }
+  }
+};
+
+// Counter words 2 and 3 (the path) of the kAcross paths path, path + 1, ..., in the lane order
+// of vectors of `width` 32-bit lanes: the 32-bit unpacks that pair words 0, 1 (2, 3) of a block
+// take lanes 0, 1 of every 128-bit chunk into their low half and lanes 2, 3 into their high
+// half, so lane 4c + r (r < 4) of a vector holds the path whose words land in place 2c + r
+// (r < 2) or width/2 + 2c + r - 2 of the unpacked ones: they come out in path order.
+struct PathWords {
+  alignas(64) std::uint32_t lo[kAcross], hi[kAcross];
+  PathWords(std::uint64_t path, int width) {
+    for (int i = 0; i < kAcross; ++i) {
+      const int k = i % width, c = k / 4, r = k % 4;
+      const std::uint64_t at = path + static_cast<std::uint64_t>(
+                                          i - k + (r < 2 ? 2 * c + r : width / 2 + 2 * c + r - 2));
+      lo[i] = static_cast<std::uint32_t>(at);
+      hi[i] = static_cast<std::uint32_t>(at >> 32);
+    }
+  }
+};
+
+// Counter word 1 of block b of the stream whose tag is in bits 28-31 of `tag` (as block()).
+inline std::uint32_t counter1(std::uint32_t tag, std::uint64_t b) {
+  return static_cast<std::uint32_t>((b >> 32) & 0x0fffffffu) | tag;
+}
+
 #ifdef OVM_RNG_SSE2
 // Four 32 x 32 -> 64 bit products at once: the low and high halves, lane by lane.
 inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
@@ -29,39 +65,56 @@ inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
   return _mm_or_si128(_mm_and_si128(even, low32), _mm_slli_epi64(odd, 32));
 }
 
-// Philox4x32-10 on four counters (b, b + 1, b + 2, b + 3, c1, c2, c3) at once, for blocks
-// b0 .. b0 + count - 1 four at a time; returns how many (a multiple of 4).
-int philox4(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2, std::uint32_t c3,
-            std::uint32_t key0, std::uint32_t key1, int count, std::uint64_t* out) {
+// Philox4x32-10 on four counters (x0, x1, x2, x3) at once, with the round keys k0[r], k1[r]
+// broadcast.
+inline void philox4_rounds(__m128i& x0, __m128i& x1, __m128i& x2, __m128i& x3, const __m128i* k0,
+                           const __m128i* k1) {
   const __m128i m0 = _mm_set1_epi32(static_cast<int>(0xD2511F53u));
   const __m128i m1 = _mm_set1_epi32(static_cast<int>(0xCD9E8D57u));
-  int i = 0;
-  for (; i + 4 <= count; i += 4) {
-    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
-    __m128i x0 = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(b)), _mm_set_epi32(3, 2, 1, 0));
-    __m128i x1 = _mm_set1_epi32(static_cast<int>(c1));
-    __m128i x2 = _mm_set1_epi32(static_cast<int>(c2));
-    __m128i x3 = _mm_set1_epi32(static_cast<int>(c3));
-    std::uint32_t k0 = key0, k1 = key1;
-    for (int r = 0; r < 10; ++r) {
-      if (r > 0) k0 += 0x9E3779B9u, k1 += 0xBB67AE85u;
-      __m128i hi0, hi1;
-      const __m128i lo0 = mulhilo(x0, m0, hi0);
-      const __m128i lo1 = mulhilo(x2, m1, hi1);
-      x0 = _mm_xor_si128(_mm_xor_si128(hi1, x1), _mm_set1_epi32(static_cast<int>(k0)));
-      x1 = lo1;
-      x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), _mm_set1_epi32(static_cast<int>(k1)));
-      x3 = lo0;
-    }
-    const __m128i e01 = _mm_unpacklo_epi32(x0, x1), o01 = _mm_unpacklo_epi32(x2, x3);
-    const __m128i e23 = _mm_unpackhi_epi32(x0, x1), o23 = _mm_unpackhi_epi32(x2, x3);
-    __m128i* const o = reinterpret_cast<__m128i*>(out + 2 * i);
-    _mm_storeu_si128(o, _mm_unpacklo_epi64(e01, o01));
-    _mm_storeu_si128(o + 1, _mm_unpackhi_epi64(e01, o01));
-    _mm_storeu_si128(o + 2, _mm_unpacklo_epi64(e23, o23));
-    _mm_storeu_si128(o + 3, _mm_unpackhi_epi64(e23, o23));
+#pragma GCC unroll 10
+  for (int r = 0; r < 10; ++r) {
+    __m128i hi0, hi1;
+    const __m128i lo0 = mulhilo(x0, m0, hi0);
+    const __m128i lo1 = mulhilo(x2, m1, hi1);
+    x0 = _mm_xor_si128(_mm_xor_si128(hi1, x1), k0[r]);
+    x1 = lo1;
+    x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), k1[r]);
+    x3 = lo0;
   }
-  return i;
+}
+
+// The words (0, 1) of the four paths of a vector to w01, (2, 3) to w23, in path order.
+inline void store4(__m128i x0, __m128i x1, __m128i x2, __m128i x3, std::uint64_t* w01,
+                   std::uint64_t* w23) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(w01), _mm_unpacklo_epi32(x0, x1));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(w01 + 2), _mm_unpackhi_epi32(x0, x1));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(w23), _mm_unpacklo_epi32(x2, x3));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(w23 + 2), _mm_unpackhi_epi32(x2, x3));
+}
+
+// Blocks first .. first + count - 1 of the kAcross paths of pw (PhiloxStream::blocks_across),
+// four paths a vector, two independent vectors at a time to keep the multipliers busy.
+void philox4_across(const PathWords& pw, std::uint32_t tag, std::uint64_t first, int count,
+                    const RoundKeys& rk, std::uint64_t (*out)[kAcross]) {
+  __m128i k0[10], k1[10];
+  for (int r = 0; r < 10; ++r) {
+    k0[r] = _mm_set1_epi32(static_cast<int>(rk.k0[r]));
+    k1[r] = _mm_set1_epi32(static_cast<int>(rk.k1[r]));
+  }
+  const __m128i* const lo = reinterpret_cast<const __m128i*>(pw.lo);
+  const __m128i* const hi = reinterpret_cast<const __m128i*>(pw.hi);
+  for (int i = 0; i < count; ++i) {
+    const std::uint64_t b = first + static_cast<std::uint64_t>(i);
+    const __m128i c0 = _mm_set1_epi32(static_cast<int>(b)), c1 = _mm_set1_epi32(counter1(tag, b));
+    for (int g = 0; g < kAcross / 4; g += 2) {
+      __m128i x0 = c0, x1 = c1, x2 = _mm_load_si128(lo + g), x3 = _mm_load_si128(hi + g);
+      __m128i z0 = c0, z1 = c1, z2 = _mm_load_si128(lo + g + 1), z3 = _mm_load_si128(hi + g + 1);
+      philox4_rounds(x0, x1, x2, x3, k0, k1);
+      philox4_rounds(z0, z1, z2, z3, k0, k1);
+      store4(x0, x1, x2, x3, out[2 * i] + 4 * g, out[2 * i + 1] + 4 * g);
+      store4(z0, z1, z2, z3, out[2 * i] + 4 * g + 4, out[2 * i + 1] + 4 * g + 4);
+    }
+  }
 }
 #endif
 
@@ -74,8 +127,6 @@ __attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __
   return _mm256_mullo_epi32(a, m);
 }
 
-// Philox4x32-10 on eight counters (b, b + 1, ..., b + 7, c1, c2, c3) in (x0, x1, x2, x3), with
-// the round keys k0[r], k1[r] broadcast; rounds fully unrolled.
 __attribute__((target("avx2"), always_inline)) inline void philox8_rounds(__m256i& x0, __m256i& x1,
                                                                           __m256i& x2, __m256i& x3,
                                                                           const __m256i* k0,
@@ -94,61 +145,42 @@ __attribute__((target("avx2"), always_inline)) inline void philox8_rounds(__m256
   }
 }
 
-// Words (0, 1) and (2, 3) of each of the eight blocks as two 64-bit words, block after block
-// (the unpacks work within 128-bit halves: blocks 0, 1, 4, 5 and 2, 3, 6, 7).
 __attribute__((target("avx2"), always_inline)) inline void store8(__m256i x0, __m256i x1,
                                                                   __m256i x2, __m256i x3,
-                                                                  std::uint64_t* out) {
-  const __m256i e01 = _mm256_unpacklo_epi32(x0, x1), o01 = _mm256_unpacklo_epi32(x2, x3);
-  const __m256i e23 = _mm256_unpackhi_epi32(x0, x1), o23 = _mm256_unpackhi_epi32(x2, x3);
-  const __m256i blk[4] = {_mm256_unpacklo_epi64(e01, o01), _mm256_unpackhi_epi64(e01, o01),
-                          _mm256_unpacklo_epi64(e23, o23), _mm256_unpackhi_epi64(e23, o23)};
-  for (int k = 0; k < 4; ++k) {
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * k), _mm256_castsi256_si128(blk[k]));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * (k + 4)),
-                     _mm256_extracti128_si256(blk[k], 1));
-  }
+                                                                  std::uint64_t* w01,
+                                                                  std::uint64_t* w23) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w01), _mm256_unpacklo_epi32(x0, x1));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w01 + 4), _mm256_unpackhi_epi32(x0, x1));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w23), _mm256_unpacklo_epi32(x2, x3));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w23 + 4), _mm256_unpackhi_epi32(x2, x3));
 }
 
-// Blocks b0 .. b0 + count - 1 (a multiple of 8 of them; returns how many), sixteen at a time
-// where it can: two independent groups of eight keep the multipliers busy.
-__attribute__((target("avx2"))) int philox8(std::uint32_t b0, std::uint32_t c1, std::uint32_t c2,
-                                            std::uint32_t c3, std::uint32_t key0,
-                                            std::uint32_t key1, int count, std::uint64_t* out) {
+// Eight paths a vector, both vectors of the sixteen paths at a time.
+__attribute__((target("avx2"))) void philox8_across(const PathWords& pw, std::uint32_t tag,
+                                                    std::uint64_t first, int count,
+                                                    const RoundKeys& rk,
+                                                    std::uint64_t (*out)[kAcross]) {
   __m256i k0[10], k1[10];
-  std::uint32_t a0 = key0, a1 = key1;
   for (int r = 0; r < 10; ++r) {
-    k0[r] = _mm256_set1_epi32(static_cast<int>(a0));
-    k1[r] = _mm256_set1_epi32(static_cast<int>(a1));
-    a0 += 0x9E3779B9u, a1 += 0xBB67AE85u;
+    k0[r] = _mm256_set1_epi32(static_cast<int>(rk.k0[r]));
+    k1[r] = _mm256_set1_epi32(static_cast<int>(rk.k1[r]));
   }
-  const __m256i lane = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
-  const __m256i y1 = _mm256_set1_epi32(static_cast<int>(c1));
-  const __m256i y2 = _mm256_set1_epi32(static_cast<int>(c2));
-  const __m256i y3 = _mm256_set1_epi32(static_cast<int>(c3));
-  int i = 0;
-  for (; i + 16 <= count; i += 16) {
-    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
-    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)), lane), x1 = y1, x2 = y2,
-            x3 = y3;
-    __m256i z0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b + 8)), lane), z1 = y1,
-            z2 = y2, z3 = y3;
+  const __m256i* const lo = reinterpret_cast<const __m256i*>(pw.lo);
+  const __m256i* const hi = reinterpret_cast<const __m256i*>(pw.hi);
+  for (int i = 0; i < count; ++i) {
+    const std::uint64_t b = first + static_cast<std::uint64_t>(i);
+    const __m256i c0 = _mm256_set1_epi32(static_cast<int>(b));
+    const __m256i c1 = _mm256_set1_epi32(static_cast<int>(counter1(tag, b)));
+    __m256i x0 = c0, x1 = c1, x2 = _mm256_load_si256(lo), x3 = _mm256_load_si256(hi);
+    __m256i z0 = c0, z1 = c1, z2 = _mm256_load_si256(lo + 1), z3 = _mm256_load_si256(hi + 1);
     philox8_rounds(x0, x1, x2, x3, k0, k1);
     philox8_rounds(z0, z1, z2, z3, k0, k1);
-    store8(x0, x1, x2, x3, out + 2 * i);
-    store8(z0, z1, z2, z3, out + 2 * (i + 8));
+    store8(x0, x1, x2, x3, out[2 * i], out[2 * i + 1]);
+    store8(z0, z1, z2, z3, out[2 * i] + 8, out[2 * i + 1] + 8);
   }
-  for (; i + 8 <= count; i += 8) {
-    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
-    __m256i x0 = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(b)), lane), x1 = y1, x2 = y2,
-            x3 = y3;
-    philox8_rounds(x0, x1, x2, x3, k0, k1);
-    store8(x0, x1, x2, x3, out + 2 * i);
-  }
-  return i;
 }
 
-// The same on sixteen counters a vector (AVX-512 F), thirty-two at a time.
+// The same on sixteen counters a vector (AVX-512 F).
 __attribute__((target("avx512f"), always_inline)) inline __m512i mulhilo16(__m512i a, __m512i m,
                                                                            __m512i& hi) {
   const __m512i even = _mm512_mul_epu32(a, m);
@@ -173,96 +205,74 @@ __attribute__((target("avx512f"), always_inline)) inline void philox16_rounds(
   }
 }
 
-// The sixteen blocks' words in order (the unpacks work within 128-bit quarters: quarter q of
-// the k-th unpacked vector is block 4 q + k).
 __attribute__((target("avx512f"), always_inline)) inline void store16(__m512i x0, __m512i x1,
                                                                       __m512i x2, __m512i x3,
-                                                                      std::uint64_t* out) {
-  const __m512i e01 = _mm512_unpacklo_epi32(x0, x1), o01 = _mm512_unpacklo_epi32(x2, x3);
-  const __m512i e23 = _mm512_unpackhi_epi32(x0, x1), o23 = _mm512_unpackhi_epi32(x2, x3);
-  const __m512i blk[4] = {_mm512_unpacklo_epi64(e01, o01), _mm512_unpackhi_epi64(e01, o01),
-                          _mm512_unpacklo_epi64(e23, o23), _mm512_unpackhi_epi64(e23, o23)};
-  for (int k = 0; k < 4; ++k) {
-    __m128i* const o = reinterpret_cast<__m128i*>(out);
-    _mm_storeu_si128(o + k, _mm512_castsi512_si128(blk[k]));
-    _mm_storeu_si128(o + 4 + k, _mm512_extracti32x4_epi32(blk[k], 1));
-    _mm_storeu_si128(o + 8 + k, _mm512_extracti32x4_epi32(blk[k], 2));
-    _mm_storeu_si128(o + 12 + k, _mm512_extracti32x4_epi32(blk[k], 3));
-  }
+                                                                      std::uint64_t* w01,
+                                                                      std::uint64_t* w23) {
+  _mm512_storeu_si512(w01, _mm512_unpacklo_epi32(x0, x1));
+  _mm512_storeu_si512(w01 + 8, _mm512_unpackhi_epi32(x0, x1));
+  _mm512_storeu_si512(w23, _mm512_unpacklo_epi32(x2, x3));
+  _mm512_storeu_si512(w23 + 8, _mm512_unpackhi_epi32(x2, x3));
 }
 
-__attribute__((target("avx512f"))) int philox16(std::uint32_t b0, std::uint32_t c1,
-                                                std::uint32_t c2, std::uint32_t c3,
-                                                std::uint32_t key0, std::uint32_t key1, int count,
-                                                std::uint64_t* out) {
+// Sixteen paths a vector, two blocks at a time (for an odd count the last one twice).
+__attribute__((target("avx512f"))) void philox16_across(const PathWords& pw, std::uint32_t tag,
+                                                        std::uint64_t first, int count,
+                                                        const RoundKeys& rk,
+                                                        std::uint64_t (*out)[kAcross]) {
   __m512i k0[10], k1[10];
-  std::uint32_t a0 = key0, a1 = key1;
   for (int r = 0; r < 10; ++r) {
-    k0[r] = _mm512_set1_epi32(static_cast<int>(a0));
-    k1[r] = _mm512_set1_epi32(static_cast<int>(a1));
-    a0 += 0x9E3779B9u, a1 += 0xBB67AE85u;
+    k0[r] = _mm512_set1_epi32(static_cast<int>(rk.k0[r]));
+    k1[r] = _mm512_set1_epi32(static_cast<int>(rk.k1[r]));
   }
-  const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
-  const __m512i y1 = _mm512_set1_epi32(static_cast<int>(c1));
-  const __m512i y2 = _mm512_set1_epi32(static_cast<int>(c2));
-  const __m512i y3 = _mm512_set1_epi32(static_cast<int>(c3));
-  int i = 0;
-  for (; i + 32 <= count; i += 32) {
-    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
-    __m512i x0 = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(b)), lane), x1 = y1, x2 = y2,
-            x3 = y3;
-    __m512i z0 = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(b + 16)), lane), z1 = y1,
-            z2 = y2, z3 = y3;
+  const __m512i lo = _mm512_load_si512(pw.lo), hi = _mm512_load_si512(pw.hi);
+  for (int i = 0; i < count; i += 2) {
+    const int i2 = i + 1 < count ? i + 1 : i;
+    const std::uint64_t b = first + static_cast<std::uint64_t>(i);
+    const std::uint64_t b2 = first + static_cast<std::uint64_t>(i2);
+    __m512i x0 = _mm512_set1_epi32(static_cast<int>(b));
+    __m512i x1 = _mm512_set1_epi32(static_cast<int>(counter1(tag, b))), x2 = lo, x3 = hi;
+    __m512i z0 = _mm512_set1_epi32(static_cast<int>(b2));
+    __m512i z1 = _mm512_set1_epi32(static_cast<int>(counter1(tag, b2))), z2 = lo, z3 = hi;
     philox16_rounds(x0, x1, x2, x3, k0, k1);
     philox16_rounds(z0, z1, z2, z3, k0, k1);
-    store16(x0, x1, x2, x3, out + 2 * i);
-    store16(z0, z1, z2, z3, out + 2 * (i + 16));
+    store16(x0, x1, x2, x3, out[2 * i], out[2 * i + 1]);
+    store16(z0, z1, z2, z3, out[2 * i2], out[2 * i2 + 1]);
   }
-  for (; i + 16 <= count; i += 16) {
-    const std::uint32_t b = b0 + static_cast<std::uint32_t>(i);
-    __m512i x0 = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(b)), lane), x1 = y1, x2 = y2,
-            x3 = y3;
-    philox16_rounds(x0, x1, x2, x3, k0, k1);
-    store16(x0, x1, x2, x3, out + 2 * i);
-  }
-  return i;
 }
 #endif
 
 }  // namespace
 
-void PhiloxStream::blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out,
-                          simd::Isa isa) const {
-  int i = 0;
+void PhiloxStream::blocks_across(StreamTag tag, std::uint64_t first, int count,
+                                 std::uint64_t (*out)[kAcross], simd::Isa isa) const {
 #ifdef OVM_RNG_SSE2
-  // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on several counters at once;
-  // the counters differ in word 0 only, so word 0 must not wrap within the run.
-  if ((first & 0xffffffffu) + static_cast<std::uint64_t>(count) <= 0x100000000u) {
-    const std::uint32_t b0 = static_cast<std::uint32_t>(first);
-    const std::uint32_t c1 = static_cast<std::uint32_t>((first >> 32) & 0x0fffffffu) |
-                             (static_cast<std::uint32_t>(tag) << 28);
-    const std::uint32_t c2 = static_cast<std::uint32_t>(path_);
-    const std::uint32_t c3 = static_cast<std::uint32_t>(path_ >> 32);
+  // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on the paths' counters at
+  // once: they differ in words 2 and 3 only.
+  const RoundKeys rk(key_[0], key_[1]);
+  const std::uint32_t t = static_cast<std::uint32_t>(tag) << 28;
 #ifdef OVM_RNG_AVX2
-    static const simd::Isa widest = simd::resolve_isa(simd::Isa::automatic);
-    isa = isa == simd::Isa::automatic ? widest : simd::resolve_isa(isa);
-    if (isa == simd::Isa::avx512) i = philox16(b0, c1, c2, c3, key_[0], key_[1], count, out);
-    if ((isa == simd::Isa::avx512 || isa == simd::Isa::avx2) && i + 8 <= count) {
-      i += philox8(b0 + static_cast<std::uint32_t>(i), c1, c2, c3, key_[0], key_[1], count - i,
-                   out + 2 * i);
-    }
+  static const simd::Isa widest = simd::resolve_isa(simd::Isa::automatic);
+  isa = isa == simd::Isa::automatic ? widest : simd::resolve_isa(isa);
+  if (isa == simd::Isa::avx512)
+    return philox16_across(PathWords(path_, 16), t, first, count, rk, out);
+  if (isa == simd::Isa::avx2) return philox8_across(PathWords(path_, 8), t, first, count, rk, out);
 #else
-    (void)isa;
+  (void)isa;
 #endif
-    i += philox4(b0 + static_cast<std::uint32_t>(i), c1, c2, c3, key_[0], key_[1], count - i,
-                 out + 2 * i);
+  philox4_across(PathWords(path_, 4), t, first, count, rk, out);
+#else
+  (void)isa;
+  for (int l = 0; l < kAcross; ++l) {
+    PhiloxStream s = *this;
+    s.path_ += static_cast<std::uint64_t>(l);
+    for (int i = 0; i < count; ++i) {
+      const std::array<std::uint32_t, 4> b = s.block(tag, first + static_cast<std::uint64_t>(i));
+      out[2 * i][l] = join(b[0], b[1]);
+      out[2 * i + 1][l] = join(b[2], b[3]);
+    }
   }
 #endif
-  for (; i < count; ++i) {
-    const std::array<std::uint32_t, 4> b = block(tag, first + static_cast<std::uint64_t>(i));
-    out[2 * i] = join(b[0], b[1]);
-    out[2 * i + 1] = join(b[2], b[3]);
-  }
 }
 
 }  // namespace ovm

@@ -68,6 +68,8 @@ constexpr int kBuffer = 64;  // normals per lane per refill (32 Philox blocks)
 // does not accept at once continue on the stream normal_tail, at blocks j 2^20 + k).
 template <int W>
 class NormalSource {
+  static_assert(kLanes == PhiloxStream::kAcross);
+
  public:
   NormalSource(std::uint64_t seed, std::uint64_t first_path) : zig_(Ziggurat::instance()) {
     for (int l = 0; l < kLanes; ++l) streams_.emplace_back(seed, first_path + l);
@@ -82,16 +84,14 @@ class NormalSource {
  private:
   void refill(std::int64_t base) {
     base_ = base;
-    alignas(32) std::uint64_t words[kBuffer];
-    alignas(32) double z[kBuffer];
-    for (int l = 0; l < kLanes; ++l) {
-      const PhiloxStream& s = streams_[l];
-      s.blocks(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBuffer / 2, words, kIsa);
-      zig_.sample_all(words, kBuffer, z, s, static_cast<std::uint64_t>(base));
-      for (int j = 0; j < kBuffer; ++j) buf_[j][l] = z[j];
-    }
+    alignas(64) std::uint64_t words[kBuffer][kLanes];
+    streams_[0].blocks_across(StreamTag::normal, static_cast<std::uint64_t>(base / 2), kBuffer / 2,
+                              words, kIsa);
+    zig_.sample_across(words, kBuffer, buf_, streams_.data(), static_cast<std::uint64_t>(base),
+                       kIsa);
   }
-  // Philox on the instruction set of the kernel's pairs (the same words on every one).
+  // Philox and the ziggurat on the instruction set of the kernel's pairs (the same bits on
+  // every one).
   static constexpr simd::Isa kIsa =
       W == 8 ? simd::Isa::avx512 : (W == 4 ? simd::Isa::avx2 : simd::Isa::generic);
   const Ziggurat& zig_;

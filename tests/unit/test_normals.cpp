@@ -20,39 +20,55 @@ double normal_cdf(double x) {
   return 0.5 * std::erfc(-x / std::numbers::sqrt2);
 }
 
+constexpr int kAcross = ovm::Ziggurat::kAcross;
+
+// The draws of the paths 7, ..., 7 + kAcross - 1, `blocks` Philox blocks each.
 std::vector<double> draws(std::uint64_t seed, int blocks) {
-  const ovm::PhiloxStream s(seed, 7);
+  std::vector<ovm::PhiloxStream> s;
+  for (int l = 0; l < kAcross; ++l) s.emplace_back(seed, 7 + l);
   const ovm::Ziggurat& zig = ovm::Ziggurat::instance();
-  std::vector<std::uint64_t> words(2 * static_cast<std::size_t>(blocks));
+  std::vector<std::uint64_t> words(2 * static_cast<std::size_t>(blocks) * kAcross);
   std::vector<double> z(words.size());
-  s.blocks(ovm::StreamTag::normal, 0, blocks, words.data());
-  zig.sample_all(words.data(), static_cast<int>(words.size()), z.data(), s, 0);
+  auto* w = reinterpret_cast<std::uint64_t(*)[kAcross]>(words.data());
+  s[0].blocks_across(ovm::StreamTag::normal, 0, blocks, w);
+  zig.sample_across(w, 2 * blocks, reinterpret_cast<double(*)[kAcross]>(z.data()), s.data(), 0);
   return z;
 }
 
+// On every instruction set (where the CPU has it).
 TEST(Ziggurat, VectorisedSamplerGivesTheScalarBits) {
-  const ovm::PhiloxStream s(99, 3);
+  std::vector<ovm::PhiloxStream> s;
+  for (int l = 0; l < kAcross; ++l) s.emplace_back(99, 3 + l);
   const ovm::Ziggurat& zig = ovm::Ziggurat::instance();
   rnd::Args g(5);
-  std::vector<std::uint64_t> words(4096);
-  for (std::size_t j = 0; j < words.size(); ++j) {
-    words[j] = g.bits();
-    if (j % 5 == 0) words[j] &= ~std::uint64_t{0xff};        // layer 0: the tail and its base
-    if (j % 7 == 0) words[j] |= std::uint64_t{0xfff} << 52;  // a uniform near 1: rejections
+  constexpr int kRows = 300;
+  std::uint64_t words[kRows][kAcross];
+  for (int j = 0; j < kRows; ++j) {
+    for (int l = 0; l < kAcross; ++l) {
+      std::uint64_t& w = words[j][l];
+      w = g.bits();
+      if ((j + l) % 5 == 0) w &= ~std::uint64_t{0xff};        // layer 0: the tail and its base
+      if ((j + l) % 7 == 0) w |= std::uint64_t{0xfff} << 52;  // a uniform near 1: rejections
+    }
   }
-  std::vector<double> z(words.size());
-  zig.sample_all(words.data(), static_cast<int>(words.size()), z.data(), s, 1000);
-  int mismatches = 0;
-  for (std::size_t j = 0; j < words.size(); ++j) {
-    const double e = zig.sample(words[j], s, 1000 + j);
-    if (std::bit_cast<std::uint64_t>(e) != std::bit_cast<std::uint64_t>(z[j])) ++mismatches;
+  using ovm::simd::Isa;
+  for (Isa isa : {Isa::generic, Isa::avx2, Isa::avx512}) {
+    double z[kRows][kAcross];
+    zig.sample_across(words, kRows, z, s.data(), 1000, isa);
+    int mismatches = 0;
+    for (int j = 0; j < kRows; ++j) {
+      for (int l = 0; l < kAcross; ++l) {
+        const double e = zig.sample(words[j][l], s[l], 1000 + static_cast<std::uint64_t>(j));
+        if (std::bit_cast<std::uint64_t>(e) != std::bit_cast<std::uint64_t>(z[j][l])) ++mismatches;
+      }
+    }
+    EXPECT_EQ(mismatches, 0) << ovm::simd::isa_name(isa);
   }
-  EXPECT_EQ(mismatches, 0);
 }
 
 // Kolmogorov-Smirnov against Phi: sqrt(n) D < 1.95 (the 0.1% critical value) on n = 2^22.
 TEST(Ziggurat, LawIsStandardNormal) {
-  std::vector<double> z = draws(20261212, 1 << 21);
+  std::vector<double> z = draws(20261212, (1 << 21) / kAcross);
   const double n = static_cast<double>(z.size());
   std::sort(z.begin(), z.end());
   double d = 0;

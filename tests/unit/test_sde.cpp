@@ -48,23 +48,29 @@ TEST(Philox, StreamsDependOnSeedPathTagAndBlockOnly) {
 }
 
 // Random123's known-answer vector for Philox4x32-10 (counter 0, key 0), through the stream's
-// counter layout; and the vectorised blocks() (SSE2, AVX2 and AVX-512, where the CPU has them)
-// equal block() everywhere, also where word 0 wraps and for counts that are not multiples of
-// the vector widths.
+// counter layout; and the vectorised blocks_across() (SSE2, AVX2 and AVX-512, where the CPU has
+// them) equal block() of each path everywhere, also where word 0 of the block or of the path
+// wraps.
 TEST(Philox, KnownAnswerAndVectorisedBlocks) {
   const std::array<std::uint32_t, 4> kat = {0x6627e8d5u, 0xe169c58du, 0xbc57ac4cu, 0x9b00dbd8u};
   EXPECT_EQ(ovm::PhiloxStream(0, 0).block(ovm::StreamTag::normal, 0), kat);
-  const ovm::PhiloxStream s(0x1234567890abcdefull, 0xfedcba0987654321ull);
+  constexpr int kAcross = ovm::PhiloxStream::kAcross;
+  const std::uint64_t seed = 0x1234567890abcdefull;
   using ovm::simd::Isa;
   for (Isa isa : {Isa::generic, Isa::avx2, Isa::avx512, Isa::automatic}) {
-    for (std::uint64_t first : {0ull, 5ull, 0xfffffffdull, 0x123456789ull}) {
-      for (int count : {4, 6, 8, 13, 32, 57, 64}) {
-        std::vector<std::uint64_t> w(2 * static_cast<std::size_t>(count));
-        s.blocks(ovm::StreamTag::bridge, first, count, w.data(), isa);
-        for (int i = 0; i < count; ++i) {
-          const auto b = s.block(ovm::StreamTag::bridge, first + static_cast<std::uint64_t>(i));
-          EXPECT_EQ(w[2 * i], (std::uint64_t{b[1]} << 32) | b[0]);
-          EXPECT_EQ(w[2 * i + 1], (std::uint64_t{b[3]} << 32) | b[2]);
+    for (std::uint64_t path : {0ull, 0xfffffff8ull, 0xfedcba0987654321ull}) {
+      const ovm::PhiloxStream s(seed, path);
+      for (std::uint64_t first : {0ull, 0xfffffffdull, 0x123456789ull}) {
+        constexpr int kCount = 7;
+        std::uint64_t w[2 * kCount][kAcross];
+        s.blocks_across(ovm::StreamTag::bridge, first, kCount, w, isa);
+        for (int l = 0; l < kAcross; ++l) {
+          const ovm::PhiloxStream t(seed, path + static_cast<std::uint64_t>(l));
+          for (int i = 0; i < kCount; ++i) {
+            const auto b = t.block(ovm::StreamTag::bridge, first + static_cast<std::uint64_t>(i));
+            EXPECT_EQ(w[2 * i][l], (std::uint64_t{b[1]} << 32) | b[0]);
+            EXPECT_EQ(w[2 * i + 1][l], (std::uint64_t{b[3]} << 32) | b[2]);
+          }
         }
       }
     }

@@ -6,8 +6,7 @@
 #include <bit>
 #include <cstdint>
 
-#include "ovm/arithmetic/simd_math.hpp"
-#include "ovm/arithmetic/simd_pair.hpp"
+#include "ovm/arithmetic/simd_dispatch.hpp"
 #include "ovm/simulation/rng.hpp"
 
 namespace ovm {
@@ -33,24 +32,14 @@ class Ziggurat {
       return with_sign(x, w);
     return rejected(static_cast<int>(i), x, w, s, j);
   }
-  // z[j] = sample(words[j], s, j0 + j), j < n (n a multiple of the pair width), a hardware
-  // vector at a time; the draws not accepted at once go through sample().
-  void sample_all(const std::uint64_t* words, int n, double* z, const PhiloxStream& s,
-                  std::uint64_t j0) const {
-    using namespace simd;
-    for (int j = 0; j < n; j += kPairLanes) {
-      const Pair w = pload_bits(words + j);
-      const Pair i = pi_and(w, 0xff);
-      // to_open_unit(w): 1 + k 2^-52 (k the top 52 bits of w) minus 1 plus 2^-53, all exact.
-      const Pair u = padd(psub(pi_or(pi_srl<12>(w), kOneBits), pset(1.0)), pset(0x1p-53));
-      const Pair x = pmul(u, pgather(x_, i));
-      const int accepted = pbits(plt(x, pgather(x_ + 1, i)));
-      pstore(z + j, por(x, pi_sll<55>(pi_and(w, 0x100))));  // with_sign
-      for (int l = 0; l < kPairLanes; ++l) {
-        if (!(accepted >> l & 1)) z[j + l] = sample(words[j + l], s, j0 + j + l);
-      }
-    }
-  }
+  // z[j][l] = sample(words[j][l], s[l], j0 + j) for the rows j < rows and the lanes
+  // l < kAcross (the paths of PhiloxStream::blocks_across, s[l] their streams), a hardware
+  // vector of isa's pairs (simd_dispatch.hpp; automatic: the widest the CPU has) at a time, the
+  // same bits whichever; the draws not accepted at once go through sample().
+  static constexpr int kAcross = PhiloxStream::kAcross;
+  void sample_across(const std::uint64_t (*words)[kAcross], int rows, double (*z)[kAcross],
+                     const PhiloxStream* s, std::uint64_t j0,
+                     simd::Isa isa = simd::Isa::automatic) const;
 
  private:
   Ziggurat();

@@ -34,12 +34,15 @@ class PhiloxStream {
     return {r[0], r[1], r[2], r[3]};
   }
 
-  // Blocks first .. first + count - 1, the same as block(), as 64-bit words: block first + i
-  // gives out[2i] = w1 w0 and out[2i + 1] = w3 w2 (high word first); several blocks at a time
-  // with SSE2, AVX2 or AVX-512 (isa: simd_dispatch.hpp; automatic: the widest the CPU has;
-  // generic: SSE2), the same words whichever.
-  void blocks(StreamTag tag, std::uint64_t first, int count, std::uint64_t* out,
-              simd::Isa isa = simd::Isa::automatic) const;
+  // The paths of blocks_across: this stream's and the kAcross - 1 after it (the same seed).
+  static constexpr int kAcross = 16;
+  // Blocks first .. first + count - 1 of those paths' streams `tag`, the same as block(), as
+  // 64-bit words: block first + i of path path + l gives out[2i][l] = w1 w0 and
+  // out[2i + 1][l] = w3 w2 (high word first); with SSE2, AVX2 or AVX-512 (isa:
+  // simd_dispatch.hpp; automatic: the widest the CPU has; generic: SSE2), the same words
+  // whichever.
+  void blocks_across(StreamTag tag, std::uint64_t first, int count, std::uint64_t (*out)[kAcross],
+                     simd::Isa isa = simd::Isa::automatic) const;
 
   // Two uniforms in the open interval (0, 1), 52 random bits each, from one block.
   std::array<double, 2> uniforms(StreamTag tag, std::uint64_t block_index) const {
