@@ -59,12 +59,13 @@ target_include_directories(ovm PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(ovm PUBLIC cxx_std_20)
 target_compile_options(ovm PUBLIC ${OVM_IEEE_FLAGS} PRIVATE ${OVM_WARNINGS})
-# The path kernel also runs on AVX2 pairs, in functions compiled for AVX2 into which every
-# template on those pairs is inlined (gnu::flatten; simd_dispatch.hpp), so no AVX2 pair crosses
-# a call compiled without AVX: GCC's ABI notes on those templates before inlining do not apply.
+# The path kernel and its normals (Philox, the ziggurat) also run on AVX2 and AVX-512 vectors, in
+# functions compiled for those into which every template on the vectors is inlined (gnu::flatten;
+# simd_dispatch.hpp), so no such vector crosses a call compiled without AVX: GCC's ABI notes on
+# those templates before inlining do not apply.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/simulation/sde.cpp
-  ${CMAKE_SOURCE_DIR}/src/simulation/normals.cpp ${CMAKE_SOURCE_DIR}/src/arithmetic/simd_dispatch.cpp
-  PROPERTIES COMPILE_OPTIONS -Wno-psabi)
+  ${CMAKE_SOURCE_DIR}/src/simulation/normals.cpp ${CMAKE_SOURCE_DIR}/src/simulation/rng.cpp
+  ${CMAKE_SOURCE_DIR}/src/arithmetic/simd_dispatch.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 target_link_libraries(ovm PUBLIC Boost::boost Eigen3::Eigen nlohmann_json::nlohmann_json
   CLI11::CLI11 PkgConfig::MPFR Threads::Threads)
 

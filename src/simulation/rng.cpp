@@ -21,6 +21,7 @@ namespace {
 
 constexpr int kAcross = PhiloxStream::kAcross;
 
+#ifdef OVM_RNG_SSE2
 // The round keys of Philox4x32-10 for a key.
 struct RoundKeys {
   std::uint32_t k0[10], k1[10];
@@ -32,213 +33,153 @@ struct RoundKeys {
   }
 };
 
-// Counter words 2 and 3 (the path) of the kAcross paths path, path + 1, ..., in the lane order
-// of vectors of `width` 32-bit lanes: the 32-bit unpacks that pair words 0, 1 (2, 3) of a block
-// take lanes 0, 1 of every 128-bit chunk into their low half and lanes 2, 3 into their high
-// half, so lane 4c + r (r < 4) of a vector holds the path whose words land in place 2c + r
-// (r < 2) or width/2 + 2c + r - 2 of the unpacked ones: they come out in path order.
-struct PathWords {
-  alignas(64) std::uint32_t lo[kAcross], hi[kAcross];
-  PathWords(std::uint64_t path, int width) {
-    for (int i = 0; i < kAcross; ++i) {
-      const int k = i % width, c = k / 4, r = k % 4;
-      const std::uint64_t at = path + static_cast<std::uint64_t>(
-                                          i - k + (r < 2 ? 2 * c + r : width / 2 + 2 * c + r - 2));
-      lo[i] = static_cast<std::uint32_t>(at);
-      hi[i] = static_cast<std::uint32_t>(at >> 32);
-    }
-  }
-};
-
-// Counter word 1 of block b of the stream whose tag is in bits 28-31 of `tag` (as block()).
-inline std::uint32_t counter1(std::uint32_t tag, std::uint64_t b) {
-  return static_cast<std::uint32_t>((b >> 32) & 0x0fffffffu) | tag;
+// Counter words 0 and 1 of block b of the stream whose tag is in bits 28-31 of `tag` (as
+// block()), as one 64-bit word, word 1 high.
+inline std::uint64_t counter01(std::uint32_t tag, std::uint64_t b) {
+  return (b & 0x0fffffffffffffffu) | std::uint64_t{tag} << 32;
 }
 
-#ifdef OVM_RNG_SSE2
-// Four 32 x 32 -> 64 bit products at once: the low and high halves, lane by lane.
-inline __m128i mulhilo(__m128i a, __m128i m, __m128i& hi) {
-  const __m128i even = _mm_mul_epu32(a, m);                     // lanes 0 and 2
-  const __m128i odd = _mm_mul_epu32(_mm_srli_epi64(a, 32), m);  // lanes 1 and 3
-  const __m128i low32 = _mm_set_epi32(0, -1, 0, -1);
-  hi = _mm_or_si128(_mm_srli_epi64(even, 32), _mm_andnot_si128(low32, odd));
-  return _mm_or_si128(_mm_and_si128(even, low32), _mm_slli_epi64(odd, 32));
-}
+#define OVM_RNG_AVX2_TARGET __attribute__((target("avx2")))
+#define OVM_RNG_AVX512_TARGET __attribute__((target("avx512f")))
 
-// Philox4x32-10 on four counters (x0, x1, x2, x3) at once, with the round keys k0[r], k1[r]
-// broadcast.
-inline void philox4_rounds(__m128i& x0, __m128i& x1, __m128i& x2, __m128i& x3, const __m128i* k0,
-                           const __m128i* k1) {
-  const __m128i m0 = _mm_set1_epi32(static_cast<int>(0xD2511F53u));
-  const __m128i m1 = _mm_set1_epi32(static_cast<int>(0xCD9E8D57u));
-#pragma GCC unroll 10
-  for (int r = 0; r < 10; ++r) {
-    __m128i hi0, hi1;
-    const __m128i lo0 = mulhilo(x0, m0, hi0);
-    const __m128i lo1 = mulhilo(x2, m1, hi1);
-    x0 = _mm_xor_si128(_mm_xor_si128(hi1, x1), k0[r]);
-    x1 = lo1;
-    x2 = _mm_xor_si128(_mm_xor_si128(hi0, x3), k1[r]);
-    x3 = lo0;
-  }
+// The operations on 64-bit lanes that Philox needs, for each vector type (the type is the
+// argument V*, as in simd_pair.hpp): every lane a, lanes a, a + 1, ..., the product of the low
+// halves, the halves exchanged, the high half shifted down, xor, and a store.
+inline __m128i set64(__m128i*, std::uint64_t a) {
+  return _mm_set1_epi64x(static_cast<long long>(a));
 }
-
-// The words (0, 1) of the four paths of a vector to w01, (2, 3) to w23, in path order.
-inline void store4(__m128i x0, __m128i x1, __m128i x2, __m128i x3, std::uint64_t* w01,
-                   std::uint64_t* w23) {
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(w01), _mm_unpacklo_epi32(x0, x1));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(w01 + 2), _mm_unpackhi_epi32(x0, x1));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(w23), _mm_unpacklo_epi32(x2, x3));
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(w23 + 2), _mm_unpackhi_epi32(x2, x3));
+inline __m128i count64(__m128i*, std::uint64_t a) {
+  return _mm_add_epi64(_mm_set1_epi64x(static_cast<long long>(a)), _mm_set_epi64x(1, 0));
 }
-
-// Blocks first .. first + count - 1 of the kAcross paths of pw (PhiloxStream::blocks_across),
-// four paths a vector, two independent vectors at a time to keep the multipliers busy.
-void philox4_across(const PathWords& pw, std::uint32_t tag, std::uint64_t first, int count,
-                    const RoundKeys& rk, std::uint64_t (*out)[kAcross]) {
-  __m128i k0[10], k1[10];
-  for (int r = 0; r < 10; ++r) {
-    k0[r] = _mm_set1_epi32(static_cast<int>(rk.k0[r]));
-    k1[r] = _mm_set1_epi32(static_cast<int>(rk.k1[r]));
-  }
-  const __m128i* const lo = reinterpret_cast<const __m128i*>(pw.lo);
-  const __m128i* const hi = reinterpret_cast<const __m128i*>(pw.hi);
-  for (int i = 0; i < count; ++i) {
-    const std::uint64_t b = first + static_cast<std::uint64_t>(i);
-    const __m128i c0 = _mm_set1_epi32(static_cast<int>(b)), c1 = _mm_set1_epi32(counter1(tag, b));
-    for (int g = 0; g < kAcross / 4; g += 2) {
-      __m128i x0 = c0, x1 = c1, x2 = _mm_load_si128(lo + g), x3 = _mm_load_si128(hi + g);
-      __m128i z0 = c0, z1 = c1, z2 = _mm_load_si128(lo + g + 1), z3 = _mm_load_si128(hi + g + 1);
-      philox4_rounds(x0, x1, x2, x3, k0, k1);
-      philox4_rounds(z0, z1, z2, z3, k0, k1);
-      store4(x0, x1, x2, x3, out[2 * i] + 4 * g, out[2 * i + 1] + 4 * g);
-      store4(z0, z1, z2, z3, out[2 * i] + 4 * g + 4, out[2 * i + 1] + 4 * g + 4);
-    }
-  }
+inline __m128i mul32(__m128i a, __m128i b) {
+  return _mm_mul_epu32(a, b);
+}
+inline __m128i swap32(__m128i a) {
+  return _mm_shuffle_epi32(a, 0xb1);
+}
+inline __m128i high32(__m128i a) {
+  return _mm_srli_epi64(a, 32);
+}
+inline __m128i vxor(__m128i a, __m128i b) {
+  return _mm_xor_si128(a, b);
+}
+inline void store64(std::uint64_t* p, __m128i a) {
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p), a);
 }
 #endif
 
 #ifdef OVM_RNG_AVX2
-// The same on eight counters (only integer instructions: the words are identical).
-__attribute__((target("avx2"))) inline __m256i mulhilo8(__m256i a, __m256i m, __m256i& hi) {
-  const __m256i even = _mm256_mul_epu32(a, m);
-  const __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(a, 32), m);
-  hi = _mm256_blend_epi32(_mm256_srli_epi64(even, 32), odd, 0xaa);  // odd lanes from odd
-  return _mm256_mullo_epi32(a, m);
+OVM_RNG_AVX2_TARGET inline __m256i set64(__m256i*, std::uint64_t a) {
+  return _mm256_set1_epi64x(static_cast<long long>(a));
+}
+OVM_RNG_AVX2_TARGET inline __m256i count64(__m256i*, std::uint64_t a) {
+  return _mm256_add_epi64(_mm256_set1_epi64x(static_cast<long long>(a)),
+                          _mm256_set_epi64x(3, 2, 1, 0));
+}
+OVM_RNG_AVX2_TARGET inline __m256i mul32(__m256i a, __m256i b) {
+  return _mm256_mul_epu32(a, b);
+}
+OVM_RNG_AVX2_TARGET inline __m256i swap32(__m256i a) {
+  return _mm256_shuffle_epi32(a, 0xb1);
+}
+OVM_RNG_AVX2_TARGET inline __m256i high32(__m256i a) {
+  return _mm256_srli_epi64(a, 32);
+}
+OVM_RNG_AVX2_TARGET inline __m256i vxor(__m256i a, __m256i b) {
+  return _mm256_xor_si256(a, b);
+}
+OVM_RNG_AVX2_TARGET inline void store64(std::uint64_t* p, __m256i a) {
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), a);
 }
 
-__attribute__((target("avx2"), always_inline)) inline void philox8_rounds(__m256i& x0, __m256i& x1,
-                                                                          __m256i& x2, __m256i& x3,
-                                                                          const __m256i* k0,
-                                                                          const __m256i* k1) {
-  const __m256i m0 = _mm256_set1_epi32(static_cast<int>(0xD2511F53u));
-  const __m256i m1 = _mm256_set1_epi32(static_cast<int>(0xCD9E8D57u));
+OVM_RNG_AVX512_TARGET inline __m512i set64(__m512i*, std::uint64_t a) {
+  return _mm512_set1_epi64(static_cast<long long>(a));
+}
+OVM_RNG_AVX512_TARGET inline __m512i count64(__m512i*, std::uint64_t a) {
+  return _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(a)),
+                          _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0));
+}
+OVM_RNG_AVX512_TARGET inline __m512i mul32(__m512i a, __m512i b) {
+  return _mm512_mul_epu32(a, b);
+}
+OVM_RNG_AVX512_TARGET inline __m512i swap32(__m512i a) {
+  return _mm512_shuffle_epi32(a, _MM_PERM_CDAB);
+}
+OVM_RNG_AVX512_TARGET inline __m512i high32(__m512i a) {
+  return _mm512_srli_epi64(a, 32);
+}
+OVM_RNG_AVX512_TARGET inline __m512i vxor(__m512i a, __m512i b) {
+  return _mm512_xor_si512(a, b);
+}
+OVM_RNG_AVX512_TARGET inline void store64(std::uint64_t* p, __m512i a) {
+  _mm512_storeu_si512(p, a);
+}
+#endif
+
+#ifdef OVM_RNG_SSE2
+// Philox4x32-10 with a path in each 64-bit lane of V: a = x0 + 2^32 x1 (counter words 0, 1, the
+// same for every path) and b = x2 + 2^32 x3 (the path). The 32 x 32 -> 64 bit product of a
+// lane's low half is a whole lane, hi:lo, so a round is
+//   a <- swap(x2 m1) ^ (a >> 32) ^ k0,   b <- swap(x0 m0) ^ (b >> 32) ^ k1,
+// and after the ten rounds a and b are the path's words w1 w0 and w3 w2: no transposes.
+// kChains (block, vector) pairs at a time, independent, so that their latencies overlap (8:
+// the fastest measured on AVX2 and AVX-512).
+template <class V>
+[[gnu::always_inline]] inline void philox_across(std::uint64_t path, std::uint32_t tag,
+                                                 std::uint64_t first, int count,
+                                                 const RoundKeys& rk,
+                                                 std::uint64_t (*out)[kAcross]) {
+  constexpr int kW = static_cast<int>(sizeof(V) / 8), kVectors = kAcross / kW, kChains = 8;
+  V* const type = nullptr;
+  V k0[10], k1[10];
+  for (int r = 0; r < 10; ++r) k0[r] = set64(type, rk.k0[r]), k1[r] = set64(type, rk.k1[r]);
+  const V m0 = set64(type, 0xD2511F53u), m1 = set64(type, 0xCD9E8D57u);
+  const int tasks = count * kVectors;  // task t: block t / kVectors, vector t % kVectors
+  for (int t0 = 0; t0 < tasks; t0 += kChains) {
+    V a[kChains], b[kChains];
+    int t[kChains];
+#pragma GCC unroll 8
+    for (int c = 0; c < kChains; ++c) {
+      t[c] = t0 + c < tasks ? t0 + c : tasks - 1;  // past the end: the last one again
+      a[c] = set64(type, counter01(tag, first + static_cast<std::uint64_t>(t[c] / kVectors)));
+      b[c] = count64(type, path + static_cast<std::uint64_t>(kW * (t[c] % kVectors)));
+    }
 #pragma GCC unroll 10
-  for (int r = 0; r < 10; ++r) {
-    __m256i hi0, hi1;
-    const __m256i lo0 = mulhilo8(x0, m0, hi0);
-    const __m256i lo1 = mulhilo8(x2, m1, hi1);
-    x0 = _mm256_xor_si256(_mm256_xor_si256(hi1, x1), k0[r]);
-    x1 = lo1;
-    x2 = _mm256_xor_si256(_mm256_xor_si256(hi0, x3), k1[r]);
-    x3 = lo0;
+    for (int r = 0; r < 10; ++r) {
+#pragma GCC unroll 8
+      for (int c = 0; c < kChains; ++c) {
+        const V p0 = mul32(a[c], m0), p1 = mul32(b[c], m1);
+        a[c] = vxor(swap32(p1), vxor(high32(a[c]), k0[r]));
+        b[c] = vxor(swap32(p0), vxor(high32(b[c]), k1[r]));
+      }
+    }
+#pragma GCC unroll 8
+    for (int c = 0; c < kChains; ++c) {
+      store64(out[2 * (t[c] / kVectors)] + kW * (t[c] % kVectors), a[c]);
+      store64(out[2 * (t[c] / kVectors) + 1] + kW * (t[c] % kVectors), b[c]);
+    }
   }
 }
 
-__attribute__((target("avx2"), always_inline)) inline void store8(__m256i x0, __m256i x1,
-                                                                  __m256i x2, __m256i x3,
-                                                                  std::uint64_t* w01,
-                                                                  std::uint64_t* w23) {
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w01), _mm256_unpacklo_epi32(x0, x1));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w01 + 4), _mm256_unpackhi_epi32(x0, x1));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w23), _mm256_unpacklo_epi32(x2, x3));
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(w23 + 4), _mm256_unpackhi_epi32(x2, x3));
+using Across = void (*)(std::uint64_t, std::uint32_t, std::uint64_t, int, const RoundKeys&,
+                        std::uint64_t (*)[kAcross]);
+void across_sse2(std::uint64_t path, std::uint32_t tag, std::uint64_t first, int count,
+                 const RoundKeys& rk, std::uint64_t (*out)[kAcross]) {
+  philox_across<__m128i>(path, tag, first, count, rk, out);
 }
-
-// Eight paths a vector, both vectors of the sixteen paths at a time.
-__attribute__((target("avx2"))) void philox8_across(const PathWords& pw, std::uint32_t tag,
-                                                    std::uint64_t first, int count,
-                                                    const RoundKeys& rk,
-                                                    std::uint64_t (*out)[kAcross]) {
-  __m256i k0[10], k1[10];
-  for (int r = 0; r < 10; ++r) {
-    k0[r] = _mm256_set1_epi32(static_cast<int>(rk.k0[r]));
-    k1[r] = _mm256_set1_epi32(static_cast<int>(rk.k1[r]));
-  }
-  const __m256i* const lo = reinterpret_cast<const __m256i*>(pw.lo);
-  const __m256i* const hi = reinterpret_cast<const __m256i*>(pw.hi);
-  for (int i = 0; i < count; ++i) {
-    const std::uint64_t b = first + static_cast<std::uint64_t>(i);
-    const __m256i c0 = _mm256_set1_epi32(static_cast<int>(b));
-    const __m256i c1 = _mm256_set1_epi32(static_cast<int>(counter1(tag, b)));
-    __m256i x0 = c0, x1 = c1, x2 = _mm256_load_si256(lo), x3 = _mm256_load_si256(hi);
-    __m256i z0 = c0, z1 = c1, z2 = _mm256_load_si256(lo + 1), z3 = _mm256_load_si256(hi + 1);
-    philox8_rounds(x0, x1, x2, x3, k0, k1);
-    philox8_rounds(z0, z1, z2, z3, k0, k1);
-    store8(x0, x1, x2, x3, out[2 * i], out[2 * i + 1]);
-    store8(z0, z1, z2, z3, out[2 * i] + 8, out[2 * i + 1] + 8);
-  }
+#endif
+#ifdef OVM_RNG_AVX2
+[[gnu::flatten]] OVM_RNG_AVX2_TARGET void across_avx2(std::uint64_t path, std::uint32_t tag,
+                                                      std::uint64_t first, int count,
+                                                      const RoundKeys& rk,
+                                                      std::uint64_t (*out)[kAcross]) {
+  philox_across<__m256i>(path, tag, first, count, rk, out);
 }
-
-// The same on sixteen counters a vector (AVX-512 F).
-__attribute__((target("avx512f"), always_inline)) inline __m512i mulhilo16(__m512i a, __m512i m,
-                                                                           __m512i& hi) {
-  const __m512i even = _mm512_mul_epu32(a, m);
-  const __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(a, 32), m);
-  hi = _mm512_mask_blend_epi32(0xaaaa, _mm512_srli_epi64(even, 32), odd);
-  return _mm512_mask_blend_epi32(0xaaaa, even, _mm512_slli_epi64(odd, 32));
-}
-
-__attribute__((target("avx512f"), always_inline)) inline void philox16_rounds(
-    __m512i& x0, __m512i& x1, __m512i& x2, __m512i& x3, const __m512i* k0, const __m512i* k1) {
-  const __m512i m0 = _mm512_set1_epi32(static_cast<int>(0xD2511F53u));
-  const __m512i m1 = _mm512_set1_epi32(static_cast<int>(0xCD9E8D57u));
-#pragma GCC unroll 10
-  for (int r = 0; r < 10; ++r) {
-    __m512i hi0, hi1;
-    const __m512i lo0 = mulhilo16(x0, m0, hi0);
-    const __m512i lo1 = mulhilo16(x2, m1, hi1);
-    x0 = _mm512_xor_si512(_mm512_xor_si512(hi1, x1), k0[r]);
-    x1 = lo1;
-    x2 = _mm512_xor_si512(_mm512_xor_si512(hi0, x3), k1[r]);
-    x3 = lo0;
-  }
-}
-
-__attribute__((target("avx512f"), always_inline)) inline void store16(__m512i x0, __m512i x1,
-                                                                      __m512i x2, __m512i x3,
-                                                                      std::uint64_t* w01,
-                                                                      std::uint64_t* w23) {
-  _mm512_storeu_si512(w01, _mm512_unpacklo_epi32(x0, x1));
-  _mm512_storeu_si512(w01 + 8, _mm512_unpackhi_epi32(x0, x1));
-  _mm512_storeu_si512(w23, _mm512_unpacklo_epi32(x2, x3));
-  _mm512_storeu_si512(w23 + 8, _mm512_unpackhi_epi32(x2, x3));
-}
-
-// Sixteen paths a vector, two blocks at a time (for an odd count the last one twice).
-__attribute__((target("avx512f"))) void philox16_across(const PathWords& pw, std::uint32_t tag,
-                                                        std::uint64_t first, int count,
-                                                        const RoundKeys& rk,
-                                                        std::uint64_t (*out)[kAcross]) {
-  __m512i k0[10], k1[10];
-  for (int r = 0; r < 10; ++r) {
-    k0[r] = _mm512_set1_epi32(static_cast<int>(rk.k0[r]));
-    k1[r] = _mm512_set1_epi32(static_cast<int>(rk.k1[r]));
-  }
-  const __m512i lo = _mm512_load_si512(pw.lo), hi = _mm512_load_si512(pw.hi);
-  for (int i = 0; i < count; i += 2) {
-    const int i2 = i + 1 < count ? i + 1 : i;
-    const std::uint64_t b = first + static_cast<std::uint64_t>(i);
-    const std::uint64_t b2 = first + static_cast<std::uint64_t>(i2);
-    __m512i x0 = _mm512_set1_epi32(static_cast<int>(b));
-    __m512i x1 = _mm512_set1_epi32(static_cast<int>(counter1(tag, b))), x2 = lo, x3 = hi;
-    __m512i z0 = _mm512_set1_epi32(static_cast<int>(b2));
-    __m512i z1 = _mm512_set1_epi32(static_cast<int>(counter1(tag, b2))), z2 = lo, z3 = hi;
-    philox16_rounds(x0, x1, x2, x3, k0, k1);
-    philox16_rounds(z0, z1, z2, z3, k0, k1);
-    store16(x0, x1, x2, x3, out[2 * i], out[2 * i + 1]);
-    store16(z0, z1, z2, z3, out[2 * i2], out[2 * i2 + 1]);
-  }
+[[gnu::flatten]] OVM_RNG_AVX512_TARGET void across_avx512(std::uint64_t path, std::uint32_t tag,
+                                                          std::uint64_t first, int count,
+                                                          const RoundKeys& rk,
+                                                          std::uint64_t (*out)[kAcross]) {
+  philox_across<__m512i>(path, tag, first, count, rk, out);
 }
 #endif
 
@@ -249,18 +190,17 @@ void PhiloxStream::blocks_across(StreamTag tag, std::uint64_t first, int count,
 #ifdef OVM_RNG_SSE2
   // Philox4x32-10 (Salmon et al. 2011, as in Random123's philox.h) on the paths' counters at
   // once: they differ in words 2 and 3 only.
-  const RoundKeys rk(key_[0], key_[1]);
-  const std::uint32_t t = static_cast<std::uint32_t>(tag) << 28;
+  Across across = across_sse2;
 #ifdef OVM_RNG_AVX2
   static const simd::Isa widest = simd::resolve_isa(simd::Isa::automatic);
   isa = isa == simd::Isa::automatic ? widest : simd::resolve_isa(isa);
-  if (isa == simd::Isa::avx512)
-    return philox16_across(PathWords(path_, 16), t, first, count, rk, out);
-  if (isa == simd::Isa::avx2) return philox8_across(PathWords(path_, 8), t, first, count, rk, out);
+  if (isa == simd::Isa::avx512) across = across_avx512;
+  if (isa == simd::Isa::avx2) across = across_avx2;
 #else
   (void)isa;
 #endif
-  philox4_across(PathWords(path_, 4), t, first, count, rk, out);
+  across(path_, static_cast<std::uint32_t>(tag) << 28, first, count, RoundKeys(key_[0], key_[1]),
+         out);
 #else
   (void)isa;
   for (int l = 0; l < kAcross; ++l) {
