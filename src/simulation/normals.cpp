@@ -42,6 +42,47 @@ bool closes_early(long double r) {
   return f(x) + v / x > 1;
 }
 
+// (x[i], x[i + 1]) for the layer i = w[l] & 0xff of each lane l of the pair, in lo and hi: on
+// x86-64 from one 16-byte load a lane, faster than two gathers.
+template <class L>
+[[gnu::always_inline]] inline void layer_edges(const double* x, const std::uint64_t*, L i, L& lo,
+                                               L& hi) {
+  lo = simd::pgather(x, i);
+  hi = simd::pgather(x + 1, i);
+}
+#if defined(OVM_SIMD_SSE2)
+inline const double* edge(const double* x, std::uint64_t w) {
+  return x + (w & 0xff);
+}
+inline void layer_edges(const double* x, const std::uint64_t* w, __m128d, __m128d& lo,
+                        __m128d& hi) {
+  const __m128d a = _mm_loadu_pd(edge(x, w[0])), b = _mm_loadu_pd(edge(x, w[1]));
+  lo = _mm_unpacklo_pd(a, b);
+  hi = _mm_unpackhi_pd(a, b);
+}
+// Lanes l and l + 1 of each 128-bit half: (x[i_l], x[i_l + 1]) of lane l from a, of lane l + 1
+// from b.
+OVM_TARGET_AVX2 inline __m256d edges2(const double* x, std::uint64_t w0, std::uint64_t w2) {
+  return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(edge(x, w0))),
+                              _mm_loadu_pd(edge(x, w2)), 1);
+}
+OVM_TARGET_AVX2 inline void layer_edges(const double* x, const std::uint64_t* w, __m256d,
+                                        __m256d& lo, __m256d& hi) {
+  const __m256d a = edges2(x, w[0], w[2]), b = edges2(x, w[1], w[3]);
+  lo = _mm256_unpacklo_pd(a, b);
+  hi = _mm256_unpackhi_pd(a, b);
+}
+OVM_TARGET_AVX512 inline void layer_edges(const double* x, const std::uint64_t* w, __m512d,
+                                          __m512d& lo, __m512d& hi) {
+  const __m512d a =
+      _mm512_insertf64x4(_mm512_castpd256_pd512(edges2(x, w[0], w[2])), edges2(x, w[4], w[6]), 1);
+  const __m512d b =
+      _mm512_insertf64x4(_mm512_castpd256_pd512(edges2(x, w[1], w[3])), edges2(x, w[5], w[7]), 1);
+  lo = _mm512_unpacklo_pd(a, b);
+  hi = _mm512_unpackhi_pd(a, b);
+}
+#endif
+
 // The draws of `rows` rows of words accepted at once (x < x_{i+1}), on pairs L: z[j][l] as
 // Ziggurat::sample gives it where bit l of rejected[j] is clear (x the layer table).
 template <class L>
@@ -58,8 +99,10 @@ template <class L>
       const L i = pi_and(v, 0xff);
       // to_open_unit(w): 1 + k 2^-52 (k the top 52 bits of w) minus 1 plus 2^-53, all exact.
       const L u = padd(psub(pi_or(pi_srl<12>(v), kOneBits), lanes<L>(1.0)), lanes<L>(0x1p-53));
-      const L xs = pmul(u, pgather(x, i));
-      const unsigned in = static_cast<unsigned>(pbits(plt(xs, pgather(x + 1, i))));
+      L lo, hi;
+      layer_edges(x, w[j] + l, i, lo, hi);
+      const L xs = pmul(u, lo);
+      const unsigned in = static_cast<unsigned>(pbits(plt(xs, hi)));
       r |= (~in & ((1u << kW) - 1)) << l;
       pstore(z[j] + l, por(xs, pi_sll<55>(pi_and(v, 0x100))));  // with_sign
     }
