@@ -60,8 +60,7 @@ inline void layer_edges(const double* x, const std::uint64_t* w, __m128d, __m128
   lo = _mm_unpacklo_pd(a, b);
   hi = _mm_unpackhi_pd(a, b);
 }
-// Lanes l and l + 1 of each 128-bit half: (x[i_l], x[i_l + 1]) of lane l from a, of lane l + 1
-// from b.
+// (x[i], x[i + 1]) for the layer of the word w0 in the low 128 bits, of w2 in the high ones.
 OVM_TARGET_AVX2 inline __m256d edges2(const double* x, std::uint64_t w0, std::uint64_t w2) {
   return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(edge(x, w0))),
                               _mm_loadu_pd(edge(x, w2)), 1);
@@ -102,8 +101,8 @@ template <class L>
       L lo, hi;
       layer_edges(x, w[j] + l, i, lo, hi);
       const L xs = pmul(u, lo);
-      const unsigned in = static_cast<unsigned>(pbits(plt(xs, hi)));
-      r |= (~in & ((1u << kW) - 1)) << l;
+      const unsigned accepted = static_cast<unsigned>(pbits(plt(xs, hi)));
+      r |= (~accepted & ((1u << kW) - 1)) << l;
       pstore(z[j] + l, por(xs, pi_sll<55>(pi_and(v, 0x100))));  // with_sign
     }
     rejected[j] = r;
