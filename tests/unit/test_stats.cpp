@@ -50,4 +50,27 @@ TEST(ClopperPearson, RejectsImpossibleCounts) {
   EXPECT_THROW(ovm::clopper_pearson(1, 2, 1.0), std::invalid_argument);
 }
 
+// Garwood's interval: k = 0 gives [0, -log(alpha/2)/T]; 10 events in T = 1 at 95% give
+// [4.795389, 18.390356] (standard tables); the exact coverage over Poisson(lambda T) is at least
+// the level.
+TEST(PoissonRate, KnownValuesAndCoverage) {
+  const ovm::RateInterval zero = ovm::poisson_rate(0, 2.0, 0.95);
+  EXPECT_EQ(zero.lo, 0.0);
+  EXPECT_NEAR(zero.hi, -std::log(0.025) / 2.0, 1e-12);
+  const ovm::RateInterval ten = ovm::poisson_rate(10, 1.0, 0.95);
+  EXPECT_NEAR(ten.lo, 4.795389, 1e-6);
+  EXPECT_NEAR(ten.hi, 18.390356, 1e-6);
+  for (double mean : {0.5, 3.0, 12.0, 40.0}) {
+    double coverage = 0;
+    for (unsigned k = 0; k < 200; ++k) {
+      const ovm::RateInterval ci = ovm::poisson_rate(k, 1.0, 0.9);
+      if (ci.lo <= mean && mean <= ci.hi) {
+        coverage += std::exp(k * std::log(mean) - mean - std::lgamma(k + 1.0));
+      }
+    }
+    EXPECT_GE(coverage, 0.9) << "mean = " << mean;
+  }
+  EXPECT_THROW(ovm::poisson_rate(1, 0.0), std::invalid_argument);
+}
+
 }  // namespace

@@ -15,4 +15,12 @@ struct BinomialInterval {
 // lo = 0 when k = 0 and hi = 1 when k = n. Coverage is at least `level` for every p.
 BinomialInterval clopper_pearson(std::uint64_t events, std::uint64_t trials, double level = 0.95);
 
+// The exact (Garwood) interval for the rate of a Poisson process with `events` events in the
+// time `exposure`: chi^2 quantiles alpha/2 of 2k and 1 - alpha/2 of 2k + 2 degrees of
+// freedom, over 2 exposure (lo = 0 when k = 0). Coverage is at least `level` for every rate.
+struct RateInterval {
+  double lo, hi, level;
+};
+RateInterval poisson_rate(std::uint64_t events, double exposure, double level = 0.95);
+
 }  // namespace ovm
