@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "ovm/certificates/rare.hpp"
+#include "ovm/certificates/rare_barrier.hpp"
 #include "ovm/io/cli.hpp"
 
 namespace {
@@ -130,5 +131,6 @@ int main(int argc, char** argv) {
     ovm::validate_rare_options(options, s);
   };
   program.run = [&](const ovm::Scenario& s) { return ovm::check_rare(s, options); };
+  program.write = ovm::write_rare;
   return ovm::proof_main(argc, argv, program);
 }

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "ovm/certificates/claim_graph.hpp"
+#include "ovm/certificates/rare_barrier.hpp"
 #include "ovm/certificates/small_noise.hpp"
 #include "ovm/io/progress.hpp"
 #include "ovm/model/model.hpp"
@@ -186,6 +187,7 @@ struct RareCtx {
   std::vector<std::pair<double, std::string>> rs;  // the near-collision thresholds
   std::vector<std::pair<Cell, Outcome>> done;      // the grid of cells
   std::vector<RateRow> rates;
+  std::vector<BarrierRow> barriers;             // the quasi-potential section (with the rates)
   std::vector<std::pair<Cell, Outcome>> study;  // the time-step study
   // The cost to go of each event (and threshold), built once for all eps and dt.
   std::map<std::pair<ams::Event, double>, std::shared_ptr<const ams::CostToGo>> cost_to_go;
@@ -193,7 +195,7 @@ struct RareCtx {
 
 RareCtx rare_context(const Scenario& s, const RareOptions& o) {
   const Params<Interval> pe = s.enclosure();
-  RareCtx x{o, pe, midpoint(pe), small_noise_constants(pe), 0, 0, {}, {}, {}, {}, {}};
+  RareCtx x{o, pe, midpoint(pe), small_noise_constants(pe), 0, 0, {}, {}, {}, {}, {}, {}};
   x.z = boost::math::quantile(boost::math::normal(), 1.0 - (1.0 - o.level) / 2.0);
   x.r_D = sde::default_levels(x.p).x_danger;
   if (o.r.empty()) {
@@ -291,6 +293,22 @@ void run_rates(RareCtx& x) {
                        ldp::minimum_action(ams_config(x.p, o, c)), cost_to_go_of(x, c)->at_start(),
                        observed_rates(x, e, c.r)});
   }
+}
+
+// The quasi-potential barrier of each event from the equilibrium (rare_barrier.hpp), with the
+// rigorous bracket 2 alpha (h0 + 1) for exceedance.
+void run_barriers(RareCtx& x) {
+  std::vector<BarrierTarget> targets;
+  std::vector<double> lower;
+  for (ams::Event e : x.o.events) {
+    if (e == ams::Event::exceedance) {
+      targets.push_back({e, 0.0, "-"});
+      lower.push_back((2.0 * x.pe.alpha * (h0(x.pe) + 1.0)).lo());
+      continue;
+    }
+    for (const auto& [r, name] : x.rs) targets.push_back({e, r, name}), lower.push_back(0.0);
+  }
+  x.barriers = rare_barriers(x.p, targets, lower, x.o.seed, x.o.threads, x.o.progress);
 }
 
 // The time-step study: the same cells at each step size, independent random numbers each.
@@ -574,6 +592,7 @@ void add_extra(const RareCtx& x, Certificate& cert) {
   cert.extra["rows"] = rows_json(x.done, o);
   cert.extra["dt_study"] = rows_json(x.study, o);
   cert.extra["rates"] = rates_json(x);
+  cert.extra["barriers"] = barriers_json(x.barriers);
   cert.extra["options"] = {{"eps", o.eps},
                            {"L", o.L},
                            {"dt", o.dt},
@@ -662,12 +681,14 @@ Certificate check_rare(const Scenario& s, const RareOptions& o) {
   RareCtx x = rare_context(s, o);
   run_grid(x);
   run_rates(x);
+  if (o.rates) run_barriers(x);
   run_dt_study(x);
   Certificate cert;
   cert.proof = "rare";
   cert.scenario = s;
   cert.claims = run_claims(rare_rules(o.events), x);
-  cert.markdown_extra = md_estimates(x) + md_cost(x) + md_dt_study(x) + md_rates(x) + md_method();
+  cert.markdown_extra = md_estimates(x) + md_cost(x) + md_dt_study(x) + md_rates(x) +
+                        barriers_markdown(x.barriers) + md_method();
   add_extra(x, cert);
   return cert;
 }

@@ -33,8 +33,8 @@ double level_crossing(const Params<double>& p, double h, bool beyond) {
 
 }  // namespace
 
-CostToGo::CostToGo(const Config& c, int threads, const CostToGoGrid& g)
-    : c_(c), g_(g), D_(static_cast<double>(c.steps) * c.dt / g.levels) {
+ValueGrid::ValueGrid(const Config& c, const CostToGoGrid& g, double D)
+    : c_(c), nx_(g.nx), ny_(g.ny), D_(D) {
   validate(c);
   if (g.nx < 2 || g.ny < 2 || g.levels < 2) throw BadInput("cost to go: a grid of >= 2 nodes");
   const Params<double>& p = c.p;
@@ -45,6 +45,11 @@ CostToGo::CostToGo(const Config& c, int threads, const CostToGoGrid& g)
     x_lo_ = potential(p, 0.0) > c.h_exceed ? level_crossing(p, c.h_exceed, false) : 0.02 * xi;
     x_hi_ = level_crossing(p, c.h_exceed, true);
     y_hi_ = std::sqrt(2.0 * c.h_exceed);
+    p_table_.resize(kPotentialNodes + 1);
+    for (int i = 0; i <= kPotentialNodes; ++i) {
+      p_table_[static_cast<std::size_t>(i)] =
+          potential(p, x_lo_ + (x_hi_ - x_lo_) * i / kPotentialNodes);
+    }
   } else {
     // Paths that creep up to the leader keep |y| small (beta y/x^2 brakes them): |y| up to
     // |y0| + ybar, x from r to twice the larger of x0 and x_inf.
@@ -52,21 +57,10 @@ CostToGo::CostToGo(const Config& c, int threads, const CostToGoGrid& g)
     x_hi_ = 2.0 * std::max(p.x0, xi);
     y_hi_ = std::fabs(p.y0) + std::sqrt(2.0 * (h0(p) + 1.0));
   }
-  hy_ = 2.0 * y_hi_ / (g.ny - 1);
-  if (c.event == Event::exceedance) {
-    p_table_.resize(kPotentialNodes + 1);
-    for (int i = 0; i <= kPotentialNodes; ++i) {
-      p_table_[static_cast<std::size_t>(i)] =
-          potential(p, x_lo_ + (x_hi_ - x_lo_) * i / kPotentialNodes);
-    }
-  }
-  const std::size_t slab = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny);
-  v_.assign(slab * static_cast<std::size_t>(g.levels + 1), 0.0);
-  std::vector<double> control(slab, 0.0);
-  for (int k = g.levels; k >= 0; --k) fill_level(k, threads, control);
+  hy_ = 2.0 * y_hi_ / (ny_ - 1);
 }
 
-double CostToGo::potential_table(double x) const {
+double ValueGrid::potential_table(double x) const {
   if (x <= x_lo_ || x >= x_hi_) return potential(c_.p, x);
   const double f = (x - x_lo_) / (x_hi_ - x_lo_) * kPotentialNodes;
   const int i = std::min(static_cast<int>(f), kPotentialNodes - 1);
@@ -75,60 +69,56 @@ double CostToGo::potential_table(double x) const {
   return (1.0 - t) * p_table_[s] + t * p_table_[s + 1];
 }
 
-bool CostToGo::in_event(double x, double y) const {
+bool ValueGrid::in_event(double x, double y) const {
   if (c_.event == Event::near_collision) return x < c_.r;
   return 0.5 * y * y + potential_table(x) > c_.h_exceed;
 }
 
 // The x nodes are x_lo + (x_hi - x_lo) s^2, s uniform in [0, 1]: dense near x_lo, where the
 // brake beta/x^2 varies fastest.
-double CostToGo::x_node(int i) const {
-  const double s = static_cast<double>(i) / (g_.nx - 1);
+double ValueGrid::x_node(int i) const {
+  const double s = static_cast<double>(i) / (nx_ - 1);
   return x_lo_ + (x_hi_ - x_lo_) * s * s;
 }
 
-double CostToGo::interpolate(int k, double x, double y) const {
-  const double fx =
-      std::sqrt((std::clamp(x, x_lo_, x_hi_) - x_lo_) / (x_hi_ - x_lo_)) * (g_.nx - 1);
+double ValueGrid::interpolate(const double* slab, double x, double y) const {
+  const double fx = std::sqrt((std::clamp(x, x_lo_, x_hi_) - x_lo_) / (x_hi_ - x_lo_)) * (nx_ - 1);
   const double fy = (std::clamp(y, -y_hi_, y_hi_) + y_hi_) / hy_;
-  const int i = std::min(static_cast<int>(fx), g_.nx - 2);
-  const int j = std::min(static_cast<int>(fy), g_.ny - 2);
+  const int i = std::min(static_cast<int>(fx), nx_ - 2);
+  const int j = std::min(static_cast<int>(fy), ny_ - 2);
   const double tx = fx - i, ty = fy - j;
-  const double* v = v_.data() +
-                    (static_cast<std::size_t>(k) * static_cast<std::size_t>(g_.nx) +
-                     static_cast<std::size_t>(i)) *
-                        static_cast<std::size_t>(g_.ny) +
-                    j;
-  const double* w = v + g_.ny;
+  const double* v = slab + static_cast<std::size_t>(i) * static_cast<std::size_t>(ny_) +
+                    static_cast<std::size_t>(j);
+  const double* w = v + ny_;
   return (1.0 - tx) * ((1.0 - ty) * v[0] + ty * v[1]) + tx * ((1.0 - ty) * w[0] + ty * w[1]);
 }
 
-// V at node (i, j) of level k from level k + 1, and its control: the best of the coarse
-// controls, the golden section between the neighbours of the best coarse one, and the control
-// `warm` that was best at this node one level later. That last candidate makes V nondecreasing
-// in t exactly, as the exact minimum is (less time left never costs less): by induction,
-// V_k(z) <= J_{k+1}(warm) <= J_{k+2}(warm) = V_{k+1}(z), J_m(c) being the cost of c against
-// level m.
-CostToGo::Node CostToGo::node_value(int k, int i, int j, double warm) const {
+double ValueGrid::step_to(double x, double y, double ctl, double* yn) const {
   const Params<double>& p = c_.p;
-  const double x = x_node(i), y = -y_hi_ + hy_ * j;
-  if (in_event(x, y)) return {0.0, 0.0};
-  if (k == g_.levels) return {kActionCap, 0.0};
   const double D = D_, qa = 1.0 + p.alpha * D;
-  const double u_pre = y + p.alpha * x - p.beta / x - D * potential_prime(p, x);
-  Node best{kActionCap, 0.0};
+  const double un = y + p.alpha * x - p.beta / x - D * potential_prime(p, x) + D * ctl;
+  const double b = x + D * un;
+  const double sq = std::sqrt(b * b + 4.0 * qa * p.beta * D);
+  const double xn = b < 0 ? 2.0 * p.beta * D / (sq - b) : (b + sq) / (2.0 * qa);
+  *yn = un - p.alpha * xn + p.beta / xn;
+  return xn;
+}
+
+// The candidate `warm` (the best control of the same node one level later, when building V)
+// makes V nondecreasing in t exactly, as the exact minimum is (less time left never costs less):
+// by induction, V_k(z) <= J_{k+1}(warm) <= J_{k+2}(warm) = V_{k+1}(z), J_m(c) being the cost of
+// c against level m.
+ValueGrid::Best ValueGrid::best(const double* next, double x, double y, double warm) const {
+  Best out{kActionCap, 0.0};
   auto cost = [&](double ctl) {
-    const double un = u_pre + D * ctl;
-    const double b = x + D * un;
-    const double sq = std::sqrt(b * b + 4.0 * qa * p.beta * D);
-    const double xn = b < 0 ? 2.0 * p.beta * D / (sq - b) : (b + sq) / (2.0 * qa);
-    const double yn = un - p.alpha * xn + p.beta / xn;
-    const double v = 0.5 * ctl * ctl * D + (in_event(xn, yn) ? 0.0 : interpolate(k + 1, xn, yn));
-    if (v < best.value) best = {v, ctl};
+    double yn = 0;
+    const double xn = step_to(x, y, ctl, &yn);
+    const double v = 0.5 * ctl * ctl * D_ + (in_event(xn, yn) ? 0.0 : interpolate(next, xn, yn));
+    if (v < out.value) out = {v, ctl};
     return v;
   };
   cost(warm);
-  const double C = std::sqrt(2.0 * kActionCap / D);
+  const double C = std::sqrt(2.0 * kActionCap / D_);
   auto control = [&](int m) {
     const double s = static_cast<double>(m) / kControlSteps;
     return C * s * std::fabs(s);
@@ -147,38 +137,106 @@ CostToGo::Node CostToGo::node_value(int k, int i, int j, double warm) const {
     const double fl = cost(l), fr = cost(r);
     (fl < fr ? b : a) = fl < fr ? r : l;
   }
-  return best;
+  return out;
 }
 
-// Level k from level k + 1, node by node (independent tasks: the same bits for any thread
-// count); `control` holds the best controls of level k + 1 and gets those of level k.
-void CostToGo::fill_level(int k, int threads, std::vector<double>& control) {
-  const std::size_t ny = static_cast<std::size_t>(g_.ny);
-  const std::size_t base = static_cast<std::size_t>(k) * static_cast<std::size_t>(g_.nx) * ny;
-  std::vector<double> next(control.size());
-  parallel_for(g_.nx, threads, [&](int i) {
-    for (int j = 0; j < g_.ny; ++j) {
-      const std::size_t n = static_cast<std::size_t>(i) * ny + static_cast<std::size_t>(j);
-      const Node v = node_value(k, i, j, control[n]);
-      v_[base + n] = v.value;
-      next[n] = v.control;
+// Node by node (independent tasks: the same bits for any thread count).
+void ValueGrid::update(const double* next, double* out, std::vector<double>& control,
+                       int threads) const {
+  std::vector<double> warm(control);
+  parallel_for(nx_, threads, [&](int i) {
+    for (int j = 0; j < ny_; ++j) {
+      const std::size_t n =
+          static_cast<std::size_t>(i) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(j);
+      const double x = x_node(i), y = -y_hi_ + hy_ * j;
+      const Best b = in_event(x, y) ? Best{0.0, 0.0} : best(next, x, y, warm[n]);
+      out[n] = b.value;
+      control[n] = b.control;
     }
   });
-  control.swap(next);
+}
+
+std::vector<double> ValueGrid::terminal() const {
+  std::vector<double> v(nodes());
+  for (int i = 0; i < nx_; ++i) {
+    for (int j = 0; j < ny_; ++j) {
+      v[static_cast<std::size_t>(i) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(j)] =
+          in_event(x_node(i), -y_hi_ + hy_ * j) ? 0.0 : kActionCap;
+    }
+  }
+  return v;
+}
+
+CostToGo::CostToGo(const Config& c, int threads, const CostToGoGrid& g)
+    : c_(c), levels_(g.levels), grid_(c, g, static_cast<double>(c.steps) * c.dt / g.levels) {
+  const std::size_t n = grid_.nodes();
+  v_.resize(n * static_cast<std::size_t>(levels_ + 1));
+  const std::vector<double> last = grid_.terminal();
+  std::copy(last.begin(), last.end(), v_.begin() + static_cast<std::ptrdiff_t>(n) * levels_);
+  std::vector<double> control(n, 0.0);
+  for (int k = levels_ - 1; k >= 0; --k) {
+    grid_.update(slab(k + 1), v_.data() + static_cast<std::size_t>(k) * n, control, threads);
+  }
 }
 
 double CostToGo::value(double t, double x, double y) const {
-  if (in_event(x, y)) return 0.0;
-  const double L = static_cast<double>(c_.steps) * c_.dt;
-  const double f = std::max(t, 0.0) / D_;
+  if (grid_.in_event(x, y)) return 0.0;
+  const double D = grid_.D(), L = static_cast<double>(c_.steps) * c_.dt;
+  const double f = std::max(t, 0.0) / D;
   const int k = static_cast<int>(f);
-  if (k >= g_.levels - 1) return interpolate(g_.levels - 1, x, y) * D_ / std::max(L - t, 0.01 * D_);
+  if (k >= levels_ - 1) {
+    return grid_.interpolate(slab(levels_ - 1), x, y) * D / std::max(L - t, 0.01 * D);
+  }
   const double s = f - k;
-  return (1.0 - s) * interpolate(k, x, y) + s * interpolate(k + 1, x, y);
+  return (1.0 - s) * grid_.interpolate(slab(k), x, y) + s * grid_.interpolate(slab(k + 1), x, y);
 }
 
 double CostToGo::at_start() const {
   return value(0.0, c_.p.x0, c_.p.y0);
+}
+
+namespace {
+
+// The most likely path to the event under the values v: the step with the best control from
+// (x, y), until the event's set or `steps` steps.
+void trace_path(const ValueGrid& grid, const std::vector<double>& v, double x, double y, int steps,
+                QuasiPotential& out) {
+  double warm = 0;
+  for (int n = 0; n <= steps; ++n) {
+    out.t.push_back(n * grid.D());
+    out.x.push_back(x);
+    out.y.push_back(y);
+    if (grid.in_event(x, y)) {
+      out.reached = true;
+      break;
+    }
+    warm = grid.best(v.data(), x, y, warm).control;
+    x = grid.step_to(x, y, warm, &y);
+  }
+}
+
+}  // namespace
+
+QuasiPotential quasi_potential(const Config& c, int threads, double T, double D,
+                               const CostToGoGrid& g) {
+  const ValueGrid grid(c, g, D);
+  const double xi = x_inf(c.p);
+  std::vector<double> v = grid.terminal(), next(v.size()), control(v.size(), 0.0);
+  QuasiPotential out;
+  out.T = T;
+  const int steps = static_cast<int>(std::lround(T / D)), tail = steps / 4;
+  double at_tail = 0;
+  for (int k = 1; k <= steps; ++k) {
+    grid.update(v.data(), next.data(), control, threads);
+    v.swap(next);
+    if (k == steps - tail) at_tail = grid.interpolate(v.data(), xi, 0.0);
+  }
+  out.W = grid.interpolate(v.data(), xi, 0.0);
+  out.tail_change = at_tail - out.W;
+  // From the equilibrium itself the best control is about 0 (the values are flattest there):
+  // the path starts a step of the grid away, toward the event.
+  trace_path(grid, v, xi + 0.05 * (c.event == Event::near_collision ? -1 : 1), 0.0, 4 * steps, out);
+  return out;
 }
 
 }  // namespace ovm::ams

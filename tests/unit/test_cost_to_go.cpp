@@ -101,4 +101,33 @@ TEST(CostToGo, RateLiesBetweenTheBracketsAndTheMinimumAction) {
   }
 }
 
+// The barrier from the equilibrium: above the rigorous bracket 2 alpha (h0 + 1) for exceedance
+// (derivation (a) from energy 0), and for X < 0.5 within 5% below the action of the
+// minimum-action path from the equilibrium (an independent upper estimate); converged to 1%
+// over the last quarter of its horizon.
+TEST(QuasiPotential, AboveTheBracketAndBesideTheMinimumAction) {
+  const ovm::ams::CostToGoGrid g{81, 81, 100};
+  const auto ce = config(ovm::ams::Event::exceedance, 0);
+  const ovm::ams::QuasiPotential we = ovm::ams::quasi_potential(ce, 2, 20, 0.1, g);
+  EXPECT_GE(we.W, 2.0 * (ovm::h0(ce.p) + 1.0));
+  EXPECT_LT(we.W, 5.0);
+  EXPECT_GE(we.tail_change, 0.0);
+  EXPECT_LT(we.tail_change, 0.01 * we.W);
+  auto cn = config(ovm::ams::Event::near_collision, 0.5);
+  const ovm::ams::QuasiPotential wn = ovm::ams::quasi_potential(cn, 2, 20, 0.1, g);
+  cn.p.x0 = ovm::x_inf(cn.p);
+  cn.p.y0 = 0;
+  cn.dt = 1e-3;
+  cn.steps = ovm::sde::steps_for(20, cn.dt);
+  const double I = ovm::ldp::minimum_action(cn, 300).action;
+  EXPECT_LE(wn.W, 1.02 * I);
+  EXPECT_GE(wn.W, 0.95 * I);
+  EXPECT_LT(wn.tail_change, 0.01 * wn.W);
+  // Its path starts beside the equilibrium; when it ends, it ends in the event's set.
+  EXPECT_NEAR(wn.x.front(), ovm::x_inf(cn.p), 0.1);
+  if (wn.reached) {
+    EXPECT_LT(wn.x.back(), 0.5);
+  }
+}
+
 }  // namespace

@@ -1,0 +1,46 @@
+// check-rare's quasi-potential section (rare_barrier.hpp) on the default scenario, for X < x0/2:
+// the exit-time study runs at decreasing eps, its mean times grow with 1/eps^2, each Garwood
+// interval holds its estimate, eps^2 log E tau is within a factor 2 of W, and the section's
+// Markdown and JSON carry the rows.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ovm/certificates/rare_barrier.hpp"
+#include "ovm/model/model.hpp"
+
+namespace {
+
+TEST(RareBarrier, ExitTimesGrowLikeExpOfWOverEpsSquared) {
+  const ovm::Params<double> p = ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
+  const std::vector<ovm::BarrierRow> rows =
+      ovm::rare_barriers(p, {{ovm::ams::Event::near_collision, 0.5, "x0/2"}}, {0.0}, 17, 2, false);
+  ASSERT_EQ(rows.size(), 1u);
+  const ovm::BarrierRow& b = rows[0];
+  EXPECT_GT(b.dp.W, 3.0);
+  EXPECT_LT(b.dp.W, 1.02 * b.mam.action);
+  ASSERT_EQ(b.exit_times.size(), 4u);
+  double last_eps = INFINITY, last_mean = 0;
+  for (const ovm::ExitTimeRow& e : b.exit_times) {
+    SCOPED_TRACE("eps " + std::to_string(e.eps));
+    EXPECT_LT(e.eps, last_eps);
+    ASSERT_GT(e.events, 20u);
+    EXPECT_GT(e.mean, last_mean);
+    EXPECT_LE(e.lo, e.mean);
+    EXPECT_GE(e.hi, e.mean);
+    const double rate = e.eps * e.eps * std::log(e.mean);
+    EXPECT_GT(rate, 0.5 * b.dp.W);
+    EXPECT_LT(rate, 2.0 * b.dp.W);
+    last_eps = e.eps;
+    last_mean = e.mean;
+  }
+  // An equilibrium inside the event's set has no barrier: no row.
+  EXPECT_TRUE(
+      ovm::rare_barriers(p, {{ovm::ams::Event::near_collision, 3.0, "3"}}, {0.0}, 17, 2, false)
+          .empty());
+  const std::string md = ovm::barriers_markdown(rows);
+  EXPECT_NE(md.find("Quasi-potential barrier"), std::string::npos);
+  EXPECT_EQ(ovm::barriers_json(rows).size(), 1u);
+}
+
+}  // namespace
