@@ -352,10 +352,20 @@ Claim claim_ams_brute_force(RareCtx& x, const ClaimUses&) {
   std::size_t n = 0, bad = 0;
   for (const auto& [cell, r] : x.done) n += r.mc, bad += r.mc && !r.overlap;
   for (const auto& [cell, r] : x.study) n += r.mc, bad += r.mc && !r.overlap;
+  std::size_t ne = 0, bad_e = 0;
+  for (const BarrierRow& b : x.barriers) {
+    for (const EquilibriumAmsRow& a : b.ams_rows) {
+      ne += a.mc, bad_e += a.mc && !(a.a.lo <= a.mc_hi && a.mc_lo <= a.a.hi);
+    }
+  }
   c.statement = "the AMS interval overlaps the brute-force Clopper-Pearson interval (" +
                 std::to_string(o.mc_paths) + " paths, the same scheme) in " +
                 std::to_string(n - bad) + " of " + std::to_string(n) +
-                " cells with eps >= " + num(o.mc_eps_min);
+                " cells with eps >= " + num(o.mc_eps_min) +
+                (ne > 0 ? ", and in " + std::to_string(ne - bad_e) + " of " + std::to_string(ne) +
+                              " runs from the equilibrium (quasi-potential section)"
+                        : std::string());
+  bad += bad_e;
   c.verdict = bad == 0 ? Verdict::consistent : Verdict::refuted;
   c.method = ams_method(o);
   return c;

@@ -24,6 +24,11 @@ constexpr std::uint64_t kExitPaths = 400;  // paths per noise level
 // The noise levels of the exit-time study: those where exp(W/eps^2) is each of these (time
 // units); each path runs 4 times that.
 constexpr double kExitMeans[] = {10, 30, 100, 300};
+// AMS from the equilibrium: horizon, particles and replicas, and its noise levels, where
+// exp(W/eps^2) is each of these (the first is a brute-force level, for the comparison).
+constexpr double kAmsHorizon = 20;
+constexpr int kAmsParticles = 50, kAmsReplicas = 16;
+constexpr double kAmsMeans[] = {30, 1e4, 1e6};
 
 std::string num(double x, int digits = 4) {
   char buf[40];
@@ -65,6 +70,7 @@ ExitTimeRow exit_time_row(const Params<double>& p, const BarrierTarget& t, doubl
     const std::int64_t n = t.event == ams::Event::exceedance ? r.n_H : r.n_r;
     row.events += n >= 0;
     row.exposure += n >= 0 ? static_cast<double>(n) * kExitDt : row.T_max;
+    row.events_before_L += n >= 0 && static_cast<double>(n) * kExitDt < kAmsHorizon;
   }
   const RateInterval rate = poisson_rate(row.events, row.exposure);
   row.mean = row.events > 0 ? row.exposure / static_cast<double>(row.events)
@@ -93,9 +99,38 @@ void level_curve(const Params<double>& p, double h, BarrierRow& row) {
   }
 }
 
+// The AMS rows of a barrier row: P(tau < L_eq) from the equilibrium at the noise levels of
+// kAmsMeans, beside the exit-time paths' fraction where they ran at the same eps.
+void equilibrium_ams(const Params<double>& p, const BarrierTarget& t, std::uint64_t seed,
+                     int threads, BarrierRow& row) {
+  ams::Config c = event_config(at_equilibrium(p), t, h0(p) + 1.0);
+  c.dt = kExitDt;
+  c.steps = sde::steps_for(kAmsHorizon, kExitDt);
+  c.particles = kAmsParticles;
+  c.replicas = kAmsReplicas;
+  c.seed = seed;
+  c.cost_to_go = std::make_shared<const ams::CostToGo>(c, threads);
+  for (double mean : kAmsMeans) {
+    EquilibriumAmsRow a;
+    a.eps = c.eps = std::sqrt(row.dp.W / std::log(mean));
+    a.L = kAmsHorizon;
+    a.a = ams::estimate(c, threads);
+    for (const ExitTimeRow& e : row.exit_times) {
+      if (e.eps != a.eps) continue;
+      a.mc = true;
+      a.mc_events = e.events_before_L;
+      a.mc_paths = e.paths;
+      const BinomialInterval ci = clopper_pearson(e.events_before_L, e.paths);
+      a.mc_lo = ci.lo;
+      a.mc_hi = ci.hi;
+    }
+    row.ams_rows.push_back(a);
+  }
+}
+
 BarrierRow barrier_row(const Params<double>& p, const BarrierTarget& t, double lower,
                        std::uint64_t seed, int threads) {
-  BarrierRow row{t.event, t.r, t.r_name, {}, {}, lower, {}, {}, {}};
+  BarrierRow row{t.event, t.r, t.r_name, {}, {}, lower, {}, {}, {}, {}};
   if (t.event == ams::Event::exceedance) level_curve(p, h0(p) + 1.0, row);
   // h0 + 1 is the scenario's: the equilibrium only moves the start.
   row.dp = ams::quasi_potential(event_config(p, t, h0(p) + 1.0), threads, kHorizon);
@@ -106,6 +141,7 @@ BarrierRow barrier_row(const Params<double>& p, const BarrierTarget& t, double l
     const double eps = std::sqrt(row.dp.W / std::log(mean));
     row.exit_times.push_back(exit_time_row(p, t, eps, mean, seed + 7919 * ++k, threads));
   }
+  equilibrium_ams(p, t, seed + 7919 * ++k, threads, row);
   return row;
 }
 
@@ -129,6 +165,38 @@ std::vector<BarrierRow> rare_barriers(const Params<double>& p,
   }
   return rows;
 }
+
+namespace {
+
+std::string equilibrium_ams_markdown(const std::vector<BarrierRow>& rows) {
+  std::ostringstream md;
+  md << "\nP(tau < " << num(kAmsHorizon)
+     << ") from the equilibrium by AMS (the cost to go of that horizon as coordinate, dt = "
+     << num(kExitDt) << ", " << kAmsParticles << " particles, " << kAmsReplicas
+     << " replicas), at the eps where exp(W/eps^2) is 30 (beside the fraction of the "
+        "exit-time paths with tau < "
+     << num(kAmsHorizon) << ", the same eps and scheme), 1e4 and 1e6. Once P is small it is about "
+     << num(kAmsHorizon)
+     << " / E tau, so eps^2 log P -> -W as eps -> 0; the gap at finite eps is eps^2 log of "
+        "the prefactor (and of the horizon).\n\n"
+        "| event | r | eps | AMS estimate | 95% CI | rel. half-width | brute force | eps^2 log P "
+        "| -W |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const BarrierRow& r : rows) {
+    for (const EquilibriumAmsRow& a : r.ams_rows) {
+      md << "| " << ams::event_name(r.event) << " | " << (r.r > 0 ? r.r_name : "-") << " | "
+         << num(a.eps) << " | " << num(a.a.mean, 4) << " | [" << num(a.a.lo, 3) << ", "
+         << num(a.a.hi, 3) << "] | " << num(a.a.rel_halfwidth, 3) << " | "
+         << (a.mc ? std::to_string(a.mc_events) + "/" + std::to_string(a.mc_paths) + ", [" +
+                        num(a.mc_lo, 3) + ", " + num(a.mc_hi, 3) + "]"
+                  : std::string("-"))
+         << " | " << (a.a.mean > 0 ? num(a.eps * a.eps * std::log(a.a.mean), 4) : "-") << " | "
+         << num(-r.dp.W, 5) << " |\n";
+    }
+  }
+  return md.str();
+}
+
+}  // namespace
 
 std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
   if (rows.empty()) return "";
@@ -169,6 +237,7 @@ std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
          << num(e.eps * e.eps * std::log(e.mean), 4) << " | " << num(r.dp.W, 5) << " |\n";
     }
   }
+  md << equilibrium_ams_markdown(rows);
   return md.str();
 }
 
@@ -188,7 +257,21 @@ json exit_json(const ExitTimeRow& e) {
           {"exposure", e.exposure},
           {"mean", std::isfinite(e.mean) ? json(e.mean) : json()},
           {"ci", {e.lo, std::isfinite(e.hi) ? json(e.hi) : json()}},
-          {"ci_method", "Garwood (Poisson rate), exponential exit law"}};
+          {"ci_method", "Garwood (Poisson rate), exponential exit law"},
+          {"events_before_L", e.events_before_L}};
+}
+
+json equilibrium_ams_json(const EquilibriumAmsRow& a) {
+  json j = {{"eps", a.eps},
+            {"L", a.L},
+            {"estimate", a.a.mean},
+            {"ci", {a.a.lo, a.a.hi}},
+            {"rel_halfwidth", std::isfinite(a.a.rel_halfwidth) ? json(a.a.rel_halfwidth) : json()},
+            {"largest_replica_share", a.a.largest_share},
+            {"capped_replicas", a.a.capped},
+            {"path_steps", a.a.path_steps}};
+  if (a.mc) j["mc"] = {{"events", a.mc_events}, {"paths", a.mc_paths}, {"ci", {a.mc_lo, a.mc_hi}}};
+  return j;
 }
 
 }  // namespace
@@ -196,8 +279,9 @@ json exit_json(const ExitTimeRow& e) {
 json barriers_json(const std::vector<BarrierRow>& rows) {
   json out = json::array();
   for (const BarrierRow& r : rows) {
-    json exits = json::array();
+    json exits = json::array(), ams_rows = json::array();
     for (const ExitTimeRow& e : r.exit_times) exits.push_back(exit_json(e));
+    for (const EquilibriumAmsRow& a : r.ams_rows) ams_rows.push_back(equilibrium_ams_json(a));
     out.push_back({{"event", ams::event_name(r.event)},
                    {"r", r.r},
                    {"W_dynamic_programming", r.dp.W},
@@ -209,7 +293,8 @@ json barriers_json(const std::vector<BarrierRow>& rows) {
                    {"path_dynamic_programming_reaches", r.dp.reached},
                    {"path_minimum_action", path_json(r.mam.t, r.mam.x, r.mam.y)},
                    {"level_curve", {{"x", r.curve_x}, {"y", r.curve_y}}},
-                   {"exit_times", exits}});
+                   {"exit_times", exits},
+                   {"equilibrium_ams", ams_rows}});
   }
   return out;
 }

@@ -1,7 +1,8 @@
 // check-rare's quasi-potential section (rare_barrier.hpp) on the default scenario, for X < x0/2:
 // the exit-time study runs at decreasing eps, its mean times grow with 1/eps^2, each Garwood
-// interval holds its estimate, eps^2 log E tau is within a factor 2 of W, and the section's
-// Markdown and JSON carry the rows.
+// interval holds its estimate, eps^2 log E tau is within a factor 2 of W, AMS from the
+// equilibrium agrees with brute force and approaches -W, and the section's Markdown and JSON
+// carry the rows.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,6 +34,21 @@ TEST(RareBarrier, ExitTimesGrowLikeExpOfWOverEpsSquared) {
     EXPECT_LT(rate, 2.0 * b.dp.W);
     last_eps = e.eps;
     last_mean = e.mean;
+  }
+  // AMS from the equilibrium: P(tau < 20) falls as eps does, its eps^2 log P rises toward -W
+  // (never below it by more than the grid's few percent), and at the brute-force level its
+  // interval meets the exit-time paths' fraction.
+  ASSERT_EQ(b.ams_rows.size(), 3u);
+  ASSERT_TRUE(b.ams_rows[0].mc);
+  EXPECT_LE(b.ams_rows[0].a.lo, b.ams_rows[0].mc_hi);
+  EXPECT_LE(b.ams_rows[0].mc_lo, b.ams_rows[0].a.hi);
+  double last_p = 1;
+  for (const ovm::EquilibriumAmsRow& a : b.ams_rows) {
+    EXPECT_LT(a.a.mean, last_p);
+    EXPECT_GT(a.a.mean, 0.0);
+    EXPECT_GT(a.eps * a.eps * std::log(a.a.mean), -1.05 * b.dp.W);
+    EXPECT_LT(a.a.rel_halfwidth, 0.5);
+    last_p = a.a.mean;
   }
   // An equilibrium inside the event's set has no barrier: no row.
   EXPECT_TRUE(

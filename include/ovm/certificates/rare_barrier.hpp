@@ -24,8 +24,20 @@ namespace ovm {
 struct ExitTimeRow {
   double eps = 0, dt = 0, T_max = 0;
   std::uint64_t paths = 0, events = 0;
-  double exposure = 0;              // sum over paths of min(tau, T_max)
-  double mean = 0, lo = 0, hi = 0;  // E tau and its 95% interval (hi = inf without events)
+  double exposure = 0;                // sum over paths of min(tau, T_max)
+  double mean = 0, lo = 0, hi = 0;    // E tau and its 95% interval (hi = inf without events)
+  std::uint64_t events_before_L = 0;  // paths with tau < L_eq (the AMS rows' horizon)
+};
+
+// P(tau < L_eq) from the equilibrium by AMS with the cost to go of that horizon; where brute
+// force runs at the same eps (the exit-time paths), its fraction of paths with tau < L_eq.
+// For small eps, P(tau < L_eq) is about L_eq / E tau, so eps^2 log P -> -W.
+struct EquilibriumAmsRow {
+  double eps = 0, L = 0;
+  ams::Estimate a;
+  bool mc = false;
+  std::uint64_t mc_events = 0, mc_paths = 0;
+  double mc_lo = 0, mc_hi = 0;  // Clopper-Pearson 95%
 };
 
 struct BarrierRow {
@@ -36,6 +48,7 @@ struct BarrierRow {
   ldp::ActionResult mam;   // the minimum-action path from the equilibrium, horizon dp.T
   double lower = 0;        // the rigorous lower bracket of W (0: none)
   std::vector<ExitTimeRow> exit_times;
+  std::vector<EquilibriumAmsRow> ams_rows;
   std::vector<double> curve_x, curve_y;  // exceedance: the level curve H = h0 + 1, closed
 };
 
