@@ -42,7 +42,9 @@ void add_rare_options(CLI::App& a, RareArgs& g) {
   a.add_option("--dt-study", g.dt_study,
                "extra step sizes for the time-step study, comma-separated (default none)");
   a.add_option("--dt-study-eps", g.dt_study_eps, "eps of the time-step study (default 0.8,0.4)");
-  a.add_flag("--skip-rate", g.skip_rate, "skip the minimum-action rate of each event");
+  a.add_flag("--skip-rate", g.skip_rate,
+             "skip the rates: the minimum-action rate of each event and the quasi-potential "
+             "section (barrier from the equilibrium, exit times; about a minute)");
   a.add_option("--seed", g.seed, "seed of the Philox streams");
   a.add_option("--threads", g.threads, "worker threads (results do not depend on it; default 2)");
 }
