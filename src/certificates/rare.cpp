@@ -43,6 +43,7 @@ struct Cell {
   double eps = 0, dt = 0;
   std::uint64_t seed = 0;
   std::shared_ptr<const ams::CostToGo> cost_to_go;  // the AMS coordinate (null: the simple one)
+  std::string coordinate;                           // "cost-to-go", or "simple" and why
 };
 
 struct Outcome {
@@ -88,7 +89,7 @@ void run_ams(const Params<double>& p, const SmallNoiseConstants& snk, const Rare
                   : near_collision_bound(snk, c.r_bound, c.eps, o.L, false);
   // Refuted only when the whole interval lies above the bound.
   out.bound_verdict = out.a.lo > out.bound ? Verdict::refuted : Verdict::consistent;
-  if (out.capped > 0) out.bound_verdict = Verdict::inconclusive;
+  if (out.capped > 0 || out.a.all_extinct) out.bound_verdict = Verdict::inconclusive;
 }
 
 // Brute-force Monte Carlo of the same cell (the same scheme), its Clopper-Pearson interval
@@ -136,6 +137,8 @@ json row_json(const Cell& c, const Outcome& r, const RareOptions& o) {
             {"particles", o.particles},
             {"replicas", o.replicas},
             {"time_weight", o.time_weight},
+            {"coordinate", c.coordinate},
+            {"all_extinct", r.a.all_extinct},
             {"estimate", r.a.mean},
             {"sd", r.a.sd},
             {"ci", {r.a.lo, r.a.hi}},
@@ -220,15 +223,37 @@ std::shared_ptr<const ams::CostToGo> cost_to_go_of(RareCtx& x, const Cell& c) {
   return v;
 }
 
+double rate_lower_bracket(const RareCtx& x, ams::Event e, double r);
+
+// The cell's coordinate: the cost to go, unless its V(0, x0, y0) shows that the grid cannot
+// rank the start (at the cap) or is wrong there (below the rigorous bracket of the rate); then
+// the simple coordinate, and the reason.
+void choose_coordinate(RareCtx& x, Cell& c) {
+  c.coordinate = "simple";
+  if (!x.o.cost_to_go) return;
+  const std::shared_ptr<const ams::CostToGo> v = cost_to_go_of(x, c);
+  const double V0 = v->at_start(), lower = rate_lower_bracket(x, c.event, c.r);
+  if (V0 >= ams::CostToGo::cap()) {
+    c.coordinate =
+        "simple (the cost to go is at its cap " + num(ams::CostToGo::cap()) + " at the start)";
+  } else if (V0 < lower) {
+    c.coordinate = "simple (the cost to go's V(0, x0, y0) = " + num(V0) +
+                   " lies below the rigorous bracket " + num(lower) + ")";
+  } else {
+    c.coordinate = "cost-to-go";
+    c.cost_to_go = v;
+  }
+}
+
 Cell make_cell(RareCtx& x, ams::Event e, std::size_t threshold, double eps, double dt,
                std::uint64_t seed) {
-  Cell c{e, 0, Interval(0.0), "", eps, dt, seed, nullptr};
+  Cell c{e, 0, Interval(0.0), "", eps, dt, seed, nullptr, ""};
   if (e == ams::Event::near_collision) {
     c.r = x.rs[threshold].first;
     c.r_bound = r_interval(x, c.r);
     c.r_name = x.rs[threshold].second;
   }
-  if (x.o.cost_to_go) c.cost_to_go = cost_to_go_of(x, c);
+  choose_coordinate(x, c);
   return c;
 }
 
@@ -288,7 +313,8 @@ void run_rates(RareCtx& x) {
     }
   }
   for (const auto& [e, rr] : kinds) {
-    const Cell c{e, rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed, nullptr};
+    const Cell c{e,       rr.first, Interval(rr.first), rr.second, o.eps.front(), o.dt, o.seed,
+                 nullptr, ""};
     x.rates.push_back({e, c.r, rr.second, rate_lower_bracket(x, e, c.r),
                        ldp::minimum_action(ams_config(x.p, o, c)), cost_to_go_of(x, c)->at_start(),
                        observed_rates(x, e, c.r)});
@@ -349,9 +375,12 @@ Claim claim_ams_brute_force(RareCtx& x, const ClaimUses&) {
   const RareOptions& o = x.o;
   Claim c;
   c.id = kBruteForce;
-  std::size_t n = 0, bad = 0;
-  for (const auto& [cell, r] : x.done) n += r.mc, bad += r.mc && !r.overlap;
-  for (const auto& [cell, r] : x.study) n += r.mc, bad += r.mc && !r.overlap;
+  std::size_t n = 0, bad = 0, blind = 0;
+  for (const auto* cells : {&x.done, &x.study}) {
+    for (const auto& [cell, r] : *cells) {
+      n += r.mc, bad += r.mc && !r.overlap, blind += r.mc && r.a.all_extinct;
+    }
+  }
   std::size_t ne = 0, bad_e = 0;
   for (const BarrierRow& b : x.barriers) {
     for (const EquilibriumAmsRow& a : b.ams_rows) {
@@ -364,9 +393,13 @@ Claim claim_ams_brute_force(RareCtx& x, const ClaimUses&) {
                 " cells with eps >= " + num(o.mc_eps_min) +
                 (ne > 0 ? ", and in " + std::to_string(ne - bad_e) + " of " + std::to_string(ne) +
                               " runs from the equilibrium (quasi-potential section)"
-                        : std::string());
+                        : std::string()) +
+                (blind > 0 ? "; in " + std::to_string(blind) +
+                                 " of them every AMS replica was extinct (no interval, so no "
+                                 "comparison)"
+                           : std::string());
   bad += bad_e;
-  c.verdict = bad == 0 ? Verdict::consistent : Verdict::refuted;
+  c.verdict = bad > 0 ? Verdict::refuted : blind > 0 ? Verdict::inconclusive : Verdict::consistent;
   c.method = ams_method(o);
   return c;
 }
@@ -425,8 +458,10 @@ std::string md_threshold(const Cell& c) {
   return c.event == ams::Event::near_collision ? num(c.r) + " (" + c.r_name + ")" : "-";
 }
 
-std::string md_estimate(const Outcome& r) {
+std::string md_estimate(const Cell& c, const Outcome& r) {
+  if (r.a.all_extinct) return "0 (every replica extinct: no interval)";
   return (r.a.lower_only ? ">= " : "") + num(r.a.mean) +
+         (c.coordinate != "cost-to-go" ? " (coordinate: " + c.coordinate + ")" : "") +
          (r.a.lower_only ? " (" + std::to_string(r.a.capped) + " capped replicas)" : "") +
          (r.a.largest_share > 0.5 ? " (one replica carries " + num(100 * r.a.largest_share, 2) +
                                         "%: heavy tail, interval unreliable)"
@@ -443,7 +478,7 @@ std::string md_brute_force(const Outcome& r) {
 std::string md_estimate_row(const Cell& c, const Outcome& r, bool with_dt) {
   std::ostringstream md;
   md << "| " << ams::event_name(c.event) << " | " << md_threshold(c) << " | " << num(c.eps)
-     << (with_dt ? " | " + num(c.dt) : std::string()) << " | " << md_estimate(r) << " | ["
+     << (with_dt ? " | " + num(c.dt) : std::string()) << " | " << md_estimate(c, r) << " | ["
      << num(r.a.lo, 3) << ", " << num(r.a.hi, 3) << "] | "
      << (std::isfinite(r.a.rel_halfwidth) ? num(r.a.rel_halfwidth, 3) : "inf") << " | "
      << (r.a.mean > 0 ? num(c.eps * c.eps * std::log(r.a.mean), 4) : "-inf") << " | "
@@ -513,6 +548,13 @@ std::string md_dt_study(const RareCtx& x) {
   return md.str();
 }
 
+// A numerical rate beside the rigorous bracket: at the cost to go's cap, or below the bracket,
+// said so.
+std::string md_rate_estimate(double v, double lower, bool capped_grid) {
+  if (capped_grid && v >= ams::CostToGo::cap()) return ">= " + num(v, 3) + " (the grid's cap)";
+  return num(v, 5) + (v < lower ? " (**below the rigorous bracket: wrong**)" : "");
+}
+
 std::string md_rates(const RareCtx& x) {
   if (!x.o.rates) return "";
   std::ostringstream md;
@@ -525,16 +567,18 @@ std::string md_rates(const RareCtx& x) {
         "(1 - 0) for exceedance (derivation (a)), (m - A_+ L)^2/(2 L) for near collision "
         "when m > A_+ L (derivation (b)). The minimum action is numerical (an upper "
         "estimate of I_L up to discretisation), not a proof. V(0, x0, y0) is I_L again, by "
-        "dynamic programming on a grid (the cost to go of the Method section): a second "
-        "numerical estimate, which does not depend on a starting path; where the two differ "
-        "much, the minimum-action path is a local minimum.\n\n"
+        "dynamic programming on a grid (the cost to go of the Method section, the cost of the "
+        "scheme at step D = L/100): a second numerical estimate, which does not depend on a "
+        "starting path. Neither is to be trusted alone where they differ; a value at the cap "
+        "says the grid cannot rank the start, and one below the rigorous bracket is wrong "
+        "(both are marked).\n\n"
         "| event | r | lower bracket (rigorous) | I_L (minimum action) | hitting time | "
         "V(0, x0, y0) (dynamic programming) | eps: eps^2 log P (AMS) |\n"
         "|---|---|---|---|---|---|---|\n";
   for (const RateRow& r : x.rates) {
     md << "| " << ams::event_name(r.event) << " | " << r.r_name << " | " << fmt_lower(r.lower, 5)
-       << " | " << num(r.action.action, 5) << " | " << num(r.action.T, 3) << " | "
-       << num(r.cost_to_go, 5) << " | " << r.observed << " |\n";
+       << " | " << md_rate_estimate(r.action.action, r.lower, false) << " | " << num(r.action.T, 3)
+       << " | " << md_rate_estimate(r.cost_to_go, r.lower, true) << " | " << r.observed << " |\n";
   }
   return md.str();
 }
@@ -557,7 +601,11 @@ std::string md_method() {
          "subject to reaching the event by L; computed backward by dynamic programming on a "
          "121 x 121 grid of (x, y) (x nodes dense near the leader), each node's control by a "
          "coarse search and golden section, V interpolated bilinearly in (x, y) and linearly "
-         "in t. The committor behaves like exp(-V/eps^2) as eps -> 0, so -V ranks states by "
+         "in t between levels (in the last level it grows as D/(L - t)), with 1e-9 times the "
+         "simple coordinate added to order states where V is flat at its cap. A cell whose "
+         "V(0, x0, y0) is at the cap or below the rigorous bracket of the rate uses the simple "
+         "coordinate, and its row says so. The committor behaves like exp(-V/eps^2) as eps -> 0, "
+         "so -V ranks states by "
          "their chance to reach the event in the time left. With --coordinate simple: "
          "xi = H + kappa t for exceedance (kappa = --time-weight); for X < r, "
          "xi = -(g* - g)|g* - g|/(L - t + dt) with g = -U and g* = beta/r - alpha r (X reaches r "

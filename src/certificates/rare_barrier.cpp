@@ -136,6 +136,8 @@ BarrierRow barrier_row(const Params<double>& p, const BarrierTarget& t, double l
   row.dp = ams::quasi_potential(event_config(p, t, h0(p) + 1.0), threads, kHorizon);
   const ams::Config eq = event_config(at_equilibrium(p), t, h0(p) + 1.0);
   row.mam = ldp::minimum_action(eq, 300);
+  // At the grid's cap W says nothing, and the noise levels taken from it would be meaningless.
+  if (row.dp.W >= ams::CostToGo::cap()) return row;
   std::uint64_t k = 0;
   for (double mean : kExitMeans) {
     const double eps = std::sqrt(row.dp.W / std::log(mean));
@@ -196,6 +198,11 @@ std::string equilibrium_ams_markdown(const std::vector<BarrierRow>& rows) {
   return md.str();
 }
 
+std::string md_barrier(double W, double lower) {
+  if (W >= ams::CostToGo::cap()) return ">= " + num(W, 3) + " (the grid's cap; no exit times)";
+  return num(W, 5) + (W < lower ? " (**below the rigorous bracket: wrong**)" : "");
+}
+
 }  // namespace
 
 std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
@@ -216,8 +223,8 @@ std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
         "last T/4 | W (minimum action) |\n|---|---|---|---|---|---|\n";
   for (const BarrierRow& r : rows) {
     md << "| " << ams::event_name(r.event) << " | " << (r.r > 0 ? r.r_name : "-") << " | "
-       << (r.lower > 0 ? fmt_lower(r.lower, 5) : "-") << " | " << num(r.dp.W, 5) << " | "
-       << num(r.dp.tail_change, 2) << " | " << num(r.mam.action, 5) << " |\n";
+       << (r.lower > 0 ? fmt_lower(r.lower, 5) : "-") << " | " << md_barrier(r.dp.W, r.lower)
+       << " | " << num(r.dp.tail_change, 2) << " | " << num(r.mam.action, 5) << " |\n";
   }
   md << "\nThe mean time to the event from the equilibrium by brute force (the default scheme, "
         "dt = "
@@ -381,11 +388,12 @@ std::string exit_script(const json& barriers) {
       x_last = 1.0 / (e["eps"].get<double>() * e["eps"].get<double>());
       m_last = e["mean"].get<double>();
     }
-    const double C = m_last > 0 ? m_last / std::exp(W * x_last) : 0.0;
-    plot << (i ? ", " : "plot ") << "'rare_exit.dat' index " << i << " with yerrorbars pt 7 lc "
-         << i + 1 << " title '" << event_title(b) << "', " << C << " * exp(" << W
-         << " * x) with lines dt 2 lc " << i + 1 << " title 'C exp(W/eps^2), W = " << num(W, 4)
-         << "'";
+    if (!(m_last > 0)) continue;
+    const double C = m_last / std::exp(W * x_last);
+    plot << (plot.tellp() > 0 ? ", " : "plot ") << "'rare_exit.dat' index " << i
+         << " with yerrorbars pt 7 lc " << i + 1 << " title '" << event_title(b) << "', " << C
+         << " * exp(" << W << " * x) with lines dt 2 lc " << i + 1
+         << " title 'C exp(W/eps^2), W = " << num(W, 4) << "'";
   }
   return g.str() + plot.str() + "\n";
 }

@@ -42,6 +42,9 @@ void validate(const Config& c) {
   if (c.event == Event::near_collision && !(c.r > 0 && c.r < c.p.x0)) {
     throw BadInput("--r: expected a number in (0, x0) for the near-collision event");
   }
+  if (c.cost_to_go && !c.cost_to_go->serves(c)) {
+    throw BadInput("the cost to go was built for another event, threshold, horizon or model");
+  }
 }
 
 namespace {
@@ -149,7 +152,14 @@ class Simulator {
     return u[n % 2] < simd::exp_lanes(-arg);
   }
 
-  // The reaction coordinate. Exceedance: H + kappa t (kappa = time_weight): the same energy
+  // The reaction coordinate: -V of the cost to go (cost_to_go.hpp) with the simple coordinate
+  // as a tie-breaker where V is flat, or the simple coordinate alone.
+  double xi(const Record& r) const {
+    if (!c_.cost_to_go) return simple_xi(r);
+    return -c_.cost_to_go->value(static_cast<double>(r.n) * c_.dt, r.x, r.y) + 1e-9 * simple_xi(r);
+  }
+
+  // The simple coordinates. Exceedance: H + kappa t (kappa = time_weight): the same energy
   // later is worth more, the flow dissipating what is gained early (kappa = 0.3 was about 8
   // times as efficient as H alone at eps = 0.5 on the default scenario). Near collision, time-aware
   // because the horizon is fixed: with g = -U and g* = beta/r - alpha r (X reaches r only when U <=
@@ -157,8 +167,7 @@ class Simulator {
   // large-deviation estimate of reaching g* in the time left (a monotone stand-in for the
   // log-committor; U is a Brownian motion with a bounded drift, where the smooth -X would tie
   // copies at its turning points and a time-blind -U would crowd the population at the end).
-  double xi(const Record& r) const {
-    if (c_.cost_to_go) return -c_.cost_to_go->value(static_cast<double>(r.n) * c_.dt, r.x, r.y);
+  double simple_xi(const Record& r) const {
     if (c_.event == Event::exceedance)
       return r.h + c_.time_weight * static_cast<double>(r.n) * c_.dt;
     const double gap = u_star_ + r.u;
@@ -264,6 +273,37 @@ Replica run_replica(const Config& c, std::uint64_t replica) {
   return out;
 }
 
+namespace {
+
+// The mean and a Student t interval over the replicas (in replica order: the same sums for any
+// thread count).
+void summarize(Estimate& e, double level) {
+  const double R = static_cast<double>(e.replicas.size());
+  double sum = 0, largest = 0;
+  for (const Replica& r : e.replicas) {
+    sum += r.estimate;
+    largest = std::max(largest, r.estimate);
+    e.path_steps += r.path_steps;
+    e.capped += r.capped;
+  }
+  e.lower_only = e.capped > 0;
+  e.largest_share = sum > 0 ? largest / sum : 0.0;
+  e.mean = sum / R;
+  double ss = 0;
+  for (const Replica& r : e.replicas) ss += (r.estimate - e.mean) * (r.estimate - e.mean);
+  e.sd = std::sqrt(ss / (R - 1));
+  const boost::math::students_t dist(R - 1);
+  const double q = boost::math::quantile(dist, 1.0 - (1.0 - level) / 2.0);
+  const double half = q * e.sd / std::sqrt(R);
+  e.all_extinct =
+      std::all_of(e.replicas.begin(), e.replicas.end(), [](const Replica& r) { return r.extinct; });
+  e.lo = std::max(0.0, e.mean - half);
+  e.hi = e.lower_only || e.all_extinct ? kInf : e.mean + half;
+  e.rel_halfwidth = e.mean > 0 && !e.lower_only ? half / e.mean : kInf;
+}
+
+}  // namespace
+
 Estimate estimate(const Config& c, int threads, double level) {
   validate(c);
   const auto t0 = std::chrono::steady_clock::now();
@@ -283,28 +323,7 @@ Estimate estimate(const Config& c, int threads, double level) {
   work();
   for (std::thread& th : pool) th.join();
 
-  // The mean and a Student t interval over the replicas (in replica order: the same sums for
-  // any thread count).
-  const double R = static_cast<double>(c.replicas);
-  double sum = 0, largest = 0;
-  for (const Replica& r : e.replicas) {
-    sum += r.estimate;
-    largest = std::max(largest, r.estimate);
-    e.path_steps += r.path_steps;
-    e.capped += r.capped;
-  }
-  e.lower_only = e.capped > 0;
-  e.largest_share = sum > 0 ? largest / sum : 0.0;
-  e.mean = sum / R;
-  double ss = 0;
-  for (const Replica& r : e.replicas) ss += (r.estimate - e.mean) * (r.estimate - e.mean);
-  e.sd = std::sqrt(ss / (R - 1));
-  const boost::math::students_t dist(R - 1);
-  const double q = boost::math::quantile(dist, 1.0 - (1.0 - level) / 2.0);
-  const double half = q * e.sd / std::sqrt(R);
-  e.lo = std::max(0.0, e.mean - half);
-  e.hi = e.lower_only ? kInf : e.mean + half;
-  e.rel_halfwidth = e.mean > 0 && !e.lower_only ? half / e.mean : kInf;
+  summarize(e, level);
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   e.cpu_seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   return e;

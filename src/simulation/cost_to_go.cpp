@@ -42,9 +42,13 @@ ValueGrid::ValueGrid(const Config& c, const CostToGoGrid& g, double D)
   if (c.event == Event::exceedance) {
     // The set H <= h_exceed: P >= 0 gives |y| <= sqrt(2 h); x runs from where P = h toward the
     // leader (or 2% of x_inf when P stays below h down to 0) to xbar.
-    x_lo_ = potential(p, 0.0) > c.h_exceed ? level_crossing(p, c.h_exceed, false) : 0.02 * xi;
-    x_hi_ = level_crossing(p, c.h_exceed, true);
+    // Beyond x0 + y_hi L (or x_inf + y_hi L) no path goes by L at speeds below y_hi: xbar may
+    // be far (P' small beyond x_inf as v0 nears 1 + tanh 2), and the grid stays where paths are.
     y_hi_ = std::sqrt(2.0 * c.h_exceed);
+    x_lo_ = potential(p, 0.0) > c.h_exceed ? level_crossing(p, c.h_exceed, false) : 0.02 * xi;
+    x_hi_ =
+        std::min(level_crossing(p, c.h_exceed, true),
+                 std::max(p.x0, xi) + y_hi_ * std::max(1.0, static_cast<double>(c.steps) * c.dt));
     p_table_.resize(kPotentialNodes + 1);
     for (int i = 0; i <= kPotentialNodes; ++i) {
       p_table_[static_cast<std::size_t>(i)] =
@@ -52,7 +56,9 @@ ValueGrid::ValueGrid(const Config& c, const CostToGoGrid& g, double D)
     }
   } else {
     // Paths that creep up to the leader keep |y| small (beta y/x^2 brakes them): |y| up to
-    // |y0| + ybar, x from r to twice the larger of x0 and x_inf.
+    // |y0| + ybar, x from r to twice the larger of x0 and x_inf, in log x (the brake beta/x
+    // changes by the same factor from node to node, however small r is).
+    log_x_ = true;
     x_lo_ = c.r;
     x_hi_ = 2.0 * std::max(p.x0, xi);
     y_hi_ = std::fabs(p.y0) + std::sqrt(2.0 * (h0(p) + 1.0));
@@ -74,15 +80,21 @@ bool ValueGrid::in_event(double x, double y) const {
   return 0.5 * y * y + potential_table(x) > c_.h_exceed;
 }
 
-// The x nodes are x_lo + (x_hi - x_lo) s^2, s uniform in [0, 1]: dense near x_lo, where the
-// brake beta/x^2 varies fastest.
+// The x nodes are x_lo (x_hi/x_lo)^s (near collision) or x_lo + (x_hi - x_lo) s^2
+// (exceedance), s uniform in [0, 1]: dense near x_lo, where the brake beta/x^2 varies fastest.
 double ValueGrid::x_node(int i) const {
   const double s = static_cast<double>(i) / (nx_ - 1);
-  return x_lo_ + (x_hi_ - x_lo_) * s * s;
+  return log_x_ ? x_lo_ * std::pow(x_hi_ / x_lo_, s) : x_lo_ + (x_hi_ - x_lo_) * s * s;
+}
+
+// s of x_node, for x in [x_lo, x_hi].
+double ValueGrid::x_coordinate(double x) const {
+  return log_x_ ? std::log(x / x_lo_) / std::log(x_hi_ / x_lo_)
+                : std::sqrt((x - x_lo_) / (x_hi_ - x_lo_));
 }
 
 double ValueGrid::interpolate(const double* slab, double x, double y) const {
-  const double fx = std::sqrt((std::clamp(x, x_lo_, x_hi_) - x_lo_) / (x_hi_ - x_lo_)) * (nx_ - 1);
+  const double fx = x_coordinate(std::clamp(x, x_lo_, x_hi_)) * (nx_ - 1);
   const double fy = (std::clamp(y, -y_hi_, y_hi_) + y_hi_) / hy_;
   const int i = std::min(static_cast<int>(fx), nx_ - 2);
   const int j = std::min(static_cast<int>(fy), ny_ - 2);
@@ -180,7 +192,6 @@ CostToGo::CostToGo(const Config& c, int threads, const CostToGoGrid& g)
 }
 
 double CostToGo::value(double t, double x, double y) const {
-  if (grid_.in_event(x, y)) return 0.0;
   const double D = grid_.D(), L = static_cast<double>(c_.steps) * c_.dt;
   const double f = std::max(t, 0.0) / D;
   const int k = static_cast<int>(f);
@@ -193,6 +204,18 @@ double CostToGo::value(double t, double x, double y) const {
 
 double CostToGo::at_start() const {
   return value(0.0, c_.p.x0, c_.p.y0);
+}
+
+double CostToGo::cap() {
+  return kActionCap;
+}
+
+bool CostToGo::serves(const Config& c) const {
+  const Params<double>&p = c.p, &q = c_.p;
+  const double L = static_cast<double>(c.steps) * c.dt, M = static_cast<double>(c_.steps) * c_.dt;
+  return p.alpha == q.alpha && p.beta == q.beta && p.d == q.d && p.v0 == q.v0 &&
+         c.event == c_.event && std::fabs(L - M) <= 1e-9 * M &&
+         (c.event == Event::exceedance ? c.h_exceed == c_.h_exceed : c.r == c_.r);
 }
 
 namespace {

@@ -181,6 +181,38 @@ TEST(Ams, CappedReplicasGiveOnlyALowerEstimate) {
   EXPECT_LE(cut.mean, full.mean);
 }
 
+// A cost to go built for another event, threshold or horizon is refused, not used.
+TEST(Ams, RefusesACostToGoOfAnotherEvent) {
+  const ovm::ams::Config c =
+      with_cost_to_go(config(ovm::ams::Event::near_collision, 0.5, 2e-3, 1.0));
+  EXPECT_NO_THROW(ovm::ams::validate(c));
+  for (int k = 0; k < 4; ++k) {
+    ovm::ams::Config d = c;
+    if (k == 0) d.r = 0.4;
+    if (k == 1) d.steps *= 2;
+    if (k == 2) d.event = ovm::ams::Event::exceedance;
+    if (k == 3) d.p.beta = 2.0;
+    EXPECT_THROW(ovm::ams::validate(d), ovm::BadInput) << k;
+  }
+}
+
+// With no noise to speak of every particle follows the same path: all tie, all are killed at
+// once, every replica is extinct. The mean 0 is the unbiased estimate, but there is no
+// interval: hi is +inf, never the [0, 0] the replicas' spread would give.
+TEST(Ams, EveryReplicaExtinctGivesNoInterval) {
+  ovm::ams::Config c = config(ovm::ams::Event::exceedance, 1e-300, 2e-3, 1.0);
+  c.replicas = 3;
+  const ovm::ams::Estimate a = ovm::ams::estimate(c, 2);
+  ASSERT_TRUE(a.all_extinct);
+  EXPECT_EQ(a.mean, 0.0);
+  EXPECT_EQ(a.hi, INFINITY);
+  EXPECT_EQ(a.rel_halfwidth, INFINITY);
+  const ovm::ams::Estimate b =
+      ovm::ams::estimate(config(ovm::ams::Event::exceedance, 0.8, 2e-3, 1.0), 2);
+  EXPECT_FALSE(b.all_extinct);
+  EXPECT_TRUE(std::isfinite(b.hi));
+}
+
 TEST(Ams, RefusesBadConfigurations) {
   const ovm::ams::Config good = config(ovm::ams::Event::near_collision, 0.5, 1e-3, 1.0);
   EXPECT_NO_THROW(ovm::ams::validate(good));

@@ -42,7 +42,13 @@ TEST(CostToGo, ZeroOnTheEventNonnegativeAndNondecreasingInTime) {
     for (int n = 0; n < 4000; ++n) {
       const double x = ux(rng), y = uy(rng);
       if (in_event(c, x, y)) {
-        EXPECT_EQ(v.value(1.0, x, y), 0.0) << x << ", " << y;
+        // Nodes in the event's set hold 0, and beyond the grid's y range every node of the
+        // edge is in the set away from x_inf (H = y_hi^2/2 + P > h0 + 1 there).
+        EXPECT_GE(v.value(1.0, x, y), 0.0);
+        if (c.event == ovm::ams::Event::exceedance && std::fabs(y) > v.y_hi() &&
+            std::fabs(x - ovm::x_inf(c.p)) > 0.5) {
+          EXPECT_EQ(v.value(1.0, x, y), 0.0) << x << ", " << y;
+        }
         continue;
       }
       ++inside;

@@ -91,4 +91,23 @@ TEST_F(CheckRare, RowsDoNotDependOnThreads) {
   EXPECT_TRUE(fs::exists(dir_ / "a" / "rare.md"));
 }
 
+// The cost to go is the coordinate where it ranks the start; for X < 0.07 from (1, -1) its
+// V(0, x0, y0) is at the cap (the grid cannot rank the start), and that cell says it falls back
+// to the simple coordinate instead of letting every replica tie and die.
+TEST_F(CheckRare, AGridAtItsCapFallsBackToTheSimpleCoordinate) {
+  const RunResult a = check(
+      "--event near-collision --r 0.5,0.07 --eps 0.8 --dt 0.002 --particles 12 --replicas 4 "
+      "--mc-paths 0 --skip-rate",
+      "a");
+  ASSERT_EQ(a.status, 0) << a.output;
+  std::ifstream in(dir_ / "a" / "rare.json");
+  const nlohmann::json rows = nlohmann::json::parse(in)["rows"];
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["coordinate"], "cost-to-go");
+  EXPECT_EQ(
+      rows[1]["coordinate"].get<std::string>().rfind("simple (the cost to go is at its cap", 0), 0u)
+      << rows[1]["coordinate"];
+  EXPECT_GT(rows[1]["estimate"].get<double>(), 0.0);
+}
+
 }  // namespace

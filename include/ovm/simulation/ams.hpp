@@ -45,7 +45,8 @@ struct Config {
   bool bridge = true;         // exceedance: Brownian-bridge crossings between grid points
   double time_weight = 0.3;   // exceedance: the reaction coordinate is H + time_weight * t
   // When set, the reaction coordinate of either event is -V, V this cost to go of the same
-  // event and horizon (the simple coordinates above otherwise).
+  // event and horizon, plus 1e-9 times the simple coordinate, which orders the states where V
+  // is flat (at its cap); the simple coordinates above otherwise.
   std::shared_ptr<const CostToGo> cost_to_go;
   int particles = 100;
   int replicas = 32;
@@ -75,6 +76,9 @@ struct Estimate {
   double rel_halfwidth = 0;  // (hi - lo)/(2 mean), inf when mean = 0 or lower_only
   std::uint64_t capped = 0;  // replicas that reached max_iterations
   bool lower_only = false;   // capped > 0
+  // Every replica extinct: the mean is 0 and unbiased, but the replicas say nothing of its
+  // spread, so there is no interval (lo = 0, hi = +inf), never [0, 0].
+  bool all_extinct = false;
   // The largest replica estimate over their sum: near 1, one replica carries the mean (a
   // heavy-tailed replica law), and the Student t interval is not to be trusted.
   double largest_share = 0;

@@ -57,11 +57,13 @@ class ValueGrid {
 
  private:
   double x_node(int i) const;
+  double x_coordinate(double x) const;
   double potential_table(double x) const;
 
   Config c_;
   int nx_, ny_;
   double D_;
+  bool log_x_ = false;           // x nodes uniform in log x (else in sqrt(x - x_lo))
   double x_lo_, x_hi_, y_hi_;    // the grid [x_lo, x_hi] x [-y_hi, y_hi]
   double hy_;                    // the y nodes' spacing
   std::vector<double> p_table_;  // P on a fine uniform grid of [x_lo, x_hi] (exceedance)
@@ -73,9 +75,15 @@ class CostToGo {
   CostToGo(const Config& c, int threads, const CostToGoGrid& g = {});
 
   // V at time t in [0, L] (linear in t between levels; in the last level V(t_{K-1}) grows as
-  // D / (L - t) like the cost of a Brownian push), (x, y) clamped to the grid.
+  // D / (L - t) like the cost of a Brownian push), (x, y) clamped to the grid. Where the state
+  // is in the event's set V interpolates nodes of value 0; the simulation decides the event.
   double value(double t, double x, double y) const;
   double at_start() const;
+  // Whether this V is the one of c's event: the same parameters, event, threshold and horizon.
+  bool serves(const Config& c) const;
+  // The largest value V takes (off the event's set at the horizon; a state with V = cap is
+  // hopeless to the grid, and V(0, x0, y0) = cap says the grid cannot rank the start).
+  static double cap();
 
   double x_lo() const { return grid_.x_lo(); }
   double x_hi() const { return grid_.x_hi(); }
