@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "event_config.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/action.hpp"
 #include "ovm/simulation/sde.hpp"
@@ -12,14 +13,7 @@
 namespace {
 
 ovm::ams::Config config(ovm::ams::Event e, double r) {
-  ovm::ams::Config c;
-  c.p = ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
-  c.event = e;
-  c.dt = 5e-4;
-  c.steps = ovm::sde::steps_for(2.5, c.dt);
-  c.h_exceed = ovm::h0(c.p) + 1.0;
-  c.r = r;
-  return c;
+  return ovm::test::default_event_config(e, r);
 }
 
 TEST(MinimumAction, AboveTheRigorousBracketsAndReachesTheEvent) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "event_config.hpp"
 #include "ovm/model/model.hpp"
 #include "ovm/simulation/action.hpp"
 #include "ovm/simulation/cost_to_go.hpp"
@@ -15,14 +16,7 @@
 namespace {
 
 ovm::ams::Config config(ovm::ams::Event e, double r) {
-  ovm::ams::Config c;
-  c.p = ovm::make_params(1.0, 1.0, 1.0, 1.0, 1.0, -1.0);
-  c.event = e;
-  c.dt = 5e-4;
-  c.steps = ovm::sde::steps_for(2.5, c.dt);
-  c.h_exceed = ovm::h0(c.p) + 1.0;
-  c.r = r;
-  return c;
+  return ovm::test::default_event_config(e, r);
 }
 
 bool in_event(const ovm::ams::Config& c, double x, double y) {
