@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <boost/math/distributions/normal.hpp>
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -233,7 +234,7 @@ void choose_coordinate(RareCtx& x, Cell& c) {
   if (!x.o.cost_to_go) return;
   const std::shared_ptr<const ams::CostToGo> v = cost_to_go_of(x, c);
   const double V0 = v->at_start(), lower = rate_lower_bracket(x, c.event, c.r);
-  if (V0 >= ams::CostToGo::cap()) {
+  if (ams::CostToGo::at_cap(V0)) {
     c.coordinate =
         "simple (the cost to go is at its cap " + num(ams::CostToGo::cap()) + " at the start)";
   } else if (V0 < lower) {
@@ -371,36 +372,64 @@ std::string ams_method(const RareOptions& o) {
          "; Philox streams keyed by (seed, replica, branch). Sampling never proves.";
 }
 
-Claim claim_ams_brute_force(RareCtx& x, const ClaimUses&) {
-  const RareOptions& o = x.o;
-  Claim c;
-  c.id = kBruteForce;
-  std::size_t n = 0, bad = 0, blind = 0;
+// Whether the AMS interval and the Clopper-Pearson interval of k events in n paths, both at
+// `level`, overlap (an AMS estimate without an interval: yes).
+bool agree_at(const ams::Estimate& a, std::uint64_t k, std::uint64_t n, double level) {
+  const double R = static_cast<double>(a.replicas.size());
+  const double q = boost::math::quantile(boost::math::students_t(R - 1), 1.0 - (1.0 - level) / 2);
+  const double lo = a.mean - q * a.sd / std::sqrt(R);
+  const double hi = a.lower_only || a.all_extinct ? INFINITY : a.mean + q * a.sd / std::sqrt(R);
+  const BinomialInterval mc = clopper_pearson(k, n, level);
+  return lo <= mc.hi && mc.lo <= hi;
+}
+
+// One comparison of the claim: an AMS estimate beside brute force on the same scheme.
+struct Comparison {
+  const ams::Estimate* a;
+  std::uint64_t k, n;
+};
+
+std::vector<Comparison> comparisons(const RareCtx& x) {
+  std::vector<Comparison> out;
   for (const auto* cells : {&x.done, &x.study}) {
     for (const auto& [cell, r] : *cells) {
-      n += r.mc, bad += r.mc && !r.overlap, blind += r.mc && r.a.all_extinct;
+      if (r.mc) out.push_back({&r.a, r.mc_events, r.mc_paths});
     }
   }
-  std::size_t ne = 0, bad_e = 0;
   for (const BarrierRow& b : x.barriers) {
     for (const EquilibriumAmsRow& a : b.ams_rows) {
-      ne += a.mc, bad_e += a.mc && !(a.a.lo <= a.mc_hi && a.mc_lo <= a.a.hi);
+      if (a.mc) out.push_back({&a.a, a.mc_events, a.mc_paths});
     }
   }
-  c.statement = "the AMS interval overlaps the brute-force Clopper-Pearson interval (" +
-                std::to_string(o.mc_paths) + " paths, the same scheme) in " +
-                std::to_string(n - bad) + " of " + std::to_string(n) +
-                " cells with eps >= " + num(o.mc_eps_min) +
-                (ne > 0 ? ", and in " + std::to_string(ne - bad_e) + " of " + std::to_string(ne) +
-                              " runs from the equilibrium (quasi-potential section)"
-                        : std::string()) +
-                (blind > 0 ? "; in " + std::to_string(blind) +
-                                 " of them every AMS replica was extinct (no interval, so no "
-                                 "comparison)"
-                           : std::string());
-  bad += bad_e;
+  return out;
+}
+
+// Refuted only when some pair misses at the Bonferroni level 1 - 0.05/n over the n pairs, so a
+// correct AMS is refuted by chance with probability at most 5% in all.
+Claim claim_ams_brute_force(RareCtx& x, const ClaimUses&) {
+  const std::vector<Comparison> pairs = comparisons(x);
+  const double level = 1.0 - 0.05 / static_cast<double>(std::max<std::size_t>(pairs.size(), 1));
+  std::size_t bad = 0, bad95 = 0, blind = 0;
+  for (const Comparison& c : pairs) {
+    bad += !agree_at(*c.a, c.k, c.n, level);
+    bad95 += !agree_at(*c.a, c.k, c.n, 0.95);
+    blind += c.a->all_extinct;
+  }
+  Claim c;
+  c.id = kBruteForce;
+  c.statement =
+      "the AMS interval meets the brute-force Clopper-Pearson interval (the same "
+      "scheme) in each of the " +
+      std::to_string(pairs.size()) +
+      " cells where both ran (the cells with eps >= " + num(x.o.mc_eps_min) +
+      " and the runs from the equilibrium), both at the Bonferroni level " + num(level, 6) + ": " +
+      std::to_string(pairs.size() - bad) + " of " + std::to_string(pairs.size()) +
+      " meet (at 95% each: " + std::to_string(pairs.size() - bad95) + ")" +
+      (blind > 0 ? "; in " + std::to_string(blind) +
+                       " every AMS replica was extinct (no interval, no comparison)"
+                 : std::string());
   c.verdict = bad > 0 ? Verdict::refuted : blind > 0 ? Verdict::inconclusive : Verdict::consistent;
-  c.method = ams_method(o);
+  c.method = ams_method(x.o);
   return c;
 }
 
@@ -459,9 +488,10 @@ std::string md_threshold(const Cell& c) {
 }
 
 std::string md_estimate(const Cell& c, const Outcome& r) {
-  if (r.a.all_extinct) return "0 (every replica extinct: no interval)";
-  return (r.a.lower_only ? ">= " : "") + num(r.a.mean) +
-         (c.coordinate != "cost-to-go" ? " (coordinate: " + c.coordinate + ")" : "") +
+  const std::string note =
+      c.coordinate != "cost-to-go" ? " (coordinate: " + c.coordinate + ")" : "";
+  if (r.a.all_extinct) return "0 (every replica extinct: no interval)" + note;
+  return (r.a.lower_only ? ">= " : "") + num(r.a.mean) + note +
          (r.a.lower_only ? " (" + std::to_string(r.a.capped) + " capped replicas)" : "") +
          (r.a.largest_share > 0.5 ? " (one replica carries " + num(100 * r.a.largest_share, 2) +
                                         "%: heavy tail, interval unreliable)"
@@ -548,10 +578,9 @@ std::string md_dt_study(const RareCtx& x) {
   return md.str();
 }
 
-// A numerical rate beside the rigorous bracket: at the cost to go's cap, or below the bracket,
-// said so.
-std::string md_rate_estimate(double v, double lower, bool capped_grid) {
-  if (capped_grid && v >= ams::CostToGo::cap()) return ">= " + num(v, 3) + " (the grid's cap)";
+// The cost to go's rate beside the rigorous bracket: at its cap, or below the bracket, said so.
+std::string md_rate_estimate(double v, double lower) {
+  if (ams::CostToGo::at_cap(v)) return ">= " + num(v, 3) + " (the grid's cap)";
   return num(v, 5) + (v < lower ? " (**below the rigorous bracket: wrong**)" : "");
 }
 
@@ -577,8 +606,8 @@ std::string md_rates(const RareCtx& x) {
         "|---|---|---|---|---|---|---|\n";
   for (const RateRow& r : x.rates) {
     md << "| " << ams::event_name(r.event) << " | " << r.r_name << " | " << fmt_lower(r.lower, 5)
-       << " | " << md_rate_estimate(r.action.action, r.lower, false) << " | " << num(r.action.T, 3)
-       << " | " << md_rate_estimate(r.cost_to_go, r.lower, true) << " | " << r.observed << " |\n";
+       << " | " << md_minimum_action(r.action, r.lower) << " | " << num(r.action.T, 3) << " | "
+       << md_rate_estimate(r.cost_to_go, r.lower) << " | " << r.observed << " |\n";
   }
   return md.str();
 }

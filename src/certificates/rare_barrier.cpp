@@ -70,20 +70,24 @@ ExitTimeRow exit_time_row(const Params<double>& p, const BarrierTarget& t, doubl
     const std::int64_t n = t.event == ams::Event::exceedance ? r.n_H : r.n_r;
     row.events += n >= 0;
     row.exposure += n >= 0 ? static_cast<double>(n) * kExitDt : row.T_max;
-    row.events_before_L += n >= 0 && static_cast<double>(n) * kExitDt < kAmsHorizon;
+    row.events_before_L += sde::before(n, sde::steps_for(kAmsHorizon, kExitDt));
   }
   const RateInterval rate = poisson_rate(row.events, row.exposure);
   row.mean = row.events > 0 ? row.exposure / static_cast<double>(row.events)
                             : std::numeric_limits<double>::infinity();
   row.lo = 1.0 / rate.hi;
+  const BinomialInterval early = clopper_pearson(row.events_before_L, row.paths, 0.99);
+  const double p_exp = -std::expm1(-kAmsHorizon / row.mean);
+  row.exponential_fits = early.lo <= p_exp && p_exp <= early.hi;
   row.hi = rate.lo > 0 ? 1.0 / rate.lo : std::numeric_limits<double>::infinity();
   return row;
 }
 
 // The closed curve H = h: y = +-sqrt(2 (h - P(x))) over the x where P(x) <= h (R:Pstructure:
-// an interval), sampled on 200 points of [0, 3 xbar] each way.
+// an interval), sampled on 400 points of [0, x_far] each way, x_far past xbar.
 void level_curve(const Params<double>& p, double h, BarrierRow& row) {
-  const double x_far = 3.0 * (x_inf(p) + 1.0);
+  double x_far = 2.0 * (x_inf(p) + 1.0);
+  while (potential(p, x_far) <= h && x_far < 1e12) x_far *= 2.0;  // past xbar
   for (int side : {1, -1}) {
     for (int i = 0; i <= 400; ++i) {
       const double x = side > 0 ? x_far * i / 400 : x_far * (400 - i) / 400;
@@ -110,6 +114,9 @@ void equilibrium_ams(const Params<double>& p, const BarrierTarget& t, std::uint6
   c.replicas = kAmsReplicas;
   c.seed = seed;
   c.cost_to_go = std::make_shared<const ams::CostToGo>(c, threads);
+  // Where the grid cannot rank the start, the simple coordinate, as in the grid of cells.
+  if (ams::CostToGo::at_cap(c.cost_to_go->at_start())) c.cost_to_go = nullptr;
+  row.ams_coordinate = c.cost_to_go ? "cost-to-go" : "simple";
   for (double mean : kAmsMeans) {
     EquilibriumAmsRow a;
     a.eps = c.eps = std::sqrt(row.dp.W / std::log(mean));
@@ -130,14 +137,14 @@ void equilibrium_ams(const Params<double>& p, const BarrierTarget& t, std::uint6
 
 BarrierRow barrier_row(const Params<double>& p, const BarrierTarget& t, double lower,
                        std::uint64_t seed, int threads) {
-  BarrierRow row{t.event, t.r, t.r_name, {}, {}, lower, {}, {}, {}, {}};
+  BarrierRow row{t.event, false, t.r, t.r_name, {}, {}, lower, {}, {}, "", {}, {}};
   if (t.event == ams::Event::exceedance) level_curve(p, h0(p) + 1.0, row);
   // h0 + 1 is the scenario's: the equilibrium only moves the start.
   row.dp = ams::quasi_potential(event_config(p, t, h0(p) + 1.0), threads, kHorizon);
   const ams::Config eq = event_config(at_equilibrium(p), t, h0(p) + 1.0);
   row.mam = ldp::minimum_action(eq, 300);
   // At the grid's cap W says nothing, and the noise levels taken from it would be meaningless.
-  if (row.dp.W >= ams::CostToGo::cap()) return row;
+  if (ams::CostToGo::at_cap(row.dp.W)) return row;
   std::uint64_t k = 0;
   for (double mean : kExitMeans) {
     const double eps = std::sqrt(row.dp.W / std::log(mean));
@@ -157,7 +164,10 @@ std::vector<BarrierRow> rare_barriers(const Params<double>& p,
   for (std::size_t i = 0; i < targets.size(); ++i) {
     const BarrierTarget& t = targets[i];
     // From an equilibrium inside the event's set there is no barrier.
-    if (t.event == ams::Event::near_collision && !(t.r < x_inf(p))) continue;
+    if (t.event == ams::Event::near_collision && !(t.r < x_inf(p))) {
+      rows.push_back({t.event, true, t.r, t.r_name, {}, {}, lower[i], {}, {}, "", {}, {}});
+      continue;
+    }
     if (progress) {
       progress_note("check-rare: quasi-potential of " + ams::event_name(t.event) +
                     (t.event == ams::Event::near_collision ? " r = " + num(t.r) : std::string()) +
@@ -177,17 +187,22 @@ std::string equilibrium_ams_markdown(const std::vector<BarrierRow>& rows) {
      << num(kExitDt) << ", " << kAmsParticles << " particles, " << kAmsReplicas
      << " replicas), at the eps where exp(W/eps^2) is 30 (beside the fraction of the "
         "exit-time paths with tau < "
-     << num(kAmsHorizon) << ", the same eps and scheme), 1e4 and 1e6. Once P is small it is about "
      << num(kAmsHorizon)
-     << " / E tau, so eps^2 log P -> -W as eps -> 0; the gap at finite eps is eps^2 log of "
-        "the prefactor (and of the horizon).\n\n"
+     << ", the same eps and scheme), 1e4 and 1e6. When P is small and the relaxation from the "
+        "equilibrium is much shorter than "
+     << num(kAmsHorizon) << ", P is about " << num(kAmsHorizon)
+     << " / E tau; in any case eps^2 log P -> -V_T(x_inf, 0) as eps -> 0 (the W shown, the "
+        "least action within the same horizon); the gap at finite eps is eps^2 log of the "
+        "prefactor.\n\n"
         "| event | r | eps | AMS estimate | 95% CI | rel. half-width | brute force | eps^2 log P "
         "| -W |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const BarrierRow& r : rows) {
     for (const EquilibriumAmsRow& a : r.ams_rows) {
-      md << "| " << ams::event_name(r.event) << " | " << (r.r > 0 ? r.r_name : "-") << " | "
-         << num(a.eps) << " | " << num(a.a.mean, 4) << " | [" << num(a.a.lo, 3) << ", "
-         << num(a.a.hi, 3) << "] | " << num(a.a.rel_halfwidth, 3) << " | "
+      md << "| " << ams::event_name(r.event)
+         << (r.ams_coordinate != "cost-to-go" ? " (simple coordinate: the grid is at its cap)" : "")
+         << " | " << (r.r > 0 ? r.r_name : "-") << " | " << num(a.eps) << " | " << num(a.a.mean, 4)
+         << " | [" << num(a.a.lo, 3) << ", " << num(a.a.hi, 3) << "] | "
+         << num(a.a.rel_halfwidth, 3) << " | "
          << (a.mc ? std::to_string(a.mc_events) + "/" + std::to_string(a.mc_paths) + ", [" +
                         num(a.mc_lo, 3) + ", " + num(a.mc_hi, 3) + "]"
                   : std::string("-"))
@@ -199,14 +214,23 @@ std::string equilibrium_ams_markdown(const std::vector<BarrierRow>& rows) {
 }
 
 std::string md_barrier(double W, double lower) {
-  if (W >= ams::CostToGo::cap()) return ">= " + num(W, 3) + " (the grid's cap; no exit times)";
+  if (ams::CostToGo::at_cap(W)) return ">= " + num(W, 3) + " (the grid's cap; no exit times)";
   return num(W, 5) + (W < lower ? " (**below the rigorous bracket: wrong**)" : "");
 }
 
 }  // namespace
 
-std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
-  if (rows.empty()) return "";
+std::string md_minimum_action(const ldp::ActionResult& a, double lower) {
+  if (std::fabs(a.violation) > 1e-2) {
+    return num(a.action, 5) + " (did not reach the event: H short by " + num(a.violation, 2) + ")";
+  }
+  return num(a.action, 5) + (a.action < lower ? " (**below the rigorous bracket: wrong**)" : "");
+}
+
+namespace {
+
+// W of each event, or why there is none.
+std::string md_barrier_table(const std::vector<BarrierRow>& rows) {
   std::ostringstream md;
   md << "\n## Quasi-potential barrier from the equilibrium\n\n"
         "W = inf over T and over paths from the equilibrium (x_inf, 0) to the event's set of the "
@@ -215,37 +239,64 @@ std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
      << num(kHorizon)
      << " (steps of 0.05, the grid of the cost to go): it decreases to W as T grows, so "
         "it is an upper estimate up to the grid, and its change over the last T/4 says how far "
-        "from converged it is. The minimum-action method from the equilibrium (horizon T, 300 "
-        "nodes) is a second, independent upper estimate. For exceedance, derivation (a) of "
-        "stochastic.md read from the equilibrium (energy 0, gap h0 + 1) gives the rigorous "
-        "lower bracket 2 alpha (h0 + 1). Numerical: not a proof.\n\n"
+        "from converged it is (over 1% of W: marked). The minimum-action method from the "
+        "equilibrium (horizon T, 300 nodes) is a second upper estimate, when its path reaches "
+        "the event. For exceedance, derivation (a) of stochastic.md read from the equilibrium "
+        "(energy 0, gap h0 + 1) gives the rigorous lower bracket 2 alpha (h0 + 1). Numerical: not "
+        "a proof.\n\n"
         "| event | r | lower bracket (rigorous) | W (dynamic programming) | its change over the "
         "last T/4 | W (minimum action) |\n|---|---|---|---|---|---|\n";
   for (const BarrierRow& r : rows) {
-    md << "| " << ams::event_name(r.event) << " | " << (r.r > 0 ? r.r_name : "-") << " | "
-       << (r.lower > 0 ? fmt_lower(r.lower, 5) : "-") << " | " << md_barrier(r.dp.W, r.lower)
-       << " | " << num(r.dp.tail_change, 2) << " | " << num(r.mam.action, 5) << " |\n";
+    md << "| " << ams::event_name(r.event) << " | " << (r.r > 0 ? r.r_name : "-") << " | ";
+    if (r.skipped) {
+      md << "- | none: r >= x_inf, the equilibrium is in the event's set | - | - |\n";
+      continue;
+    }
+    md << (r.lower > 0 ? fmt_lower(r.lower, 5) : "-") << " | " << md_barrier(r.dp.W, r.lower)
+       << " | " << num(r.dp.tail_change, 2)
+       << (r.dp.tail_change > 0.01 * r.dp.W ? " (**not converged**: T is short against the "
+                                              "relaxation)"
+                                            : "")
+       << " | " << md_minimum_action(r.mam, r.lower) << " |\n";
   }
+  return md.str();
+}
+
+std::string md_exit_table(const std::vector<BarrierRow>& rows) {
+  std::ostringstream md;
   md << "\nThe mean time to the event from the equilibrium by brute force (the default scheme, "
         "dt = "
      << num(kExitDt) << ", " << kExitPaths
      << " paths of 4 exp(W/eps^2) each, censored there), at the eps where exp(W/eps^2) is 10, "
-        "30, 100 and 300. Small-noise exit times are nearly exponential, so the rate's "
-        "estimate is the events over the total time observed, with Garwood's exact 95% "
-        "interval. Freidlin-Wentzell: eps^2 log E tau -> W as eps -> 0, from above or below "
-        "by eps^2 log(prefactor).\n\n"
-        "| event | r | eps | events/paths | E tau | 95% CI | eps^2 log E tau | W (dynamic "
-        "programming) |\n|---|---|---|---|---|---|---|---|\n";
+        "30, 100 and 300: not yet small noise. If the exit time is exponential (the small-noise "
+        "limit), the rate's estimate is the events over the total time observed, with "
+        "Garwood's interval (approximate under censoring at a fixed time). Each row checks "
+        "that law: the fraction of paths with tau < "
+     << num(kAmsHorizon) << " against the exponential's 1 - exp(-" << num(kAmsHorizon)
+     << "/E tau), at 99%; where it fails, the start-up from the equilibrium or a slow "
+        "relaxation is not negligible and the interval is not to be trusted. Freidlin-Wentzell: "
+        "eps^2 log E tau -> W as eps -> 0, from above or below by eps^2 log(prefactor).\n\n"
+        "| event | r | eps | events/paths | E tau | 95% CI | exponential law | eps^2 log E tau | "
+        "W (dynamic programming) |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const BarrierRow& r : rows) {
     for (const ExitTimeRow& e : r.exit_times) {
       md << "| " << ams::event_name(r.event) << " | " << (r.r > 0 ? r.r_name : "-") << " | "
          << num(e.eps) << " | " << e.events << "/" << e.paths << " | " << num(e.mean, 4) << " | ["
          << num(e.lo, 3) << ", " << num(e.hi, 3) << "] | "
-         << num(e.eps * e.eps * std::log(e.mean), 4) << " | " << num(r.dp.W, 5) << " |\n";
+         << (e.exponential_fits ? "fits"
+                                : "**fails** (" + std::to_string(e.events_before_L) +
+                                      " paths before " + num(kAmsHorizon) + ")")
+         << " | " << num(e.eps * e.eps * std::log(e.mean), 4) << " | " << num(r.dp.W, 5) << " |\n";
     }
   }
-  md << equilibrium_ams_markdown(rows);
   return md.str();
+}
+
+}  // namespace
+
+std::string barriers_markdown(const std::vector<BarrierRow>& rows) {
+  if (rows.empty()) return "";
+  return md_barrier_table(rows) + md_exit_table(rows) + equilibrium_ams_markdown(rows);
 }
 
 namespace {
@@ -265,7 +316,8 @@ json exit_json(const ExitTimeRow& e) {
           {"mean", std::isfinite(e.mean) ? json(e.mean) : json()},
           {"ci", {e.lo, std::isfinite(e.hi) ? json(e.hi) : json()}},
           {"ci_method", "Garwood (Poisson rate), exponential exit law"},
-          {"events_before_L", e.events_before_L}};
+          {"events_before_L", e.events_before_L},
+          {"exponential_fits", e.exponential_fits}};
 }
 
 json equilibrium_ams_json(const EquilibriumAmsRow& a) {
@@ -291,10 +343,12 @@ json barriers_json(const std::vector<BarrierRow>& rows) {
     for (const EquilibriumAmsRow& a : r.ams_rows) ams_rows.push_back(equilibrium_ams_json(a));
     out.push_back({{"event", ams::event_name(r.event)},
                    {"r", r.r},
+                   {"skipped", r.skipped},
                    {"W_dynamic_programming", r.dp.W},
                    {"horizon", r.dp.T},
                    {"tail_change", r.dp.tail_change},
                    {"W_minimum_action", r.mam.action},
+                   {"minimum_action_end_violation", r.mam.violation},
                    {"rate_lower_bracket", r.lower > 0 ? json(r.lower) : json()},
                    {"path_dynamic_programming", path_json(r.dp.t, r.dp.x, r.dp.y)},
                    {"path_dynamic_programming_reaches", r.dp.reached},
@@ -346,9 +400,10 @@ std::string paths_script(const json& barriers) {
     << "set title 'most likely paths from the equilibrium (x_{inf}, 0) to each event'\n";
   for (std::size_t i = 0; i < barriers.size(); ++i) {
     const json& b = barriers[i];
+    if (b["skipped"].get<bool>()) continue;
     const std::string t = event_title(b);
-    plot << (i ? ", " : "plot ") << "'rare_paths.dat' index " << 3 * i << " with lines lw 2 lc "
-         << i + 1 << " title '" << t << ": minimum action'";
+    plot << (plot.tellp() > 0 ? ", " : "plot ") << "'rare_paths.dat' index " << 3 * i
+         << " with lines lw 2 lc " << i + 1 << " title '" << t << ": minimum action'";
     // The path of the dynamic programming stalls beside the equilibrium where the values are
     // flat there at the grid's scale: drawn only when it reaches the event.
     if (b["path_dynamic_programming_reaches"].get<bool>()) {
@@ -371,14 +426,19 @@ std::string exit_script(const json& barriers) {
   g << "set terminal pngcairo size 900,650\nset output 'rare_exit.png'\n"
     << "set logscale y\nset format y '10^{%L}'\nset key left top font ',9'\n"
     << "set xlabel '1/eps^2'\nset ylabel 'mean time to the event from (x_{inf}, 0)'\n"
-    << "set title 'brute-force mean exit times (95% intervals) against exp(W/eps^2)'\n";
-  double x_max = 0;
+    << "set title 'brute-force mean exit times (95% intervals); dashed: slope W imposed "
+       "through the smallest eps'\n";
+  double x_max = 0, y_lo = INFINITY, y_hi = 0;
   for (const json& b : barriers) {
     for (const json& e : b["exit_times"]) {
       x_max = std::max(x_max, 1.1 / (e["eps"].get<double>() * e["eps"].get<double>()));
+      if (e["mean"].is_number()) {
+        y_lo = std::min(y_lo, e["ci"][0].get<double>());
+        y_hi = std::max(y_hi, e["mean"].get<double>());
+      }
     }
   }
-  g << "set xrange [0:" << x_max << "]\n";
+  g << "set xrange [0:" << x_max << "]\nset yrange [" << y_lo / 3 << ":" << y_hi * 10 << "]\n";
   for (std::size_t i = 0; i < barriers.size(); ++i) {
     const json& b = barriers[i];
     const double W = b["W_dynamic_programming"].get<double>();
@@ -393,7 +453,7 @@ std::string exit_script(const json& barriers) {
     plot << (plot.tellp() > 0 ? ", " : "plot ") << "'rare_exit.dat' index " << i
          << " with yerrorbars pt 7 lc " << i + 1 << " title '" << event_title(b) << "', " << C
          << " * exp(" << W << " * x) with lines dt 2 lc " << i + 1
-         << " title 'C exp(W/eps^2), W = " << num(W, 4) << "'";
+         << " title 'slope W = " << num(W, 4) << "'";
   }
   return g.str() + plot.str() + "\n";
 }
@@ -412,7 +472,10 @@ void write_rare(const Certificate& c, const std::filesystem::path& dir) {
   write_file_atomic(dir / "rare_paths.gp", paths_script(barriers));
   write_file_atomic(dir / "rare_exit.gp", exit_script(barriers));
   const FigureOutcome paths = run_gnuplot(dir, "rare_paths.gp", "rare_paths.png");
-  const FigureOutcome exits = run_gnuplot(dir, "rare_exit.gp", "rare_exit.png");
+  const bool any_exit = std::any_of(barriers.begin(), barriers.end(),
+                                    [](const json& b) { return !b["exit_times"].empty(); });
+  const FigureOutcome exits = any_exit ? run_gnuplot(dir, "rare_exit.gp", "rare_exit.png")
+                                       : FigureOutcome{false, "no event has exit times."};
   Certificate out = c;
   out.extra["figures"] = {paths.drawn ? json("rare_paths.png") : json(),
                           exits.drawn ? json("rare_exit.png") : json()};

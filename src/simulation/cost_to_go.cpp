@@ -210,6 +210,10 @@ double CostToGo::cap() {
   return kActionCap;
 }
 
+bool CostToGo::at_cap(double v) {
+  return v >= kActionCap * (1.0 - 1e-4);
+}
+
 bool CostToGo::serves(const Config& c) const {
   const Params<double>&p = c.p, &q = c_.p;
   const double L = static_cast<double>(c.steps) * c.dt, M = static_cast<double>(c_.steps) * c_.dt;

@@ -50,10 +50,14 @@ TEST(RareBarrier, ExitTimesGrowLikeExpOfWOverEpsSquared) {
     EXPECT_LT(a.a.rel_halfwidth, 0.5);
     last_p = a.a.mean;
   }
-  // An equilibrium inside the event's set has no barrier: no row.
-  EXPECT_TRUE(
-      ovm::rare_barriers(p, {{ovm::ams::Event::near_collision, 3.0, "3"}}, {0.0}, 17, 2, false)
-          .empty());
+  // An equilibrium inside the event's set has no barrier: a row that says so, and nothing run.
+  const std::vector<ovm::BarrierRow> inside =
+      ovm::rare_barriers(p, {{ovm::ams::Event::near_collision, 3.0, "3"}}, {0.0}, 17, 2, false);
+  ASSERT_EQ(inside.size(), 1u);
+  EXPECT_TRUE(inside[0].skipped);
+  EXPECT_TRUE(inside[0].exit_times.empty());
+  EXPECT_NE(ovm::barriers_markdown(inside).find("the equilibrium is in the event's set"),
+            std::string::npos);
   const std::string md = ovm::barriers_markdown(rows);
   EXPECT_NE(md.find("Quasi-potential barrier"), std::string::npos);
   EXPECT_EQ(ovm::barriers_json(rows).size(), 1u);

@@ -27,6 +27,10 @@ struct ExitTimeRow {
   double exposure = 0;                // sum over paths of min(tau, T_max)
   double mean = 0, lo = 0, hi = 0;    // E tau and its 95% interval (hi = inf without events)
   std::uint64_t events_before_L = 0;  // paths with tau < L_eq (the AMS rows' horizon)
+  // The exponential law's 1 - exp(-L_eq / mean) inside the 99% Clopper-Pearson interval of
+  // that fraction (where it is not, the start-up or the relaxation is not negligible, and the
+  // interval is not to be trusted).
+  bool exponential_fits = true;
 };
 
 // P(tau < L_eq) from the equilibrium by AMS with the cost to go of that horizon; where brute
@@ -42,6 +46,7 @@ struct EquilibriumAmsRow {
 
 struct BarrierRow {
   ams::Event event;
+  bool skipped = false;  // the equilibrium lies in the event's set (r >= x_inf): no barrier
   double r = 0;
   std::string r_name;
   ams::QuasiPotential dp;  // W by dynamic programming, and its path
@@ -49,6 +54,7 @@ struct BarrierRow {
   double lower = 0;        // the rigorous lower bracket of W (0: none)
   std::vector<ExitTimeRow> exit_times;
   std::vector<EquilibriumAmsRow> ams_rows;
+  std::string ams_coordinate;  // of the AMS rows: "cost-to-go", or "simple" at the grid's cap
   std::vector<double> curve_x, curve_y;  // exceedance: the level curve H = h0 + 1, closed
 };
 
@@ -65,6 +71,11 @@ std::vector<BarrierRow> rare_barriers(const Params<double>& p,
                                       int threads, bool progress);
 
 std::string barriers_markdown(const std::vector<BarrierRow>& rows);
+
+// A minimum action for a table beside the rigorous bracket `lower`: "did not reach the event"
+// when the path's end misses it (exceedance: H below h0 + 1 by more than 1e-2), and marked when
+// it lies below the bracket (then it is wrong).
+std::string md_minimum_action(const ldp::ActionResult& a, double lower);
 nlohmann::json barriers_json(const std::vector<BarrierRow>& rows);
 
 // rare.json and rare.md, with the figures of the exit paths over the phase plane and of log E tau

@@ -84,6 +84,9 @@ class CostToGo {
   // The largest value V takes (off the event's set at the horizon; a state with V = cap is
   // hopeless to the grid, and V(0, x0, y0) = cap says the grid cannot rank the start).
   static double cap();
+  // Whether a value is at the cap, within 1e-4 of it (the value iteration approaches the cap
+  // from below where the grid cannot rank a state).
+  static bool at_cap(double v);
 
   double x_lo() const { return grid_.x_lo(); }
   double x_hi() const { return grid_.x_hi(); }
