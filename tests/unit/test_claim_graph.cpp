@@ -282,6 +282,7 @@ TEST(ClaimGraph, RareBoundChecksRestOnTheBruteForceValidation) {
   o.replicas = 3;
   o.mc_paths = 500;
   o.rates = false;
+  o.r = {0.5};  // X < phi_lower/2 by L = 0.5 goes extinct: AMS/brute-force would start inconclusive
   ovm::Certificate c = ovm::check_rare(ovm::default_scenario(), o);
   const auto decls = ovm::rare_claim_decls();
   ASSERT_EQ(c.claims.size(), decls.size());
