@@ -43,9 +43,10 @@ class ValueGrid {
   bool in_event(double x, double y) const;
   double interpolate(const double* slab, double x, double y) const;  // clamped to the grid
   // min over c of c^2 D/2 + V(F_D(z, c)), V = `next` off the event's set, 0 on it, by a coarse
-  // search, golden section and the candidate `warm`; F_D(z, c) as `to` if asked.
+  // search, golden section and the candidate `warm`, and the c that attains it.
   Best best(const double* next, double x, double y, double warm) const;
-  double step_to(double x, double y, double c, double* yn) const;  // x of F_D(z, c)
+  // F_D(z, c) for z = (x, y): its x returned, its y in *yn.
+  double step_to(double x, double y, double c, double* yn) const;
   // out = the update of next at every node; control: the warm controls in, the best out.
   void update(const double* next, double* out, std::vector<double>& control, int threads) const;
   // The values before the first update: 0 on the event's set, the cap off it.
