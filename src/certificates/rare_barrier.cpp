@@ -114,6 +114,7 @@ void equilibrium_ams(const Params<double>& p, const BarrierTarget& t, std::uint6
   c.replicas = kAmsReplicas;
   c.seed = seed;
   c.cost_to_go = std::make_shared<const ams::CostToGo>(c, threads);
+  row.path = c.cost_to_go->optimal_path(c.p.x0, c.p.y0);
   // Where the grid cannot rank the start, the simple coordinate, as in the grid of cells.
   if (ams::CostToGo::at_cap(c.cost_to_go->at_start())) c.cost_to_go = nullptr;
   row.ams_coordinate = c.cost_to_go ? "cost-to-go" : "simple";
@@ -137,7 +138,7 @@ void equilibrium_ams(const Params<double>& p, const BarrierTarget& t, std::uint6
 
 BarrierRow barrier_row(const Params<double>& p, const BarrierTarget& t, double lower,
                        std::uint64_t seed, int threads) {
-  BarrierRow row{t.event, false, t.r, t.r_name, {}, {}, lower, {}, {}, "", {}, {}};
+  BarrierRow row{t.event, false, t.r, t.r_name, {}, {}, lower, {}, {}, {}, "", {}, {}};
   if (t.event == ams::Event::exceedance) level_curve(p, h0(p) + 1.0, row);
   // h0 + 1 is the scenario's: the equilibrium only moves the start.
   row.dp = ams::quasi_potential(event_config(p, t, h0(p) + 1.0), threads, kHorizon);
@@ -165,7 +166,7 @@ std::vector<BarrierRow> rare_barriers(const Params<double>& p,
     const BarrierTarget& t = targets[i];
     // From an equilibrium inside the event's set there is no barrier.
     if (t.event == ams::Event::near_collision && !(t.r < x_inf(p))) {
-      rows.push_back({t.event, true, t.r, t.r_name, {}, {}, lower[i], {}, {}, "", {}, {}});
+      rows.push_back({t.event, true, t.r, t.r_name, {}, {}, lower[i], {}, {}, {}, "", {}, {}});
       continue;
     }
     if (progress) {
@@ -350,8 +351,8 @@ json barriers_json(const std::vector<BarrierRow>& rows) {
                    {"W_minimum_action", r.mam.action},
                    {"minimum_action_end_violation", r.mam.violation},
                    {"rate_lower_bracket", r.lower > 0 ? json(r.lower) : json()},
-                   {"path_dynamic_programming", path_json(r.dp.t, r.dp.x, r.dp.y)},
-                   {"path_dynamic_programming_reaches", r.dp.reached},
+                   {"path_dynamic_programming", path_json(r.path.t, r.path.x, r.path.y)},
+                   {"path_dynamic_programming_reaches", r.path.reached},
                    {"path_minimum_action", path_json(r.mam.t, r.mam.x, r.mam.y)},
                    {"level_curve", {{"x", r.curve_x}, {"y", r.curve_y}}},
                    {"exit_times", exits},
@@ -404,8 +405,7 @@ std::string paths_script(const json& barriers) {
     const std::string t = event_title(b);
     plot << (plot.tellp() > 0 ? ", " : "plot ") << "'rare_paths.dat' index " << 3 * i
          << " with lines lw 2 lc " << i + 1 << " title '" << t << ": minimum action'";
-    // The path of the dynamic programming stalls beside the equilibrium where the values are
-    // flat there at the grid's scale: drawn only when it reaches the event.
+    // The dynamic programming's path (horizon 20, steps of 0.2), when it reaches the event.
     if (b["path_dynamic_programming_reaches"].get<bool>()) {
       plot << ", '' index " << 3 * i + 1 << " with lines dt 2 lc " << i + 1 << " title '" << t
            << ": dynamic programming'";

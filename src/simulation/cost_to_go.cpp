@@ -202,6 +202,25 @@ double CostToGo::value(double t, double x, double y) const {
   return (1.0 - s) * grid_.interpolate(slab(k), x, y) + s * grid_.interpolate(slab(k + 1), x, y);
 }
 
+// The levels' best controls followed from (x, y) at t = 0, one level a step.
+CostToGo::Path CostToGo::optimal_path(double x, double y) const {
+  Path out;
+  double warm = 0;
+  for (int k = 0; k <= levels_; ++k) {
+    out.t.push_back(k * grid_.D());
+    out.x.push_back(x);
+    out.y.push_back(y);
+    if (grid_.in_event(x, y)) {
+      out.reached = true;
+      break;
+    }
+    if (k == levels_) break;
+    warm = grid_.best(slab(k + 1), x, y, warm).control;
+    x = grid_.step_to(x, y, warm, &y);
+  }
+  return out;
+}
+
 double CostToGo::at_start() const {
   return value(0.0, c_.p.x0, c_.p.y0);
 }
@@ -222,28 +241,6 @@ bool CostToGo::serves(const Config& c) const {
          (c.event == Event::exceedance ? c.h_exceed == c_.h_exceed : c.r == c_.r);
 }
 
-namespace {
-
-// The most likely path to the event under the values v: the step with the best control from
-// (x, y), until the event's set or `steps` steps.
-void trace_path(const ValueGrid& grid, const std::vector<double>& v, double x, double y, int steps,
-                QuasiPotential& out) {
-  double warm = 0;
-  for (int n = 0; n <= steps; ++n) {
-    out.t.push_back(n * grid.D());
-    out.x.push_back(x);
-    out.y.push_back(y);
-    if (grid.in_event(x, y)) {
-      out.reached = true;
-      break;
-    }
-    warm = grid.best(v.data(), x, y, warm).control;
-    x = grid.step_to(x, y, warm, &y);
-  }
-}
-
-}  // namespace
-
 QuasiPotential quasi_potential(const Config& c, int threads, double T, double D,
                                const CostToGoGrid& g) {
   const ValueGrid grid(c, g, D);
@@ -260,9 +257,6 @@ QuasiPotential quasi_potential(const Config& c, int threads, double T, double D,
   }
   out.W = grid.interpolate(v.data(), xi, 0.0);
   out.tail_change = at_tail - out.W;
-  // From the equilibrium itself the best control is about 0 (the values are flattest there):
-  // the path starts a step of the grid away, toward the event.
-  trace_path(grid, v, xi + 0.05 * (c.event == Event::near_collision ? -1 : 1), 0.0, 4 * steps, out);
   return out;
 }
 

@@ -123,11 +123,24 @@ TEST(QuasiPotential, AboveTheBracketAndBesideTheMinimumAction) {
   EXPECT_LE(wn.W, 1.02 * I);
   EXPECT_GE(wn.W, 0.95 * I);
   EXPECT_LT(wn.tail_change, 0.01 * wn.W);
-  // Its path starts beside the equilibrium; when it ends, it ends in the event's set.
-  EXPECT_NEAR(wn.x.front(), ovm::x_inf(cn.p), 0.1);
-  if (wn.reached) {
-    EXPECT_LT(wn.x.back(), 0.5);
-  }
+}
+
+// The most likely path from the equilibrium with the horizon 20 of check-rare's runs from there:
+// it starts at (x_inf, 0), stays off the event until its last point, and reaches X < 0.5
+// within the horizon.
+TEST(CostToGo, OptimalPathFromTheEquilibriumReachesTheEvent) {
+  auto c = config(ovm::ams::Event::near_collision, 0.5);
+  c.p.x0 = ovm::x_inf(c.p);
+  c.p.y0 = 0;
+  c.dt = 2e-3;
+  c.steps = ovm::sde::steps_for(20, c.dt);
+  const ovm::ams::CostToGo v(c, 2, {81, 81, 100});
+  const ovm::ams::CostToGo::Path path = v.optimal_path(c.p.x0, c.p.y0);
+  ASSERT_TRUE(path.reached);
+  EXPECT_EQ(path.x.front(), c.p.x0);
+  EXPECT_LT(path.x.back(), 0.5);
+  EXPECT_LE(path.t.back(), 20.0 + 1e-9);
+  for (std::size_t k = 0; k + 1 < path.x.size(); ++k) EXPECT_GE(path.x[k], 0.5);
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ struct BarrierRow {
   double lower = 0;        // the rigorous lower bracket of W (0: none)
   std::vector<ExitTimeRow> exit_times;
   std::vector<EquilibriumAmsRow> ams_rows;
+  ams::CostToGo::Path path;    // the most likely path from the equilibrium, horizon L_eq
   std::string ams_coordinate;  // of the AMS rows: "cost-to-go", or "simple" at the grid's cap
   std::vector<double> curve_x, curve_y;  // exceedance: the level curve H = h0 + 1, closed
 };

@@ -80,6 +80,13 @@ class CostToGo {
   // is in the event's set V interpolates nodes of value 0; the simulation decides the event.
   double value(double t, double x, double y) const;
   double at_start() const;
+  // The most likely path to the event from (x, y) at t = 0 to the grid: at each level the
+  // step of length D with the best control against the next level.
+  struct Path {
+    std::vector<double> t, x, y;
+    bool reached = false;  // it ends in the event's set (else at L)
+  };
+  Path optimal_path(double x, double y) const;
   // Whether this V is the one of c's event: the same parameters, event, threshold and horizon.
   bool serves(const Config& c) const;
   // The largest value V takes (off the event's set at the horizon; a state with V = cap is
@@ -107,14 +114,11 @@ class CostToGo {
 // The quasi-potential barrier W of the event from the equilibrium (x_inf, 0), as the cost to go
 // V_T(x_inf, 0) with a horizon T long against the relaxation time (V_T decreases to W as T
 // grows: an upper estimate up to the grid), by the dynamic programming of CostToGo with steps
-// of length D; and the most likely path to the event, the step with the best control followed
-// from beside the equilibrium.
+// of length D, two levels kept at a time.
 struct QuasiPotential {
   double W = 0;
   double T = 0;
-  double tail_change = 0;       // V_{3T/4} - V_T at (x_inf, 0): how far from converged
-  bool reached = false;         // the path ends in the event's set
-  std::vector<double> t, x, y;  // the most likely path (to the event, or 4 T long)
+  double tail_change = 0;  // V_{3T/4} - V_T at (x_inf, 0): how far from converged
 };
 QuasiPotential quasi_potential(const Config& c, int threads, double T = 20, double D = 0.05,
                                const CostToGoGrid& g = {});
