@@ -1,7 +1,8 @@
 // check-rare: the rare events of the small-noise regime estimated by adaptive multilevel
 // splitting (ams.hpp), validated against brute-force Monte Carlo where both work, beside the
-// rigorous small-noise bounds (small_noise.hpp), with eps^2 log P against the rate bound and a
-// time-step study. Sampling never proves: verdicts are "consistent" or "refuted".
+// rigorous small-noise bounds (small_noise.hpp), with eps^2 log P against the rate bound, a
+// time-step study and the quasi-potential section (rare_barrier.hpp). Sampling never proves:
+// verdicts are "consistent", "refuted" or "inconclusive".
 #pragma once
 
 #include <cstdint>

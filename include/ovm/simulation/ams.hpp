@@ -1,6 +1,6 @@
 // Adaptive multilevel splitting (AMS) for the rare events of the small-noise regime (issue 10):
-// P(tau^H < L) with the energy H (plus a time weight) as reaction coordinate, and
-// P(min_{t<=L} X_t < r) with a time-aware function of U,
+// P(tau^H < L) and P(min_{t<=L} X_t < r), with -V of cost_to_go.hpp as reaction coordinate
+// (Config::cost_to_go) or the simple ones (H plus a time weight; a time-aware function of U),
 // on the default (X, U) scheme of sde.hpp (the same step, in scalar form).
 //
 // The algorithm is the generalized AMS of Brehier, Gazeau, Goudenege, Lelievre and Rousset
